@@ -1,0 +1,839 @@
+!> The input deck: Fortran namelist groups, their documentation and validation.
+!>
+!> One table (deck_keys) lists every group and key with its type, unit, default
+!> and meaning; it drives both `sphf --help` and the unknown-key check, so the two
+!> cannot disagree. Reading is three steps: a lexical pre-scan that finds every
+!> group and key in the file (unknown names are reported precisely), the namelist
+!> reads themselves, then value and consistency checks. Every failure returns
+!> status /= 0 and one message naming the file, group, key and what was expected.
+module sph_deck
+  use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
+  use sph_kinds, only: dp
+  use sph_materials, only: material_t, model_id
+  implicit none
+  private
+  public :: deck_t, region_spec, read_deck, deck_help, unset_real, max_message
+  public :: deck_key_count, deck_key
+
+  integer, parameter :: max_message = 2048
+  integer, parameter :: max_groups = 256
+  real(dp), parameter :: unset_real = -huge(1.0_dp)
+  integer, parameter :: unset_int = -huge(0)
+
+  !> One box (later: cylinder, ...) of lattice particles.
+  type :: region_spec
+    character(len=16) :: shape = 'box'
+    real(dp) :: lo(3) = 0.0_dp, hi(3) = 0.0_dp
+    integer :: material = 0
+    real(dp) :: spacing = 0.0_dp
+    real(dp) :: rho = 0.0_dp
+    real(dp) :: e = 0.0_dp
+    real(dp) :: v(3) = 0.0_dp
+    real(dp) :: h_factor = 1.5_dp
+    real(dp) :: jitter = 0.0_dp
+  end type region_spec
+
+  !> Everything a run needs from its deck, validated.
+  type :: deck_t
+    character(len=512) :: file = ''
+    character(len=128) :: title = ''
+    integer :: dim = 0
+    real(dp) :: t_end = 0.0_dp
+    real(dp) :: dt = 0.0_dp            !< fixed step, 0 = CFL
+    real(dp) :: cfl = 0.2_dp
+    integer :: threads = 0             !< 0 = all cores
+    integer :: seed = 1
+    integer :: max_steps = 0           !< 0 = no limit
+    logical :: periodic(3) = .false.
+    real(dp) :: domain_lo(3) = 0.0_dp, domain_hi(3) = 0.0_dp
+    logical :: has_domain = .false.
+    ! output
+    character(len=512) :: output_path = 'run.h5'
+    real(dp) :: output_interval = 0.0_dp
+    integer :: diag_every = 1
+    real(dp) :: progress_seconds = 2.0_dp
+    logical :: xdmf = .true.
+    ! numerics
+    real(dp) :: alpha = 1.0_dp, beta = 2.0_dp, eps_phi = 0.1_dp
+    real(dp) :: h_max = 0.0_dp         !< 0 = no cap
+    character(len=16) :: continuity = 'standard'
+    ! tables
+    integer :: nmat = 0, nregion = 0
+    type(material_t), allocatable :: materials(:)
+    type(region_spec), allocatable :: regions(:)
+    character(len=:), allocatable :: text  !< the deck file itself, stored with the output
+  end type deck_t
+
+  type :: key_doc
+    character(len=12) :: group
+    character(len=16) :: key
+    character(len=12) :: kind
+    character(len=8) :: unit
+    character(len=24) :: default
+    character(len=160) :: meaning
+  end type key_doc
+
+  type(key_doc), allocatable, save :: keys(:)
+
+contains
+
+  ! ------------------------------------------------------------------ key table
+
+  subroutine init_keys()
+    if (allocated(keys)) return
+    allocate (keys(0))
+    call k('run', 'dim', 'integer', '-', 'required', 'space dimension: 1, 2 (plane, coordinates x z) or 3')
+    call k('run', 't_end', 'real', 's', 'required', 'end time of the run, > 0')
+    call k('run', 'dt', 'real', 's', '0 (CFL)', 'fixed time step; 0 takes the CFL step each step')
+    call k('run', 'cfl', 'real', '-', '0.2', 'Courant number C of dt = C h/(c + |v| + 1.2(alpha c + beta phi)), 0 < C <= 1')
+    call k('run', 'threads', 'integer', '-', '0 (all)', 'OpenMP threads; 0 uses every core; --threads overrides')
+    call k('run', 'seed', 'integer', '-', '1', 'seed of the lattice jitter (deterministic)')
+    call k('run', 'max_steps', 'integer', '-', '0 (none)', 'stop after this many steps even before t_end')
+    call k('run', 'periodic', 'logical(3)', '-', 'F F F', 'periodic axes; a periodic axis needs domain_lo and domain_hi')
+    call k('run', 'domain_lo', 'real(3)', 'm', 'unset', 'lower corner of the domain box (needed on periodic axes)')
+    call k('run', 'domain_hi', 'real(3)', 'm', 'unset', 'upper corner of the domain box')
+    call k('run', 'title', 'string', '-', "''", 'free text stored with the output')
+    call k('output', 'path', 'string', '-', "'run.h5'", 'HDF5 output file (an XDMF sidecar .xmf is written beside it)')
+    call k('output', 'interval', 'real', 's', 't_end/10', 'simulated time between frames; frames at t = 0 and t_end always')
+    call k('output', 'diag_every', 'integer', '-', '1', 'steps between rows of /diagnostics')
+    call k('output', 'progress', 'real', 's', '2', 'wall seconds between progress lines on stderr; 0 = none')
+    call k('output', 'xdmf', 'logical', '-', 'T', 'write the XDMF sidecar for ParaView')
+    call k('numerics', 'alpha', 'real', '-', '1', 'Monaghan viscosity, linear term (eq. 14)')
+    call k('numerics', 'beta', 'real', '-', '2', 'Monaghan viscosity, quadratic term (eq. 14); the paper uses 10 for detonation')
+    call k('numerics', 'eps_phi', 'real', '-', '0.1', 'phi_ij = h v.x/(r^2 + (eps_phi h)^2)')
+    call k('numerics', 'h_max', 'real', 'm', '0 (none)', 'cap on the smoothing length')
+    call k('numerics', 'continuity', 'string', '-', "'standard'", "mass equation: 'standard' (eq. 8a)")
+    call k('material', 'name', 'string', '-', 'required', 'unique name that regions refer to')
+    call k('material', 'model', 'string', '-', 'required', "'ideal_gas'")
+    call k('material', 'rho0', 'real', 'kg/m3', 'unset', 'reference density; the default density of its regions')
+    call k('material', 'gamma', 'real', '-', 'required*', 'ratio of specific heats, > 1 (*ideal_gas)')
+    call k('region', 'shape', 'string', '-', "'box'", "'box': the axis-aligned box lo..hi")
+    call k('region', 'lo', 'real(dim)', 'm', 'required', 'lower corner (x; x z; or x y z)')
+    call k('region', 'hi', 'real(dim)', 'm', 'required', 'upper corner, hi > lo on every axis')
+    call k('region', 'material', 'string', '-', 'required', 'name of a &material')
+    call k('region', 'spacing', 'real', 'm', 'required', 'lattice spacing dx; the box holds round((hi-lo)/dx) particles per axis')
+    call k('region', 'rho', 'real', 'kg/m3', 'rho0', 'initial density; particle masses make the region weigh rho * volume')
+    call k('region', 'p', 'real', 'Pa', 'unset', 'initial pressure (give p or e)')
+    call k('region', 'e', 'real', 'J/kg', 'unset', 'initial specific internal energy (give p or e)')
+    call k('region', 'v', 'real(dim)', 'm/s', '0', 'initial velocity')
+    call k('region', 'h_factor', 'real', '-', '1.5', 'initial smoothing length h = h_factor * spacing')
+    call k('region', 'jitter', 'real', '-', '0', 'random displacement of each particle, as a fraction of spacing, < 0.5')
+  contains
+    subroutine k(group, key, kind, unit, default, meaning)
+      character(len=*), intent(in) :: group, key, kind, unit, default, meaning
+      keys = [keys, key_doc(group, key, kind, unit, default, meaning)]
+    end subroutine k
+  end subroutine init_keys
+
+  integer function deck_key_count()
+    call init_keys()
+    deck_key_count = size(keys)
+  end function deck_key_count
+
+  !> Group and key of table entry i (for tests that every key is readable).
+  subroutine deck_key(i, group, key, kind)
+    integer, intent(in) :: i
+    character(len=*), intent(out) :: group, key, kind
+    call init_keys()
+    group = keys(i)%group
+    key = keys(i)%key
+    kind = keys(i)%kind
+  end subroutine deck_key
+
+  !> The documentation of every group and key, as printed by `sphf --help`.
+  subroutine deck_help(text)
+    character(len=:), allocatable, intent(out) :: text
+    character(len=12) :: last
+    character(len=400) :: line
+    integer :: i
+    call init_keys()
+    text = ''
+    last = ''
+    do i = 1, size(keys)
+      if (keys(i)%group /= last) then
+        last = keys(i)%group
+        text = text//new_line('a')//'&'//trim(last)//new_line('a')
+      end if
+      write (line, '(2x,a12,1x,a10,1x,a6,1x,a12,1x,a)') keys(i)%key, keys(i)%kind, keys(i)%unit, &
+        keys(i)%default, trim(keys(i)%meaning)
+      text = text//trim(line)//new_line('a')
+    end do
+  end subroutine deck_help
+
+  logical function is_group(name)
+    character(len=*), intent(in) :: name
+    integer :: i
+    call init_keys()
+    is_group = .false.
+    do i = 1, size(keys)
+      if (keys(i)%group == name) is_group = .true.
+    end do
+  end function is_group
+
+  logical function is_key(group, key)
+    character(len=*), intent(in) :: group, key
+    integer :: i
+    is_key = .false.
+    do i = 1, size(keys)
+      if (keys(i)%group == group .and. keys(i)%key == key) is_key = .true.
+    end do
+  end function is_key
+
+  function keys_of(group) result(list)
+    character(len=*), intent(in) :: group
+    character(len=:), allocatable :: list
+    integer :: i
+    list = ''
+    do i = 1, size(keys)
+      if (keys(i)%group == group) then
+        if (len(list) > 0) list = list//', '
+        list = list//trim(keys(i)%key)
+      end if
+    end do
+  end function keys_of
+
+  ! ------------------------------------------------------------------ reading
+
+  !> Read and validate a deck. status = 0 on success, else message says why.
+  subroutine read_deck(path, deck, status, message)
+    character(len=*), intent(in) :: path
+    type(deck_t), intent(out) :: deck
+    integer, intent(out) :: status
+    character(len=max_message), intent(out) :: message
+    character(len=12) :: groups(max_groups)
+    integer :: ngroups, u, ios
+    logical :: exists
+    character(len=256) :: iom
+
+    call init_keys()
+    status = 0
+    message = ''
+    deck%file = path
+    inquire (file=path, exist=exists)
+    if (.not. exists) then
+      call fail('the deck file does not exist; expected the path of a namelist deck')
+      return
+    end if
+    call load_text(path, deck%text, ios)
+    if (ios /= 0) then
+      call fail('cannot read the deck file; expected a readable text file')
+      return
+    end if
+    call prescan(deck%text, groups, ngroups)
+    if (status /= 0) return
+
+    if (count(groups(1:ngroups) == 'run') /= 1) then
+      call fail('&run: expected exactly one &run group, found '//itoa(count(groups(1:ngroups) == 'run')))
+      return
+    end if
+    if (count(groups(1:ngroups) == 'output') > 1) then
+      call fail('&output: expected at most one &output group')
+      return
+    end if
+    if (count(groups(1:ngroups) == 'numerics') > 1) then
+      call fail('&numerics: expected at most one &numerics group')
+      return
+    end if
+    deck%nmat = count(groups(1:ngroups) == 'material')
+    deck%nregion = count(groups(1:ngroups) == 'region')
+    if (deck%nmat < 1) then
+      call fail('&material: expected at least one &material group')
+      return
+    end if
+
+    open (newunit=u, file=path, status='old', action='read', iostat=ios, iomsg=iom)
+    if (ios /= 0) then
+      call fail('cannot open the deck: '//trim(iom))
+      return
+    end if
+    call read_run_group(u)
+    if (status == 0) call read_output_group(u)
+    if (status == 0) call read_numerics_group(u)
+    if (status == 0) call read_material_groups(u)
+    if (status == 0) call read_region_groups(u)
+    close (u)
+    if (status /= 0) return
+    call check_consistency()
+
+  contains
+
+    subroutine fail(what)
+      character(len=*), intent(in) :: what
+      status = 1
+      message = trim(path)//': '//what
+    end subroutine fail
+
+    !> Lexical scan: every &group and every `key =` inside it, checked
+    !> against the table. Comments (!) and quoted strings are skipped.
+    subroutine prescan(text, groups, ngroups)
+      character(len=*), intent(in) :: text
+      character(len=12), intent(out) :: groups(max_groups)
+      integer, intent(out) :: ngroups
+      integer :: pos, n, start, line, j
+      character(len=1) :: ch, quote
+      character(len=64) :: word, group
+      logical :: in_group
+      n = len(text)
+      pos = 1
+      line = 1
+      ngroups = 0
+      in_group = .false.
+      group = ''
+      do while (pos <= n)
+        ch = text(pos:pos)
+        if (ch == new_line('a')) then
+          line = line + 1
+          pos = pos + 1
+        else if (ch == '!') then
+          do while (pos <= n)
+            if (text(pos:pos) == new_line('a')) exit
+            pos = pos + 1
+          end do
+        else if (ch == '"' .or. ch == "'") then
+          quote = ch
+          pos = pos + 1
+          do while (pos <= n)
+            if (text(pos:pos) == quote) then
+              if (pos < n) then
+                if (text(pos + 1:pos + 1) == quote) then
+                  pos = pos + 2
+                  cycle
+                end if
+              end if
+              exit
+            end if
+            if (text(pos:pos) == new_line('a')) line = line + 1
+            pos = pos + 1
+          end do
+          pos = pos + 1
+        else if (ch == '&' .or. ch == '$') then
+          start = pos + 1
+          pos = start
+          do while (pos <= n)
+            if (.not. is_name_char(text(pos:pos))) exit
+            pos = pos + 1
+          end do
+          word = lower(text(start:pos - 1))
+          if (in_group .and. word /= 'end') then
+            call fail('&'//trim(group)//': the group is not closed by / before &'//trim(word)// &
+                      ' (line '//itoa(line)//'); expected / at the end of every group')
+            return
+          end if
+          if (word == 'end') then
+            in_group = .false.
+            cycle
+          end if
+          if (.not. is_group(trim(word))) then
+            call fail('&'//trim(word)//' (line '//itoa(line)//'): unknown group; expected one of '// &
+                      '&run, &output, &numerics, &material, &region')
+            return
+          end if
+          ngroups = ngroups + 1
+          if (ngroups > max_groups) then
+            call fail('too many groups; expected at most '//itoa(max_groups))
+            return
+          end if
+          groups(ngroups) = word
+          group = word
+          in_group = .true.
+        else if (ch == '/' .and. in_group) then
+          in_group = .false.
+          pos = pos + 1
+        else if (in_group .and. is_name_start(ch)) then
+          start = pos
+          do while (pos <= n)
+            if (.not. is_name_char(text(pos:pos))) exit
+            pos = pos + 1
+          end do
+          word = lower(text(start:pos - 1))
+          ! a key is a name followed by '=' (or by a subscript and then '=')
+          j = pos
+          do while (j <= n)
+            if (text(j:j) /= ' ' .and. text(j:j) /= achar(9)) exit
+            j = j + 1
+          end do
+          if (j <= n) then
+            if (text(j:j) == '(' .or. text(j:j) == '%') then
+              do while (j <= n)
+                if (text(j:j) == '=' .or. text(j:j) == new_line('a')) exit
+                j = j + 1
+              end do
+            end if
+          end if
+          if (j <= n) then
+            if (text(j:j) == '=') then
+              if (.not. is_key(trim(group), trim(word))) then
+                call fail('&'//trim(group)//' (line '//itoa(line)//'): unknown key '''//trim(word)// &
+                          '''; expected one of: '//keys_of(trim(group)))
+                return
+              end if
+            end if
+          end if
+        else
+          pos = pos + 1
+        end if
+      end do
+      if (in_group) then
+        call fail('&'//trim(group)//': the last group is not closed; expected / at its end')
+      end if
+    end subroutine prescan
+
+    subroutine nml_fail(group, ordinal, ios, iom)
+      character(len=*), intent(in) :: group, iom
+      integer, intent(in) :: ordinal, ios
+      character(len=32) :: which
+      which = ''
+      if (ordinal > 0) which = ' #'//itoa(ordinal)
+      if (is_iostat_end(ios)) then
+        call fail('&'//group//trim(which)//': group not found')
+      else
+        call fail('&'//group//trim(which)//': '//trim(iom)//'; expected values of the types listed by sphf --help')
+      end if
+    end subroutine nml_fail
+
+    subroutine read_run_group(u)
+      integer, intent(in) :: u
+      integer :: dim, threads, seed, max_steps, ios
+      real(dp) :: t_end, dt, cfl, domain_lo(3), domain_hi(3)
+      logical :: periodic(3)
+      character(len=128) :: title
+      character(len=256) :: iom
+      namelist /run/ dim, t_end, dt, cfl, threads, seed, max_steps, periodic, domain_lo, domain_hi, title
+      dim = unset_int
+      t_end = unset_real
+      dt = 0.0_dp
+      cfl = 0.2_dp
+      threads = 0
+      seed = 1
+      max_steps = 0
+      periodic = .false.
+      domain_lo = unset_real
+      domain_hi = unset_real
+      title = ''
+      rewind (u)
+      read (u, nml=run, iostat=ios, iomsg=iom)
+      if (ios /= 0) then
+        call nml_fail('run', 0, ios, iom)
+        return
+      end if
+      if (dim == unset_int) then
+        call fail('&run: dim: missing required value; expected 1, 2 or 3')
+      else if (dim < 1 .or. dim > 3) then
+        call fail('&run: dim = '//itoa(dim)//' is out of range; expected 1, 2 or 3')
+      else if (t_end == unset_real) then
+        call fail('&run: t_end: missing required value; expected an end time > 0 in s')
+      else if (.not. positive(t_end)) then
+        call fail('&run: t_end = '//rtoa(t_end)//' is out of range; expected a finite time > 0 in s')
+      else if (.not. (ieee_is_finite(dt) .and. dt >= 0.0_dp)) then
+        call fail('&run: dt = '//rtoa(dt)//' is out of range; expected a time step >= 0 in s (0: CFL)')
+      else if (.not. (ieee_is_finite(cfl) .and. cfl > 0.0_dp .and. cfl <= 1.0_dp)) then
+        call fail('&run: cfl = '//rtoa(cfl)//' is out of range; expected 0 < cfl <= 1')
+      else if (threads < 0 .or. threads > 1024) then
+        call fail('&run: threads = '//itoa(threads)//' is out of range; expected 0 (all cores) to 1024')
+      else if (max_steps < 0) then
+        call fail('&run: max_steps = '//itoa(max_steps)//' is out of range; expected >= 0 (0: no limit)')
+      else if (dim < 3 .and. any(periodic(dim + 1:3))) then
+        call fail('&run: periodic: an axis beyond dim is periodic; expected '//itoa(dim)//' values')
+      end if
+      if (status /= 0) return
+      deck%dim = dim
+      deck%t_end = t_end
+      deck%dt = dt
+      deck%cfl = cfl
+      deck%threads = threads
+      deck%seed = seed
+      deck%max_steps = max_steps
+      deck%periodic = periodic
+      deck%title = title
+      deck%has_domain = any(domain_lo(1:dim) /= unset_real) .or. any(domain_hi(1:dim) /= unset_real)
+      if (deck%has_domain) then
+        if (any(domain_lo(1:dim) == unset_real) .or. any(domain_hi(1:dim) == unset_real)) then
+          call fail('&run: domain_lo/domain_hi: only part of the box is given; expected '//itoa(dim)// &
+                    ' values in each')
+        else if (.not. all(ieee_is_finite(domain_lo(1:dim)) .and. ieee_is_finite(domain_hi(1:dim)))) then
+          call fail('&run: domain_lo/domain_hi: expected finite coordinates in m')
+        else if (any(domain_hi(1:dim) <= domain_lo(1:dim))) then
+          call fail('&run: domain_hi: expected domain_hi > domain_lo on every axis')
+        end if
+        deck%domain_lo = 0.0_dp
+        deck%domain_hi = 0.0_dp
+        deck%domain_lo(1:dim) = domain_lo(1:dim)
+        deck%domain_hi(1:dim) = domain_hi(1:dim)
+      else if (any(periodic)) then
+        call fail('&run: domain_lo: missing; expected domain_lo and domain_hi on a periodic axis')
+      end if
+    end subroutine read_run_group
+
+    subroutine read_output_group(u)
+      integer, intent(in) :: u
+      character(len=512) :: path
+      real(dp) :: interval, progress
+      integer :: diag_every, ios
+      logical :: xdmf
+      character(len=256) :: iom
+      namelist /output/ path, interval, diag_every, progress, xdmf
+      path = 'run.h5'
+      interval = 0.0_dp
+      diag_every = 1
+      progress = 2.0_dp
+      xdmf = .true.
+      if (count(groups(1:ngroups) == 'output') == 1) then
+        rewind (u)
+        read (u, nml=output, iostat=ios, iomsg=iom)
+        if (ios /= 0) then
+          call nml_fail('output', 0, ios, iom)
+          return
+        end if
+      end if
+      if (len_trim(path) == 0) then
+        call fail('&output: path is empty; expected a file name')
+      else if (.not. (ieee_is_finite(interval) .and. interval >= 0.0_dp)) then
+        call fail('&output: interval = '//rtoa(interval)//' is out of range; expected a time >= 0 in s')
+      else if (diag_every < 1) then
+        call fail('&output: diag_every = '//itoa(diag_every)//' is out of range; expected >= 1')
+      else if (.not. (ieee_is_finite(progress) .and. progress >= 0.0_dp)) then
+        call fail('&output: progress = '//rtoa(progress)//' is out of range; expected seconds >= 0')
+      end if
+      deck%output_path = path
+      deck%output_interval = interval
+      if (interval == 0.0_dp) deck%output_interval = deck%t_end / 10.0_dp
+      deck%diag_every = diag_every
+      deck%progress_seconds = progress
+      deck%xdmf = xdmf
+    end subroutine read_output_group
+
+    subroutine read_numerics_group(u)
+      integer, intent(in) :: u
+      real(dp) :: alpha, beta, eps_phi, h_max
+      character(len=16) :: continuity
+      integer :: ios
+      character(len=256) :: iom
+      namelist /numerics/ alpha, beta, eps_phi, h_max, continuity
+      alpha = 1.0_dp
+      beta = 2.0_dp
+      eps_phi = 0.1_dp
+      h_max = 0.0_dp
+      continuity = 'standard'
+      if (count(groups(1:ngroups) == 'numerics') == 1) then
+        rewind (u)
+        read (u, nml=numerics, iostat=ios, iomsg=iom)
+        if (ios /= 0) then
+          call nml_fail('numerics', 0, ios, iom)
+          return
+        end if
+      end if
+      if (.not. (ieee_is_finite(alpha) .and. alpha >= 0.0_dp .and. alpha <= 100.0_dp)) then
+        call fail('&numerics: alpha = '//rtoa(alpha)//' is out of range; expected 0 <= alpha <= 100')
+      else if (.not. (ieee_is_finite(beta) .and. beta >= 0.0_dp .and. beta <= 100.0_dp)) then
+        call fail('&numerics: beta = '//rtoa(beta)//' is out of range; expected 0 <= beta <= 100')
+      else if (.not. (ieee_is_finite(eps_phi) .and. eps_phi > 0.0_dp .and. eps_phi <= 1.0_dp)) then
+        call fail('&numerics: eps_phi = '//rtoa(eps_phi)//' is out of range; expected 0 < eps_phi <= 1')
+      else if (.not. (ieee_is_finite(h_max) .and. h_max >= 0.0_dp)) then
+        call fail('&numerics: h_max = '//rtoa(h_max)//' is out of range; expected a length >= 0 in m (0: none)')
+      else if (lower(continuity) /= 'standard') then
+        call fail("&numerics: continuity = '"//trim(continuity)//"' is not known; expected 'standard'")
+      end if
+      deck%alpha = alpha
+      deck%beta = beta
+      deck%eps_phi = eps_phi
+      deck%h_max = h_max
+      deck%continuity = lower(continuity)
+    end subroutine read_numerics_group
+
+    subroutine read_material_groups(u)
+      integer, intent(in) :: u
+      character(len=32) :: name, model
+      real(dp) :: rho0, gamma
+      integer :: ios, m, j
+      character(len=256) :: iom
+      character(len=8) :: tag
+      namelist /material/ name, model, rho0, gamma
+      allocate (deck%materials(deck%nmat))
+      rewind (u)
+      do m = 1, deck%nmat
+        tag = ' #'//itoa(m)
+        name = ''
+        model = ''
+        rho0 = unset_real
+        gamma = unset_real
+        read (u, nml=material, iostat=ios, iomsg=iom)
+        if (ios /= 0) then
+          call nml_fail('material', m, ios, iom)
+          return
+        end if
+        if (len_trim(name) == 0) then
+          call fail('&material'//trim(tag)//': name: missing required value; expected a unique name')
+          return
+        end if
+        tag = trim(tag)//' ('//trim(name)//')'
+        do j = 1, m - 1
+          if (lower(deck%materials(j)%name) == lower(name)) then
+            call fail('&material'//trim(tag)//': name: '''//trim(name)//''' is used twice; expected unique names')
+            return
+          end if
+        end do
+        if (len_trim(model) == 0) then
+          call fail('&material'//trim(tag)//': model: missing required value; expected ''ideal_gas''')
+          return
+        end if
+        if (model_id(lower(model)) == 0) then
+          call fail('&material'//trim(tag)//': model = '''//trim(model)//''' is not known; expected ''ideal_gas''')
+          return
+        end if
+        if (rho0 /= unset_real .and. .not. positive(rho0)) then
+          call fail('&material'//trim(tag)//': rho0 = '//rtoa(rho0)//' is out of range; expected a density > 0 in kg/m3')
+          return
+        end if
+        deck%materials(m)%name = name
+        deck%materials(m)%model = model_id(lower(model))
+        deck%materials(m)%rho0 = rho0
+        select case (lower(model))
+        case ('ideal_gas')
+          if (gamma == unset_real) then
+            call fail('&material'//trim(tag)//': gamma: missing required value; expected a ratio of specific heats > 1')
+            return
+          end if
+          if (.not. (ieee_is_finite(gamma) .and. gamma > 1.0_dp .and. gamma < 100.0_dp)) then
+            call fail('&material'//trim(tag)//': gamma = '//rtoa(gamma)//' is out of range; expected 1 < gamma < 100')
+            return
+          end if
+          deck%materials(m)%gamma = gamma
+        end select
+      end do
+    end subroutine read_material_groups
+
+    subroutine read_region_groups(u)
+      integer, intent(in) :: u
+      character(len=16) :: shape
+      character(len=32) :: material
+      real(dp) :: lo(3), hi(3), spacing, rho, p, e, v(3), h_factor, jitter, nper
+      integer :: ios, r, m, a, dim
+      character(len=256) :: iom
+      character(len=8) :: tag
+      namelist /region/ shape, lo, hi, material, spacing, rho, p, e, v, h_factor, jitter
+      dim = deck%dim
+      allocate (deck%regions(deck%nregion))
+      rewind (u)
+      do r = 1, deck%nregion
+        tag = ' #'//itoa(r)
+        shape = 'box'
+        material = ''
+        lo = unset_real
+        hi = unset_real
+        spacing = unset_real
+        rho = unset_real
+        p = unset_real
+        e = unset_real
+        v = 0.0_dp
+        h_factor = 1.5_dp
+        jitter = 0.0_dp
+        read (u, nml=region, iostat=ios, iomsg=iom)
+        if (ios /= 0) then
+          call nml_fail('region', r, ios, iom)
+          return
+        end if
+        if (lower(shape) /= 'box') then
+          call fail('&region'//trim(tag)//': shape = '''//trim(shape)//''' is not known; expected ''box''')
+          return
+        end if
+        if (any(lo(1:dim) == unset_real)) then
+          call fail('&region'//trim(tag)//': lo: missing required value; expected '//itoa(dim)//' coordinates in m')
+          return
+        end if
+        if (any(hi(1:dim) == unset_real)) then
+          call fail('&region'//trim(tag)//': hi: missing required value; expected '//itoa(dim)//' coordinates in m')
+          return
+        end if
+        if (.not. all(ieee_is_finite(lo(1:dim)) .and. ieee_is_finite(hi(1:dim)))) then
+          call fail('&region'//trim(tag)//': lo/hi: expected finite coordinates in m')
+          return
+        end if
+        if (any(hi(1:dim) <= lo(1:dim))) then
+          call fail('&region'//trim(tag)//': hi: the box is empty; expected hi > lo on every axis')
+          return
+        end if
+        if (len_trim(material) == 0) then
+          call fail('&region'//trim(tag)//': material: missing required value; expected the name of a &material')
+          return
+        end if
+        m = 0
+        do a = 1, deck%nmat
+          if (lower(deck%materials(a)%name) == lower(material)) m = a
+        end do
+        if (m == 0) then
+          call fail('&region'//trim(tag)//': material = '''//trim(material)// &
+                    ''' is not defined; expected the name of a &material')
+          return
+        end if
+        if (spacing == unset_real) then
+          call fail('&region'//trim(tag)//': spacing: missing required value; expected a length > 0 in m')
+          return
+        end if
+        if (.not. positive(spacing)) then
+          call fail('&region'//trim(tag)//': spacing = '//rtoa(spacing)//' is out of range; expected a length > 0 in m')
+          return
+        end if
+        nper = 1.0_dp
+        do a = 1, dim
+          nper = nper * max(1.0_dp, anint((hi(a) - lo(a)) / spacing))
+        end do
+        if (nper > 2.0e9_dp) then
+          call fail('&region'//trim(tag)//': spacing = '//rtoa(spacing)//' gives '//rtoa(nper)// &
+                    ' particles; expected at most 2e9 per region')
+          return
+        end if
+        if (rho == unset_real) rho = deck%materials(m)%rho0
+        if (rho == unset_real) then
+          call fail('&region'//trim(tag)//': rho: missing; expected a density > 0 in kg/m3 here or rho0 in &material')
+          return
+        end if
+        if (.not. positive(rho)) then
+          call fail('&region'//trim(tag)//': rho = '//rtoa(rho)//' is out of range; expected a density > 0 in kg/m3')
+          return
+        end if
+        if (p /= unset_real .and. e /= unset_real) then
+          call fail('&region'//trim(tag)//': p and e are both given; expected one of them')
+          return
+        end if
+        if (p == unset_real .and. e == unset_real) then
+          call fail('&region'//trim(tag)//': p: missing; expected an initial pressure p in Pa or energy e in J/kg')
+          return
+        end if
+        if (p /= unset_real) then
+          if (.not. (ieee_is_finite(p) .and. p >= 0.0_dp)) then
+            call fail('&region'//trim(tag)//': p = '//rtoa(p)//' is out of range; expected a pressure >= 0 in Pa')
+            return
+          end if
+          e = p / ((deck%materials(m)%gamma - 1.0_dp) * rho)
+        else if (.not. (ieee_is_finite(e) .and. e >= 0.0_dp)) then
+          call fail('&region'//trim(tag)//': e = '//rtoa(e)//' is out of range; expected an energy >= 0 in J/kg')
+          return
+        end if
+        if (.not. all(ieee_is_finite(v(1:dim)))) then
+          call fail('&region'//trim(tag)//': v: expected finite velocities in m/s')
+          return
+        end if
+        if (.not. (ieee_is_finite(h_factor) .and. h_factor >= 0.5_dp .and. h_factor <= 4.0_dp)) then
+          call fail('&region'//trim(tag)//': h_factor = '//rtoa(h_factor)//' is out of range; expected 0.5 to 4')
+          return
+        end if
+        if (.not. (ieee_is_finite(jitter) .and. jitter >= 0.0_dp .and. jitter < 0.5_dp)) then
+          call fail('&region'//trim(tag)//': jitter = '//rtoa(jitter)//' is out of range; expected 0 <= jitter < 0.5')
+          return
+        end if
+        deck%regions(r)%shape = lower(shape)
+        deck%regions(r)%lo = 0.0_dp
+        deck%regions(r)%hi = 0.0_dp
+        deck%regions(r)%lo(1:dim) = lo(1:dim)
+        deck%regions(r)%hi(1:dim) = hi(1:dim)
+        deck%regions(r)%material = m
+        deck%regions(r)%spacing = spacing
+        deck%regions(r)%rho = rho
+        deck%regions(r)%e = e
+        deck%regions(r)%v = 0.0_dp
+        deck%regions(r)%v(1:dim) = v(1:dim)
+        deck%regions(r)%h_factor = h_factor
+        deck%regions(r)%jitter = jitter
+      end do
+    end subroutine read_region_groups
+
+    !> Checks that need more than one group.
+    subroutine check_consistency()
+      integer :: r, s, a, dim
+      real(dp) :: overlap
+      character(len=8) :: tag
+      dim = deck%dim
+      do r = 1, deck%nregion
+        tag = ' #'//itoa(r)
+        do s = 1, r - 1
+          overlap = 1.0_dp
+          do a = 1, dim
+            overlap = overlap * max(0.0_dp, min(deck%regions(r)%hi(a), deck%regions(s)%hi(a)) &
+                                    - max(deck%regions(r)%lo(a), deck%regions(s)%lo(a)))
+          end do
+          if (overlap > 0.0_dp) then
+            call fail('&region'//trim(tag)//': lo/hi: the box overlaps &region #'//itoa(s)// &
+                      '; expected disjoint regions')
+            return
+          end if
+        end do
+        if (deck%has_domain) then
+          do a = 1, dim
+            if (deck%regions(r)%lo(a) < deck%domain_lo(a) - 1.0e-12_dp * abs(deck%domain_lo(a)) .or. &
+                deck%regions(r)%hi(a) > deck%domain_hi(a) + 1.0e-12_dp * abs(deck%domain_hi(a))) then
+              call fail('&region'//trim(tag)//': lo/hi: the box leaves the domain of &run; expected it inside '// &
+                        'domain_lo..domain_hi')
+              return
+            end if
+          end do
+        end if
+      end do
+      if (deck%dt > 0.0_dp .and. deck%dt > deck%t_end) then
+        call fail('&run: dt = '//rtoa(deck%dt)//' is out of range; expected dt <= t_end = '//rtoa(deck%t_end))
+      end if
+    end subroutine check_consistency
+
+  end subroutine read_deck
+
+  ! ------------------------------------------------------------------ helpers
+
+  logical function positive(x)
+    real(dp), intent(in) :: x
+    positive = ieee_is_finite(x) .and. x > 0.0_dp
+  end function positive
+
+  subroutine load_text(path, text, ios)
+    character(len=*), intent(in) :: path
+    character(len=:), allocatable, intent(out) :: text
+    integer, intent(out) :: ios
+    integer :: u, nbytes
+    open (newunit=u, file=path, access='stream', form='unformatted', status='old', action='read', iostat=ios)
+    if (ios /= 0) return
+    inquire (unit=u, size=nbytes)
+    if (nbytes < 0 .or. nbytes > 16 * 1024 * 1024) then
+      ios = 1
+      close (u)
+      return
+    end if
+    allocate (character(len=nbytes) :: text)
+    if (nbytes > 0) read (u, iostat=ios) text
+    close (u)
+  end subroutine load_text
+
+  pure logical function is_name_start(ch)
+    character(len=1), intent(in) :: ch
+    is_name_start = (ch >= 'a' .and. ch <= 'z') .or. (ch >= 'A' .and. ch <= 'Z')
+  end function is_name_start
+
+  pure logical function is_name_char(ch)
+    character(len=1), intent(in) :: ch
+    is_name_char = is_name_start(ch) .or. (ch >= '0' .and. ch <= '9') .or. ch == '_'
+  end function is_name_char
+
+  pure function lower(s) result(t)
+    character(len=*), intent(in) :: s
+    character(len=len(s)) :: t
+    integer :: i
+    t = s
+    do i = 1, len(s)
+      if (s(i:i) >= 'A' .and. s(i:i) <= 'Z') t(i:i) = achar(iachar(s(i:i)) + 32)
+    end do
+  end function lower
+
+  function itoa(i) result(s)
+    integer, intent(in) :: i
+    character(len=:), allocatable :: s
+    character(len=24) :: buf
+    write (buf, '(i0)') i
+    s = trim(buf)
+  end function itoa
+
+  function rtoa(x) result(s)
+    real(dp), intent(in) :: x
+    character(len=:), allocatable :: s
+    character(len=32) :: buf
+    write (buf, '(g0.6)') x
+    s = trim(adjustl(buf))
+  end function rtoa
+
+end module sph_deck

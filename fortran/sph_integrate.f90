@@ -1,0 +1,87 @@
+!> Leapfrog time integration (eq. 16-19) in the predictor form of Liu & Liu,
+!> generalised to a variable step, and the CFL limit (eq. 20).
+!>
+!> A quantity q (v, rho, e, h) lives at half steps, x at integer steps:
+!>   predict:  q_n       = q_{n-1/2} + dt_{n-1}/2 * (dq/dt)_{n-1}
+!>   correct:  q_{n+1/2} = q_{n-1/2} + (dt_{n-1} + dt_n)/2 * (dq/dt)_n
+!>   drift:    x_{n+1}   = x_n + dt_n * v_{n+1/2}
+!> With dt_{-1} = 0 the first step is the usual half-step start, and with a fixed
+!> dt the scheme is exactly eq. 16-19.
+module sph_integrate
+  use sph_kinds, only: dp, ip
+  implicit none
+  private
+  public :: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
+
+contains
+
+  !> Save q_{n-1/2} into q_half and predict q to time n.
+  subroutine leapfrog_predict(m, q, q_half, dq, dt_prev, nthreads)
+    integer, intent(in) :: m, nthreads
+    real(dp), intent(inout) :: q(m)
+    real(dp), intent(out) :: q_half(m)
+    real(dp), intent(in) :: dq(m), dt_prev
+    integer :: i
+    !$omp parallel do num_threads(nthreads) schedule(static)
+    do i = 1, m
+      q_half(i) = q(i)
+      q(i) = q(i) + 0.5_dp * dt_prev * dq(i)
+    end do
+    !$omp end parallel do
+  end subroutine leapfrog_predict
+
+  !> q_{n+1/2} = q_{n-1/2} + (dt_prev + dt)/2 * dq.
+  subroutine leapfrog_correct(m, q, q_half, dq, dt_prev, dt, nthreads)
+    integer, intent(in) :: m, nthreads
+    real(dp), intent(out) :: q(m)
+    real(dp), intent(in) :: q_half(m), dq(m), dt_prev, dt
+    integer :: i
+    real(dp) :: w
+    w = 0.5_dp * (dt_prev + dt)
+    !$omp parallel do num_threads(nthreads) schedule(static)
+    do i = 1, m
+      q(i) = q_half(i) + w * dq(i)
+    end do
+    !$omp end parallel do
+  end subroutine leapfrog_correct
+
+  !> x_{n+1} = x_n + dt v_{n+1/2}, wrapped into [lo, lo + lper) on periodic axes.
+  subroutine leapfrog_drift(dim, n, x, v, dt, lo, lper, nthreads)
+    integer, intent(in) :: dim, n, nthreads
+    real(dp), intent(inout) :: x(dim, n)
+    real(dp), intent(in) :: v(dim, n), dt, lo(3), lper(3)
+    integer :: i, a
+    !$omp parallel do num_threads(nthreads) schedule(static) private(a)
+    do i = 1, n
+      do a = 1, dim
+        x(a, i) = x(a, i) + dt * v(a, i)
+        if (lper(a) > 0.0_dp) x(a, i) = lo(a) + modulo(x(a, i) - lo(a), lper(a))
+      end do
+    end do
+    !$omp end parallel do
+  end subroutine leapfrog_drift
+
+  !> dt = C min_i h_i / (c_i + |v_i| + 1.2 (alpha c_i + beta phimax_i)).
+  !> imin is the particle that sets it (a minimum is exact, so thread-independent).
+  subroutine cfl_time_step(dim, n, h, c, v, phimax, alpha, beta, courant, dt, imin)
+    integer, intent(in) :: dim, n
+    real(dp), intent(in) :: h(n), c(n), v(dim, n), phimax(n), alpha, beta, courant
+    real(dp), intent(out) :: dt
+    integer, intent(out) :: imin
+    integer :: i
+    real(dp) :: s, dti
+    dt = huge(1.0_dp)
+    imin = 0
+    do i = 1, n
+      s = c(i) + sqrt(sum(v(:, i)**2)) + 1.2_dp * (alpha * c(i) + beta * phimax(i))
+      if (s > 0.0_dp) then
+        dti = courant * h(i) / s
+        if (dti < dt) then
+          dt = dti
+          imin = i
+        end if
+      end if
+    end do
+  end subroutine cfl_time_step
+
+end module sph_integrate

@@ -1,0 +1,80 @@
+!> The particle state as a structure of arrays.
+!>
+!> Between steps v, rho, e, h hold the leapfrog half-step values (n+1/2) and x
+!> the integer-step position (n+1); inside a step they are predicted to time n.
+module sph_particles
+  use sph_kinds, only: dp, ip
+  implicit none
+  private
+  public :: particle_set, particles_allocate, particles_permute
+
+  type :: particle_set
+    integer :: dim = 0
+    integer :: n = 0
+    real(dp), allocatable :: x(:, :), v(:, :)
+    real(dp), allocatable :: rho(:), e(:), h(:), mass(:)
+    real(dp), allocatable :: p(:), c(:)              !< from the EOS at time n
+    integer(ip), allocatable :: mat(:), id(:)        !< material index; input order
+    real(dp), allocatable :: dv(:, :), drho(:), de(:), dh(:)   !< rates at time n
+    real(dp), allocatable :: v_half(:, :), rho_half(:), e_half(:), h_half(:)
+    real(dp), allocatable :: phimax(:)               !< max |phi_ij| of the viscosity, for the CFL
+    real(dp), allocatable :: work(:)                 !< scratch for permutations
+    integer(ip), allocatable :: iwork(:)
+  end type particle_set
+
+contains
+
+  subroutine particles_allocate(ps, dim, n)
+    type(particle_set), intent(inout) :: ps
+    integer, intent(in) :: dim, n
+    ps%dim = dim
+    ps%n = n
+    allocate (ps%x(dim, n), ps%v(dim, n), source=0.0_dp)
+    allocate (ps%rho(n), ps%e(n), ps%h(n), ps%mass(n), ps%p(n), ps%c(n), source=0.0_dp)
+    allocate (ps%mat(n), ps%id(n), source=0_ip)
+    allocate (ps%dv(dim, n), ps%drho(n), ps%de(n), ps%dh(n), source=0.0_dp)
+    allocate (ps%v_half(dim, n), ps%rho_half(n), ps%e_half(n), ps%h_half(n), source=0.0_dp)
+    allocate (ps%phimax(n), ps%work(n), source=0.0_dp)
+    allocate (ps%iwork(n), source=0_ip)
+  end subroutine particles_allocate
+
+  !> Reorder the persistent state by perm (new index -> old index).
+  !> p, c, phimax and the half-step scratch are recomputed each step and not moved.
+  subroutine particles_permute(ps, perm)
+    type(particle_set), intent(inout) :: ps
+    integer(ip), intent(in) :: perm(:)
+    integer :: a
+    do a = 1, ps%dim
+      call permute_real(ps%x(a, :))
+      call permute_real(ps%v(a, :))
+      call permute_real(ps%dv(a, :))
+    end do
+    call permute_real(ps%rho)
+    call permute_real(ps%e)
+    call permute_real(ps%h)
+    call permute_real(ps%mass)
+    call permute_real(ps%drho)
+    call permute_real(ps%de)
+    call permute_real(ps%dh)
+    call permute_int(ps%mat)
+    call permute_int(ps%id)
+  contains
+    subroutine permute_real(a)
+      real(dp), intent(inout) :: a(:)
+      integer :: i
+      do i = 1, ps%n
+        ps%work(i) = a(perm(i))
+      end do
+      a = ps%work
+    end subroutine permute_real
+    subroutine permute_int(a)
+      integer(ip), intent(inout) :: a(:)
+      integer :: i
+      do i = 1, ps%n
+        ps%iwork(i) = a(perm(i))
+      end do
+      a = ps%iwork
+    end subroutine permute_int
+  end subroutine particles_permute
+
+end module sph_particles

@@ -1,0 +1,308 @@
+!> The driver: a run's whole state and the main step, which follows the
+!> paper's flowchart (Fig. 4) one phase per line of single_step.
+module sph_simulation
+  use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
+  use omp_lib, only: omp_get_num_procs, omp_get_wtime
+  use sph_kinds, only: dp, ip, i8
+  use sph_deck, only: deck_t, max_message
+  use sph_particles, only: particle_set, particles_permute
+  use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
+  use sph_materials, only: materials_eos
+  use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate
+  use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
+  use sph_scene, only: scene_fill, scene_count
+  use sph_diagnostics, only: energy_sums, phase_timers, timer_start, timer_stop, phase_names, nphase, &
+                             ph_neighbours, ph_eos, ph_continuity, ph_momentum, ph_integrate, ph_output
+  use sph_io, only: io_file, io_create, io_write_frame, io_add_diagnostics, io_close, io_set_real, ndiag
+  implicit none
+  private
+  public :: simulation, simulation_init, simulation_advance, simulation_finish, single_step
+
+  type :: simulation
+    type(deck_t) :: deck
+    type(particle_set) :: ps
+    type(neighbour_list) :: nl
+    type(io_file) :: out
+    type(phase_timers) :: timers
+    integer :: nthreads = 1
+    integer :: step = 0
+    real(dp) :: t = 0.0_dp
+    real(dp) :: dt = 0.0_dp, dt_prev = 0.0_dp, dt_cfl = 0.0_dp
+    real(dp) :: next_frame = 0.0_dp
+    real(dp) :: lper(3) = 0.0_dp, box_lo(3) = 0.0_dp
+    logical :: done = .false.
+    logical :: write_output = .true.
+    ! energy bookkeeping
+    real(dp) :: kinetic = 0.0_dp, internal = 0.0_dp, potential = 0.0_dp
+    real(dp) :: chemical = 0.0_dp, wall_work = 0.0_dp
+    real(dp) :: total0 = 0.0_dp, energy_error = 0.0_dp, max_abs_energy_error = 0.0_dp
+    real(dp) :: momentum(3) = 0.0_dp, pmax = 0.0_dp
+    ! counters
+    integer :: n_pressure_floor = 0        !< particles at the pressure floor this step
+    integer(i8) :: n_h_capped = 0          !< particle-steps whose h was capped by h_max
+    integer :: n_dt_over_cfl = 0           !< steps whose fixed dt exceeded the CFL limit
+    integer(i8) :: particle_steps = 0
+    real(dp) :: wall_start = 0.0_dp
+  end type simulation
+
+contains
+
+  !> Build the scene of a validated deck, open the output. threads <= 0 takes
+  !> the deck's value (0 there: every core).
+  subroutine simulation_init(sim, deck, threads, status, message)
+    type(simulation), intent(inout) :: sim
+    type(deck_t), intent(in) :: deck
+    integer, intent(in) :: threads
+    integer, intent(out) :: status
+    character(len=max_message), intent(out) :: message
+    integer :: a
+
+    status = 0
+    message = ''
+    sim%deck = deck
+    sim%nthreads = threads
+    if (sim%nthreads <= 0) sim%nthreads = deck%threads
+    if (sim%nthreads <= 0) sim%nthreads = omp_get_num_procs()
+    if (deck%nregion < 1) then
+      status = 1
+      message = trim(deck%file)//': &region: expected at least one &region group'
+      return
+    end if
+    call scene_fill(deck, sim%ps)
+    sim%lper = 0.0_dp
+    sim%box_lo = deck%domain_lo
+    do a = 1, deck%dim
+      if (deck%periodic(a)) sim%lper(a) = deck%domain_hi(a) - deck%domain_lo(a)
+    end do
+    sim%t = 0.0_dp
+    sim%step = 0
+    sim%dt_prev = 0.0_dp
+    sim%next_frame = 0.0_dp
+    sim%done = .false.
+    sim%wall_start = omp_get_wtime()
+    if (sim%write_output) then
+      call io_create(sim%out, trim(deck%output_path), deck%xdmf, deck%dim, sim%ps%n, deck%text, &
+                     trim(deck%title), status, message)
+    end if
+  end subroutine simulation_init
+
+  !> Advance by up to max_steps steps (0: no limit) or max_seconds of wall time
+  !> (0: no limit), stopping at the end of the run.
+  subroutine simulation_advance(sim, max_steps, max_seconds, status, message)
+    type(simulation), intent(inout) :: sim
+    integer, intent(in) :: max_steps
+    real(dp), intent(in) :: max_seconds
+    integer, intent(out) :: status
+    character(len=max_message), intent(out) :: message
+    integer :: k
+    real(dp) :: t0
+    status = 0
+    message = ''
+    t0 = omp_get_wtime()
+    k = 0
+    do while (.not. sim%done)
+      call single_step(sim, status, message)
+      if (status /= 0) return
+      k = k + 1
+      if (max_steps > 0 .and. k >= max_steps) exit
+      if (max_seconds > 0.0_dp .and. omp_get_wtime() - t0 >= max_seconds) exit
+    end do
+  end subroutine simulation_advance
+
+  !> One step: rates at time n, then the leapfrog update to n+1 (Fig. 4).
+  subroutine single_step(sim, status, message)
+    type(simulation), intent(inout) :: sim
+    integer, intent(out) :: status
+    character(len=max_message), intent(out) :: message
+    integer :: imin
+
+    status = 0
+    message = ''
+    associate (ps => sim%ps, d => sim%deck, nt => sim%nthreads)
+      call timer_start(sim%timers)
+
+      ! search neighbours (particles reordered by cell)
+      call find_neighbours(sim, status, message)
+      if (status /= 0) return
+      call timer_stop(sim%timers, ph_neighbours)
+
+      ! predict v, rho, e, h to time n
+      call leapfrog_predict(ps%dim * ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, nt)
+      call leapfrog_predict(ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, nt)
+      call leapfrog_predict(ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, nt)
+      call leapfrog_predict(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, nt)
+      call timer_stop(sim%timers, ph_integrate)
+
+      ! equation of state
+      call materials_eos(d%nmat, d%materials, ps%n, ps%mat, ps%rho, ps%e, ps%p, ps%c, sim%n_pressure_floor, nt)
+      call timer_stop(sim%timers, ph_eos)
+
+      ! mass: continuity, eq. 8a
+      call continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%h, sim%lper, sim%nl%start, sim%nl%list, &
+                           ps%drho, nt)
+      call smoothing_length_rate(ps%dim, ps%n, ps%h, ps%rho, ps%drho, ps%dh)
+      call timer_stop(sim%timers, ph_continuity)
+
+      ! momentum and energy with artificial viscosity, eq. 8b, 8c, 14
+      call gas_momentum_energy_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%p, ps%c, ps%h, sim%lper, &
+                                    d%alpha, d%beta, d%eps_phi, sim%nl%start, sim%nl%list, ps%dv, ps%de, &
+                                    ps%phimax, nt)
+      call timer_stop(sim%timers, ph_momentum)
+
+      ! diagnostics and output at time n
+      call record(sim)
+      if (.not. ieee_is_finite(sim%kinetic + sim%internal)) then
+        status = 3
+        message = 'non-finite energy at step '//itoa(sim%step)//'; the run has become unstable'
+        return
+      end if
+      call timer_stop(sim%timers, ph_output)
+      if (sim%done) return
+
+      ! time step: CFL (eq. 20) or fixed, landing exactly on frames and t_end
+      call cfl_time_step(ps%dim, ps%n, ps%h, ps%c, ps%v, ps%phimax, d%alpha, d%beta, d%cfl, sim%dt_cfl, imin)
+      if (d%dt > 0.0_dp) then
+        sim%dt = d%dt
+        if (sim%dt > sim%dt_cfl) then
+          if (sim%step == 0 .and. sim%dt > sim%dt_cfl / d%cfl) then
+            status = 2
+            message = trim(d%file)//': &run: dt = '//rtoa(d%dt)//' is far above the stability limit '// &
+                      rtoa(sim%dt_cfl / d%cfl)//' s (CFL number 1 at t = 0); expected dt <= '//rtoa(sim%dt_cfl)
+            return
+          end if
+          sim%n_dt_over_cfl = sim%n_dt_over_cfl + 1
+        end if
+      else
+        sim%dt = sim%dt_cfl
+      end if
+      call land_on_events(sim)
+
+      ! leapfrog update to n+1/2 (v, rho, e, h) and n+1 (x)
+      call leapfrog_correct(ps%dim * ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, sim%dt, nt)
+      call leapfrog_correct(ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, sim%dt, nt)
+      call leapfrog_correct(ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, sim%dt, nt)
+      call leapfrog_correct(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, sim%dt, nt)
+      if (d%h_max > 0.0_dp) then
+        sim%n_h_capped = sim%n_h_capped + count(ps%h > d%h_max)
+        ps%h = min(ps%h, d%h_max)
+      end if
+      call leapfrog_drift(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, nt)
+      call timer_stop(sim%timers, ph_integrate)
+
+      sim%t = sim%t + sim%dt
+      sim%dt_prev = sim%dt
+      sim%step = sim%step + 1
+      sim%particle_steps = sim%particle_steps + ps%n
+    end associate
+  end subroutine single_step
+
+  !> Sort by cell and build the list for the h that the predictor will give.
+  subroutine find_neighbours(sim, status, message)
+    type(simulation), intent(inout) :: sim
+    integer, intent(out) :: status
+    character(len=max_message), intent(out) :: message
+    real(dp) :: grow
+    associate (ps => sim%ps)
+      ! the cell size must cover the predicted h, which may have grown
+      grow = max(1.0_dp, maxval(1.0_dp + 0.5_dp * sim%dt_prev * ps%dh / ps%h)) * (1.0_dp + 1.0e-9_dp)
+      call neighbours_sort(sim%nl, ps%dim, ps%n, ps%x, ps%h, sim%deck%periodic, sim%deck%domain_lo, &
+                           sim%deck%domain_hi, grow, sim%nthreads, status)
+      if (status == 1) then
+        message = 'step '//itoa(sim%step)//': the kernel support 2h reached half the periodic box; '// &
+                  'expected a box longer than 4 h_max on every periodic axis (&run domain_lo/domain_hi)'
+        return
+      else if (status /= 0) then
+        message = 'step '//itoa(sim%step)//': a position or smoothing length is not finite'
+        return
+      end if
+      call particles_permute(ps, sim%nl%perm)
+      ! list for the predicted h (exact criterion r < h_i + h_j)
+      ps%h_half = ps%h + 0.5_dp * sim%dt_prev * ps%dh
+      call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads)
+    end associate
+  end subroutine find_neighbours
+
+  !> Shorten dt so that frames and t_end fall exactly on a step.
+  subroutine land_on_events(sim)
+    type(simulation), intent(inout) :: sim
+    real(dp) :: target, remaining
+    target = min(sim%next_frame, sim%deck%t_end)
+    remaining = target - sim%t
+    if (remaining <= sim%dt * (1.0_dp + 1.0e-6_dp)) then
+      sim%dt = remaining
+    else if (sim%deck%dt <= 0.0_dp .and. remaining < 2.0_dp * sim%dt) then
+      sim%dt = 0.5_dp * remaining    ! two even steps rather than a sliver
+    end if
+  end subroutine land_on_events
+
+  !> Energies at time n, a diagnostics row, a frame when one is due, and the stop test.
+  subroutine record(sim)
+    type(simulation), intent(inout) :: sim
+    real(dp) :: row(ndiag), total, scale
+    logical :: at_end, frame_due
+    associate (ps => sim%ps)
+      call energy_sums(ps%dim, ps%n, ps%mass, ps%v, ps%e, ps%x, ps%p, 0.0_dp, sim%kinetic, sim%internal, &
+                       sim%potential, sim%momentum, sim%pmax)
+      total = sim%kinetic + sim%internal + sim%potential - sim%chemical - sim%wall_work
+      if (sim%step == 0) sim%total0 = total
+      scale = max(abs(sim%total0), sim%kinetic + sim%internal, tiny(1.0_dp))
+      sim%energy_error = (total - sim%total0) / scale
+      sim%max_abs_energy_error = max(sim%max_abs_energy_error, abs(sim%energy_error))
+      at_end = sim%t >= sim%deck%t_end * (1.0_dp - 1.0e-12_dp)
+      if (sim%deck%max_steps > 0) at_end = at_end .or. sim%step >= sim%deck%max_steps
+      frame_due = sim%t >= sim%next_frame - 1.0e-9_dp * max(sim%dt_prev, tiny(1.0_dp)) .or. at_end
+      if (mod(sim%step, sim%deck%diag_every) == 0 .or. frame_due) then
+        row = [real(sim%step, dp), sim%t, sim%dt_prev, sim%kinetic, sim%internal, sim%potential, sim%chemical, &
+               sim%wall_work, total, sim%energy_error, sim%pmax, sim%momentum(1), sim%momentum(2), &
+               sim%momentum(3), real(sim%n_pressure_floor, dp), omp_get_wtime() - sim%wall_start]
+        if (sim%write_output) call io_add_diagnostics(sim%out, row)
+      end if
+      if (frame_due) then
+        if (sim%write_output) call io_write_frame(sim%out, sim%step, sim%t, ps)
+        do while (sim%next_frame <= sim%t + 1.0e-9_dp * max(sim%dt_prev, tiny(1.0_dp)))
+          sim%next_frame = sim%next_frame + sim%deck%output_interval
+        end do
+      end if
+      sim%done = at_end
+    end associate
+  end subroutine record
+
+  !> Store the run's summary (timers, counters) and close the output.
+  subroutine simulation_finish(sim)
+    type(simulation), intent(inout) :: sim
+    integer :: k
+    real(dp) :: wall
+    if (.not. sim%write_output) return
+    if (sim%out%fid < 0) return
+    wall = omp_get_wtime() - sim%wall_start
+    call io_set_real(sim%out, 'wall_seconds', wall)
+    call io_set_real(sim%out, 'steps', real(sim%step, dp))
+    call io_set_real(sim%out, 'threads', real(sim%nthreads, dp))
+    call io_set_real(sim%out, 'particle_steps', real(sim%particle_steps, dp))
+    call io_set_real(sim%out, 'max_abs_energy_error', sim%max_abs_energy_error)
+    call io_set_real(sim%out, 'steps_dt_over_cfl', real(sim%n_dt_over_cfl, dp))
+    call io_set_real(sim%out, 'h_capped_particle_steps', real(sim%n_h_capped, dp))
+    call io_set_real(sim%out, 'mean_neighbours', real(sim%nl%npairs, dp) / max(sim%ps%n, 1))
+    do k = 1, nphase
+      call io_set_real(sim%out, 'seconds_'//trim(phase_names(k)), sim%timers%seconds(k))
+    end do
+    call io_close(sim%out)
+  end subroutine simulation_finish
+
+  function itoa(i) result(s)
+    integer, intent(in) :: i
+    character(len=:), allocatable :: s
+    character(len=24) :: buf
+    write (buf, '(i0)') i
+    s = trim(buf)
+  end function itoa
+
+  function rtoa(x) result(s)
+    real(dp), intent(in) :: x
+    character(len=:), allocatable :: s
+    character(len=32) :: buf
+    write (buf, '(es11.4)') x
+    s = trim(adjustl(buf))
+  end function rtoa
+
+end module sph_simulation

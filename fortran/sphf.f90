@@ -1,0 +1,133 @@
+!> sphf: run a pysph_f input deck.
+!>   sphf [--threads N] [--output FILE] [--check] [--quiet] DECK
+!> Exit status: 0 success, 1 usage, 2 deck rejected, 3 run stopped by an error,
+!> 4 output could not be written.
+program sphf
+  use, intrinsic :: iso_fortran_env, only: error_unit, output_unit
+  use omp_lib, only: omp_get_wtime
+  use sph_kinds, only: dp
+  use sph_deck, only: deck_t, read_deck, deck_help, max_message
+  use sph_scene, only: scene_count
+  use sph_simulation, only: simulation, simulation_init, simulation_advance, simulation_finish
+  implicit none
+
+  character(len=*), parameter :: version = '0.1.0'
+  type(deck_t) :: deck
+  type(simulation) :: sim
+  character(len=max_message) :: message
+  character(len=1024) :: arg, deck_path, output_override
+  character(len=:), allocatable :: help
+  integer :: i, nargs, status, threads
+  logical :: check_only, quiet
+  real(dp) :: wall0, wall, rate, eta
+
+  deck_path = ''
+  output_override = ''
+  threads = 0
+  check_only = .false.
+  quiet = .false.
+  nargs = command_argument_count()
+  i = 1
+  do while (i <= nargs)
+    call get_command_argument(i, arg)
+    select case (trim(arg))
+    case ('-h', '--help')
+      call print_usage(output_unit)
+      call deck_help(help)
+      write (output_unit, '(a)') 'Deck groups and keys (key, type, unit, default, meaning):'
+      write (output_unit, '(a)') help
+      stop
+    case ('--version')
+      write (output_unit, '(a)') 'sphf (pysph_f) '//version
+      stop
+    case ('--threads', '-t')
+      i = i + 1
+      call get_command_argument(i, arg)
+      read (arg, *, iostat=status) threads
+      if (status /= 0 .or. threads < 1) call usage_error('--threads takes a whole number >= 1')
+    case ('--output', '-o')
+      i = i + 1
+      call get_command_argument(i, output_override)
+      if (len_trim(output_override) == 0) call usage_error('--output takes a file name')
+    case ('--check')
+      check_only = .true.
+    case ('--quiet', '-q')
+      quiet = .true.
+    case default
+      if (arg(1:1) == '-') call usage_error('unknown option '//trim(arg))
+      if (len_trim(deck_path) > 0) call usage_error('only one deck is taken')
+      deck_path = arg
+    end select
+    i = i + 1
+  end do
+  if (len_trim(deck_path) == 0) call usage_error('no deck given')
+
+  call read_deck(trim(deck_path), deck, status, message)
+  if (status /= 0) then
+    write (error_unit, '(a)') 'sphf: error: '//trim(message)
+    error stop 2
+  end if
+  if (len_trim(output_override) > 0) deck%output_path = output_override
+  if (check_only) then
+    write (output_unit, '(a,i0,a)') 'sphf: '//trim(deck_path)//' is valid (', scene_count(deck), ' particles)'
+    stop
+  end if
+
+  call simulation_init(sim, deck, threads, status, message)
+  if (status /= 0) then
+    write (error_unit, '(a)') 'sphf: error: '//trim(message)
+    error stop 4
+  end if
+  if (.not. quiet) write (error_unit, '(a,i0,a,i0,a)') 'sphf: ', sim%ps%n, ' particles, ', sim%nthreads, &
+    ' threads, output '//trim(deck%output_path)
+  wall0 = omp_get_wtime()
+  do while (.not. sim%done)
+    call simulation_advance(sim, 0, max(deck%progress_seconds, 0.2_dp), status, message)
+    if (status /= 0) then
+      call simulation_finish(sim)
+      write (error_unit, '(a)') 'sphf: error: '//trim(message)
+      error stop 3
+    end if
+    wall = omp_get_wtime() - wall0
+    if (.not. quiet .and. deck%progress_seconds > 0.0_dp) then
+      rate = real(sim%particle_steps, dp) / max(wall, 1.0e-9_dp)
+      eta = wall * (deck%t_end - sim%t) / max(sim%t, tiny(1.0_dp))
+      write (error_unit, '(a,i8,a,es10.3,a,es9.2,a,es9.2,a,f8.1,a)') 'step', sim%step, '  t', sim%t, &
+        '  dt', sim%dt_prev, '  ', rate, ' particle-steps/s  ETA', eta, ' s'
+    end if
+  end do
+  wall = omp_get_wtime() - wall0
+  if (sim%n_dt_over_cfl > 0) write (error_unit, '(a,i0,a)') 'sphf: warning: the fixed dt exceeded the CFL limit in ', &
+    sim%n_dt_over_cfl, ' steps'
+  call simulation_finish(sim)
+  if (.not. quiet) write (error_unit, '(a,i0,a,f0.2,a,f0.3,a,es9.2)') 'sphf: done, ', sim%step, ' steps in ', wall, &
+    ' s (', 1.0e6_dp * wall * sim%nthreads / max(real(sim%particle_steps, dp), 1.0_dp), &
+    ' core-us per particle-step), max |energy error| ', sim%max_abs_energy_error
+
+contains
+
+  subroutine print_usage(u)
+    integer, intent(in) :: u
+    write (u, '(a)') 'usage: sphf [--threads N] [--output FILE] [--check] [--quiet] DECK'
+    write (u, '(a)') ''
+    write (u, '(a)') 'Runs the pysph_f SPH solver on a Fortran namelist deck and writes one HDF5 file'
+    write (u, '(a)') '(with an XDMF sidecar for ParaView). Progress lines go to stderr.'
+    write (u, '(a)') ''
+    write (u, '(a)') '  --threads N   OpenMP threads (default: &run threads, else every core)'
+    write (u, '(a)') '  --output FILE HDF5 output file (default: &output path)'
+    write (u, '(a)') '  --check       validate the deck and exit'
+    write (u, '(a)') '  --quiet       no progress lines'
+    write (u, '(a)') '  --version     print the version'
+    write (u, '(a)') ''
+    write (u, '(a)') 'Exit status: 0 success, 1 usage error, 2 deck rejected, 3 run stopped by an error,'
+    write (u, '(a)') '4 output not writable.'
+    write (u, '(a)') ''
+  end subroutine print_usage
+
+  subroutine usage_error(what)
+    character(len=*), intent(in) :: what
+    write (error_unit, '(a)') 'sphf: '//what//'; see sphf --help'
+    error stop 1
+  end subroutine usage_error
+
+end program sphf

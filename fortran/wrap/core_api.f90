@@ -1,0 +1,262 @@
+!> The f2py layer, pysph_f._core: plain arrays and scalars in and out, C kinds,
+!> no derived types. Arrays are (component, particle), so numpy hands over
+!> C-ordered (particle, component) arrays as Fortran-ordered views, no copy.
+!> Long calls are threadsafe: they release the GIL.
+module core_api
+  use, intrinsic :: iso_c_binding, only: c_double, c_int
+  implicit none
+
+contains
+
+  !> Validate a deck: status 0 and the particle count, or status /= 0 and why.
+  subroutine deck_check(path, status, message, nparticles)
+    use sph_deck, only: deck_t, read_deck, max_message
+    use sph_scene, only: scene_count
+    character(len=*), intent(in) :: path
+    integer(c_int), intent(out) :: status
+    character(len=2048), intent(out) :: message
+    real(c_double), intent(out) :: nparticles
+    type(deck_t) :: deck
+    character(len=max_message) :: msg
+    integer :: st
+    call read_deck(path, deck, st, msg)
+    status = st
+    message = msg
+    nparticles = 0
+    if (st == 0) nparticles = real(scene_count(deck), c_double)
+  end subroutine deck_check
+
+  !> The deck documentation printed by sphf --help.
+  subroutine deck_help_text(text)
+    use sph_deck, only: deck_help
+    character(len=32768), intent(out) :: text
+    character(len=:), allocatable :: help
+    call deck_help(help)
+    text = help
+  end subroutine deck_help_text
+
+  !> Open a run from a deck. threads <= 0: the deck's value; output_path '': the deck's.
+  subroutine sim_open(path, threads, output_path, status, message, n, dim)
+    use sph_deck, only: deck_t, read_deck, max_message
+    use sph_session, only: active, active_open
+    use sph_simulation, only: simulation_init, simulation_finish
+    character(len=*), intent(in) :: path, output_path
+    integer(c_int), intent(in) :: threads
+    integer(c_int), intent(out) :: status, n, dim
+    character(len=2048), intent(out) :: message
+    type(deck_t) :: deck
+    character(len=max_message) :: msg
+    integer :: st
+    !f2py threadsafe
+    n = 0
+    dim = 0
+    if (active_open) then
+      call simulation_finish(active)
+      active_open = .false.
+    end if
+    if (allocated(active)) deallocate (active)
+    call read_deck(path, deck, st, msg)
+    if (st == 0) then
+      if (len_trim(output_path) > 0) deck%output_path = output_path
+      allocate (active)
+      call simulation_init(active, deck, int(threads), st, msg)
+      if (st == 0) then
+        active_open = .true.
+        n = active%ps%n
+        dim = active%ps%dim
+      end if
+    end if
+    status = st
+    message = msg
+  end subroutine sim_open
+
+  !> Advance the open run by up to max_steps (0: any) or max_seconds (0: any).
+  subroutine sim_advance(max_steps, max_seconds, status, message)
+    use sph_deck, only: max_message
+    use sph_session, only: active, active_open
+    use sph_simulation, only: simulation_advance
+    integer(c_int), intent(in) :: max_steps
+    real(c_double), intent(in) :: max_seconds
+    integer(c_int), intent(out) :: status
+    character(len=2048), intent(out) :: message
+    character(len=max_message) :: msg
+    integer :: st
+    !f2py threadsafe
+    if (.not. active_open) then
+      status = 1
+      message = 'no run is open; call sim_open first'
+      return
+    end if
+    call simulation_advance(active, int(max_steps), real(max_seconds, kind(1.0d0)), st, msg)
+    status = st
+    message = msg
+  end subroutine sim_advance
+
+  !> Progress of the open run.
+  subroutine sim_status(step, t, dt, t_end, done, particle_steps, energy_error, threads)
+    use sph_session, only: active, active_open
+    integer(c_int), intent(out) :: step, done, threads
+    real(c_double), intent(out) :: t, dt, t_end, particle_steps, energy_error
+    step = 0
+    t = 0
+    dt = 0
+    t_end = 0
+    done = 1
+    particle_steps = 0
+    energy_error = 0
+    threads = 0
+    if (.not. active_open) return
+    step = active%step
+    t = active%t
+    dt = active%dt_prev
+    t_end = active%deck%t_end
+    done = merge(1, 0, active%done)
+    particle_steps = real(active%particle_steps, c_double)
+    energy_error = active%energy_error
+    threads = active%nthreads
+  end subroutine sim_status
+
+  !> Fields of the open run at its current time, in input (id) order.
+  subroutine sim_fields(dim, n, x, v, rho, p, e, h, m, mat)
+    use sph_session, only: active, active_open
+    integer(c_int), intent(in) :: dim, n
+    real(c_double), intent(out) :: x(dim, n), v(dim, n), rho(n), p(n), e(n), h(n), m(n)
+    integer(c_int), intent(out) :: mat(n)
+    integer :: i, k
+    if (.not. active_open) return
+    if (active%ps%n /= n .or. active%ps%dim /= dim) return
+    do i = 1, n
+      k = active%ps%id(i)
+      x(:, k) = active%ps%x(:, i)
+      v(:, k) = active%ps%v(:, i)
+      rho(k) = active%ps%rho(i)
+      p(k) = active%ps%p(i)
+      e(k) = active%ps%e(i)
+      h(k) = active%ps%h(i)
+      m(k) = active%ps%mass(i)
+      mat(k) = active%ps%mat(i)
+    end do
+  end subroutine sim_fields
+
+  !> Write the run's summary and close its output.
+  subroutine sim_close()
+    use sph_session, only: active, active_open
+    use sph_simulation, only: simulation_finish
+    if (active_open) call simulation_finish(active)
+    active_open = .false.
+    if (allocated(active)) deallocate (active)
+  end subroutine sim_close
+
+  !> Cubic-spline kernel W and dW/dr at distances r for smoothing length h.
+  subroutine kernel_values(dim, m, r, h, w, dwdr)
+    use sph_kernel, only: kernel_w_dwdr
+    integer(c_int), intent(in) :: dim, m
+    real(c_double), intent(in) :: r(m), h
+    real(c_double), intent(out) :: w(m), dwdr(m)
+    integer :: i
+    do i = 1, m
+      call kernel_w_dwdr(int(dim), r(i), h, w(i), dwdr(i))
+    end do
+  end subroutine kernel_values
+
+  !> Neighbour rows of particles (x, h), in input order: counts(i) neighbours of
+  !> particle i (1-based indices) in pairs(start_i : start_i + counts(i) - 1), rows
+  !> stored one after another. status 1: more than maxpairs; 2: support too long
+  !> for a periodic box.
+  subroutine neighbour_rows(dim, n, x, h, periodic, lo, hi, maxpairs, threads, counts, pairs, npairs, status)
+    use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build, neighbours_free
+    integer(c_int), intent(in) :: dim, n, maxpairs, threads
+    real(c_double), intent(in) :: x(dim, n), h(n), lo(3), hi(3)
+    integer(c_int), intent(in) :: periodic(3)
+    integer(c_int), intent(out) :: counts(n), pairs(maxpairs), npairs, status
+    type(neighbour_list) :: nl
+    real(c_double), allocatable :: xs(:, :), hs(:)
+    integer, allocatable :: inverse(:)
+    integer :: i, j, st, pos
+    integer(kind=8) :: k
+    !f2py threadsafe
+    call neighbours_sort(nl, int(dim), int(n), x, h, periodic /= 0, lo, hi, 1.0d0, int(threads), st)
+    status = 0
+    npairs = 0
+    counts = 0
+    if (st /= 0) then
+      status = 2
+      return
+    end if
+    allocate (xs(dim, n), hs(n), inverse(n))
+    do i = 1, n
+      xs(:, i) = x(:, nl%perm(i))
+      hs(i) = h(nl%perm(i))
+      inverse(nl%perm(i)) = i
+    end do
+    call neighbours_build(nl, int(dim), int(n), xs, hs, 1.0d0, int(threads))
+    if (nl%npairs > maxpairs) then
+      status = 1
+      npairs = int(nl%npairs)
+      return
+    end if
+    pos = 0
+    do j = 1, n
+      i = inverse(j)
+      counts(j) = int(nl%start(i + 1) - nl%start(i))
+      do k = nl%start(i), nl%start(i + 1) - 1
+        pos = pos + 1
+        pairs(pos) = nl%perm(nl%list(k))
+      end do
+    end do
+    npairs = pos
+    call neighbours_free(nl)
+  end subroutine neighbour_rows
+
+  !> Rates of an ideal gas: continuity, momentum, energy (with viscosity) and
+  !> smoothing length, for particles given in any order, returned in that order.
+  subroutine gas_rates(dim, n, x, v, rho, e, h, m, gamma, alpha, beta, eps_phi, threads, &
+                       drho, dv, de, dh, p, status)
+    use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
+    use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate
+    use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed
+    integer(c_int), intent(in) :: dim, n, threads
+    real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), e(n), h(n), m(n)
+    real(c_double), intent(in) :: gamma, alpha, beta, eps_phi
+    real(c_double), intent(out) :: drho(n), dv(dim, n), de(n), dh(n), p(n)
+    integer(c_int), intent(out) :: status
+    type(neighbour_list) :: nl
+    real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), es(:), hs(:), ms(:), ps(:), cs(:)
+    real(c_double), allocatable :: drs(:), dvs(:, :), des(:), dhs(:), phim(:)
+    real(c_double) :: lper(3)
+    integer :: i, k, st
+    !f2py threadsafe
+    call neighbours_sort(nl, int(dim), int(n), x, h, [.false., .false., .false.], [0d0, 0d0, 0d0], &
+                         [0d0, 0d0, 0d0], 1.0d0, int(threads), st)
+    status = st
+    if (st /= 0) return
+    allocate (xs(dim, n), vs(dim, n), rs(n), es(n), hs(n), ms(n), ps(n), cs(n))
+    allocate (drs(n), dvs(dim, n), des(n), dhs(n), phim(n))
+    do i = 1, n
+      k = nl%perm(i)
+      xs(:, i) = x(:, k)
+      vs(:, i) = v(:, k)
+      rs(i) = rho(k)
+      es(i) = e(k)
+      hs(i) = h(k)
+      ms(i) = m(k)
+    end do
+    call neighbours_build(nl, int(dim), int(n), xs, hs, 1.0d0, int(threads))
+    ps = ideal_gas_pressure(gamma, rs, es)
+    cs = ideal_gas_sound_speed(gamma, rs, ps)
+    lper = 0
+    call continuity_rate(int(dim), int(n), xs, vs, ms, hs, lper, nl%start, nl%list, drs, int(threads))
+    call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
+    call gas_momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
+                                  nl%start, nl%list, dvs, des, phim, int(threads))
+    do i = 1, n
+      k = nl%perm(i)
+      drho(k) = drs(i)
+      dv(:, k) = dvs(:, i)
+      de(k) = des(i)
+      dh(k) = dhs(i)
+      p(k) = ps(i)
+    end do
+  end subroutine gas_rates
+
+end module core_api

@@ -1,0 +1,82 @@
+"""Helpers for the validation cases: deck builders and error measures.
+
+The case scripts in cases/*/ and the tests use these, so that a test measures
+exactly what the case reports.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .deck import Deck
+from .results import Results
+from .riemann import SOD_LEFT, SOD_RIGHT, exact_riemann
+
+SOD_GAMMA = 1.4
+SOD_T_END = 0.2
+SOD_WINDOW = (-0.5, 0.5)   # where the L1 error is measured: the free tube ends stay outside it
+SOD_HALF_LENGTH = 0.8      # the tube spans -0.8..0.8 with free ends
+
+
+def sod_deck(dim: int, dx_left: float, output: str = "sod.h5", threads: int = 0,
+             transverse_cells: int = 8, frames: int = 4) -> Deck:
+    """The Sod tube with equal-mass particles: spacing dx_left on the left and
+    dx_left * 8**(1/dim) on the right (8 in 1D, 2 in 3D). In 3D the tube is
+    periodic across, ``transverse_cells`` right-hand spacings wide, so the flow is 1D."""
+    if dim not in (1, 3):
+        raise ValueError(f"dim = {dim}: the Sod deck is built for dim 1 or 3")
+    ratio = 8.0 ** (1.0 / dim)
+    dx_right = dx_left * ratio
+    L = SOD_HALF_LENGTH
+    groups = {
+        "run": {"dim": dim, "t_end": SOD_T_END, "threads": threads, "title": f"Sod shock tube, {dim}D"},
+        "output": {"path": output, "interval": SOD_T_END / frames, "progress": 0.0},
+        "numerics": {"alpha": 1.0, "beta": 2.0},
+        "material": {"name": "gas", "model": "ideal_gas", "gamma": SOD_GAMMA},
+    }
+    if dim == 1:
+        left = {"lo": [-L], "hi": [0.0]}
+        right = {"lo": [0.0], "hi": [L]}
+    else:
+        w = transverse_cells * dx_right
+        groups["run"].update({"periodic": [False, True, True], "domain_lo": [-L, 0.0, 0.0],
+                              "domain_hi": [L, w, w]})
+        left = {"lo": [-L, 0.0, 0.0], "hi": [0.0, w, w]}
+        right = {"lo": [0.0, 0.0, 0.0], "hi": [L, w, w]}
+    deck = Deck.from_dict(groups)
+    deck.add("region", **left, material="gas", spacing=dx_left, rho=SOD_LEFT.rho, p=SOD_LEFT.p)
+    deck.add("region", **right, material="gas", spacing=dx_right, rho=SOD_RIGHT.rho, p=SOD_RIGHT.p)
+    return deck
+
+
+def is_sod(res: Results) -> bool:
+    return "Sod" in str(res.attrs.get("title", ""))
+
+
+def sod_exact_profile(t: float, npoints: int = 2001) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    x = np.linspace(SOD_WINDOW[0] - 0.2, SOD_WINDOW[1] + 0.2, npoints)
+    return x, exact_riemann(x, t, SOD_LEFT, SOD_RIGHT, SOD_GAMMA)
+
+
+def sod_l1_errors(res: Results, frame: int = -1) -> dict[str, float]:
+    """Volume-weighted L1 errors of density, velocity and pressure in the window,
+    (1/|window|) * sum_i V_i |q_i - q_exact(x_i)|, with V_i = m_i/rho_i per unit
+    cross-section."""
+    fr = res.frame(frame)
+    x = fr["x"][:, 0]
+    inside = (x >= SOD_WINDOW[0]) & (x <= SOD_WINDOW[1])
+    exact = exact_riemann(x[inside], fr["t"], SOD_LEFT, SOD_RIGHT, SOD_GAMMA)
+    vol = fr["m"][inside] / fr["rho"][inside]
+    errors = {}
+    for name in ("rho", "v", "p"):
+        q = fr[name][inside]
+        if q.ndim == 2:
+            q = q[:, 0]
+        errors[name] = float(np.sum(vol * np.abs(q - exact[name])) / np.sum(vol))
+    return errors
+
+
+def observed_orders(dx: np.ndarray, err: np.ndarray) -> np.ndarray:
+    """Convergence order between successive resolutions: log(e1/e2)/log(dx1/dx2)."""
+    dx = np.asarray(dx, float)
+    err = np.asarray(err, float)
+    return np.log(err[:-1] / err[1:]) / np.log(dx[:-1] / dx[1:])

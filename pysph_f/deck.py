@@ -1,0 +1,124 @@
+"""Input decks: Fortran namelist files, loaded, edited and saved with f90nml.
+
+Validation is done by the solver core itself (the same code `sphf` runs), so a
+deck that passes here passes there, with the same messages.
+"""
+from __future__ import annotations
+
+import copy
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import f90nml
+
+from . import _core
+
+#: Deck groups that may appear more than once.
+REPEATED_GROUPS = ("material", "region")
+
+
+class DeckError(ValueError):
+    """A deck was rejected; the message names the file, group, key and what was expected."""
+
+
+def _text(raw: Any) -> str:
+    if isinstance(raw, bytes):
+        raw = raw.decode("utf-8", "replace")
+    return str(raw).rstrip("\x00 ").strip()
+
+
+def deck_help() -> str:
+    """The documentation of every deck group and key (the same as ``sphf --help``)."""
+    return _text(_core.core_api.deck_help_text())
+
+
+class Deck:
+    """An input deck: groups of key = value settings (see :func:`deck_help`).
+
+    Groups ``material`` and ``region`` may repeat; address them by ``index``.
+    """
+
+    def __init__(self, namelist: f90nml.Namelist | None = None, path: str | os.PathLike | None = None):
+        self.nml = namelist if namelist is not None else f90nml.Namelist()
+        self.path = Path(path) if path is not None else None
+
+    # -- construction -------------------------------------------------------
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "Deck":
+        """Read a deck file."""
+        path = Path(path)
+        if not path.is_file():
+            raise DeckError(f"{path}: the deck file does not exist; expected the path of a namelist deck")
+        return cls(f90nml.read(str(path)), path)
+
+    @classmethod
+    def from_dict(cls, groups: dict[str, Any]) -> "Deck":
+        """Build a deck from ``{"run": {...}, "region": [{...}, {...}], ...}``."""
+        return cls(f90nml.Namelist(copy.deepcopy(groups)))
+
+    def copy(self) -> "Deck":
+        return Deck(copy.deepcopy(self.nml), self.path)
+
+    # -- access -------------------------------------------------------------
+    def groups(self, name: str) -> list[dict]:
+        """All occurrences of a group, in file order."""
+        value = self.nml.get(name)
+        if value is None:
+            return []
+        return list(value) if isinstance(value, list) else [value]
+
+    def get(self, group: str, key: str, index: int = 0, default: Any = None) -> Any:
+        groups = self.groups(group)
+        if index >= len(groups):
+            return default
+        return groups[index].get(key, default)
+
+    def set(self, group: str, key: str, value: Any, index: int = 0) -> "Deck":
+        """Set ``key`` in occurrence ``index`` of ``group`` (created if it is the next one)."""
+        groups = self.groups(group)
+        if index < len(groups):
+            groups[index][key] = value
+        elif index == len(groups):
+            self.add(group, **{key: value})
+        else:
+            raise IndexError(f"&{group} has {len(groups)} occurrences; cannot set occurrence {index}")
+        return self
+
+    def add(self, group: str, **values: Any) -> "Deck":
+        """Append an occurrence of a group (or create a single group)."""
+        groups = self.groups(group)
+        new = f90nml.Namelist(values)
+        if not groups:
+            self.nml[group] = new
+        elif group in REPEATED_GROUPS:
+            self.nml[group] = groups + [new]
+        else:
+            raise DeckError(f"&{group} may appear only once; set its keys instead")
+        return self
+
+    # -- files and validation ----------------------------------------------
+    def to_string(self) -> str:
+        return str(self.nml) + "\n"
+
+    def save(self, path: str | os.PathLike) -> Path:
+        path = Path(path)
+        path.write_text(self.to_string())
+        self.path = path
+        return path
+
+    def check(self) -> int:
+        """Validate with the solver's own reader; return the particle count or raise DeckError."""
+        with tempfile.TemporaryDirectory() as tmp:
+            tmp_path = Path(tmp) / "deck.nml"
+            tmp_path.write_text(self.to_string())
+            status, message, nparticles = _core.core_api.deck_check(str(tmp_path))
+        if status != 0:
+            shown = str(self.path) if self.path else "<deck>"
+            raise DeckError(_text(message).replace(str(tmp_path), shown))
+        return int(nparticles)
+
+    def __repr__(self) -> str:
+        where = f" from {self.path}" if self.path else ""
+        return f"<Deck{where}: " + ", ".join(f"&{g}" for g in self.nml.keys()) + ">"

@@ -1,0 +1,73 @@
+"""Plots of a run's results (matplotlib, no display needed)."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .results import Results  # noqa: E402
+
+LABELS = {"rho": "density", "v": "velocity", "p": "pressure", "e": "specific internal energy", "h": "h"}
+
+
+def plot_profiles(res: Results, frame: int = -1, fields=("rho", "v", "p", "e"), axis: int = 0,
+                  exact: dict[str, np.ndarray] | None = None, exact_x: np.ndarray | None = None,
+                  path: str | os.PathLike | None = None, title: str | None = None):
+    """Fields against one coordinate (axis) at one frame, optionally beside an exact solution."""
+    fr = res.frame(frame)
+    x = fr["x"][:, axis]
+    order = np.argsort(x)
+    fig, axes = plt.subplots(1, len(fields), figsize=(4.0 * len(fields), 3.4), squeeze=False)
+    for ax, name in zip(axes[0], fields):
+        q = fr[name]
+        if q.ndim == 2:
+            q = q[:, axis]
+        ax.plot(x[order], q[order], ".", ms=2.5, label="pysph_f")
+        if exact is not None and name in exact:
+            ax.plot(exact_x, exact[name], "k-", lw=1.0, label="exact")
+        ax.set_xlabel("xyz"[axis] if res.dim == 3 else ("x" if axis == 0 else "z") + " (m)")
+        ax.set_title(LABELS.get(name, name))
+    axes[0][0].legend(loc="best", fontsize=8)
+    fig.suptitle(title or f"{res.path.name}, t = {fr['t']:.4g} s")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=130)
+        plt.close(fig)
+    return fig
+
+
+def plot_energy(res: Results, path: str | os.PathLike | None = None):
+    """Energy balance against time: kinetic, internal, total and its relative error."""
+    d = res.diagnostics
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.4))
+    for name in ("kinetic", "internal", "potential", "chemical", "total"):
+        if name in d and np.any(d[name] != 0):
+            a.plot(d["t"], d[name], label=name)
+    a.set_xlabel("t (s)")
+    a.set_ylabel("energy (J)")
+    a.legend(fontsize=8)
+    b.plot(d["t"], d["energy_error"])
+    b.set_xlabel("t (s)")
+    b.set_ylabel("relative energy error")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=130)
+        plt.close(fig)
+    return fig
+
+
+def default_plot(res: Results, path: str | os.PathLike) -> Path:
+    """The plot `pysph-f plot` draws: profiles along x at the last frame, with the
+    exact Sod solution when the run is a Sod tube."""
+    from .cases import is_sod, sod_exact_profile
+
+    exact = exact_x = None
+    if is_sod(res):
+        exact_x, exact = sod_exact_profile(res.times[-1])
+    plot_profiles(res, -1, exact=exact, exact_x=exact_x, path=path)
+    return Path(path)

@@ -2,7 +2,7 @@ project('pysph_f', ['c', 'fortran'],
   version: '0.1.0',
   license: 'MIT',
   meson_version: '>=1.1.0',
-  default_options: ['buildtype=release', 'optimization=3', 'b_ndebug=if-release', 'warning_level=1'],
+  default_options: ['buildtype=release', 'optimization=3', 'b_ndebug=if-release', 'warning_level=1', 'b_lto=true'],
 )
 
 fc = meson.get_compiler('fortran')

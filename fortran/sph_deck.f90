@@ -57,6 +57,7 @@ module sph_deck
     real(dp) :: alpha = 1.0_dp, beta = 2.0_dp, eps_phi = 0.1_dp
     real(dp) :: h_max = 0.0_dp         !< 0 = no cap
     character(len=16) :: continuity = 'standard'
+    character(len=16) :: initial_density = 'deck'
     ! tables
     integer :: nmat = 0, nregion = 0
     type(material_t), allocatable :: materials(:)
@@ -103,6 +104,8 @@ contains
     call k('numerics', 'eps_phi', 'real', '-', '0.1', 'phi_ij = h v.x/(r^2 + (eps_phi h)^2)')
     call k('numerics', 'h_max', 'real', 'm', '0 (none)', 'cap on the smoothing length')
     call k('numerics', 'continuity', 'string', '-', "'standard'", "mass equation: 'standard' (eq. 8a)")
+    call k('numerics', 'initial_density', 'string', '-', "'deck'", &
+           "'deck': rho as given; 'summation': rho = sum m W at t = 0 (smooths initial jumps; no free surfaces)")
     call k('material', 'name', 'string', '-', 'required', 'unique name that regions refer to')
     call k('material', 'model', 'string', '-', 'required', "'ideal_gas'")
     call k('material', 'rho0', 'real', 'kg/m3', 'unset', 'reference density; the default density of its regions')
@@ -505,15 +508,16 @@ contains
     subroutine read_numerics_group(u)
       integer, intent(in) :: u
       real(dp) :: alpha, beta, eps_phi, h_max
-      character(len=16) :: continuity
+      character(len=16) :: continuity, initial_density
       integer :: ios
       character(len=256) :: iom
-      namelist /numerics/ alpha, beta, eps_phi, h_max, continuity
+      namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, initial_density
       alpha = 1.0_dp
       beta = 2.0_dp
       eps_phi = 0.1_dp
       h_max = 0.0_dp
       continuity = 'standard'
+      initial_density = 'deck'
       if (count(groups(1:ngroups) == 'numerics') == 1) then
         rewind (u)
         read (u, nml=numerics, iostat=ios, iomsg=iom)
@@ -532,7 +536,11 @@ contains
         call fail('&numerics: h_max = '//rtoa(h_max)//' is out of range; expected a length >= 0 in m (0: none)')
       else if (lower(continuity) /= 'standard') then
         call fail("&numerics: continuity = '"//trim(continuity)//"' is not known; expected 'standard'")
+      else if (lower(initial_density) /= 'deck' .and. lower(initial_density) /= 'summation') then
+        call fail("&numerics: initial_density = '"//trim(initial_density)//"' is not known; "// &
+                  "expected 'deck' or 'summation'")
       end if
+      deck%initial_density = lower(initial_density)
       deck%alpha = alpha
       deck%beta = beta
       deck%eps_phi = eps_phi

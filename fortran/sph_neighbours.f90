@@ -2,9 +2,11 @@
 !> neighbour list (compressed rows) that every rate pass reuses.
 !>
 !> Pairs are those with r < grow * (h_i + h_j) = grow * 2 h_ij, symmetric in i, j.
-!> The cell size is the largest such radius, so all neighbours sit in the 3**dim
-!> surrounding cells. Periodic axes use the minimum-image convention, which needs
-!> the support to be shorter than half the box.
+!> Each particle searches as many cells as its own reach grow (h_i + h_max)
+!> needs and skips the cells whose largest h cannot make a pair, so the search is
+!> exact for any variation of h and the cell size is only a speed choice.
+!> Periodic axes use the minimum-image convention, which needs the support to be
+!> shorter than half the box.
 module sph_neighbours
   use sph_kinds, only: dp, ip, i8
   implicit none
@@ -22,6 +24,7 @@ module sph_neighbours
     real(dp) :: grow = 1.0_dp             !< radius factor the cell size was laid for
     integer(ip), allocatable :: cell_of(:)    !< cell of each (sorted) particle, 1-based
     integer(ip), allocatable :: cell_start(:) !< first particle of each cell, ncells+1
+    real(dp), allocatable :: cell_hmax(:)     !< largest h in each cell (for pruning)
     integer(ip), allocatable :: perm(:)       !< sorted index -> previous index
     integer(i8), allocatable :: start(:)      !< row starts of the list, n+1
     integer(ip), allocatable :: list(:)       !< neighbour indices
@@ -31,21 +34,34 @@ module sph_neighbours
 
 contains
 
-  !> Minimum-image displacement on the periodic axes (lper > 0).
+  !> Minimum-image displacement on the periodic axes (lper > 0). Positions are
+  !> kept inside the box, so |d| < lper and one shift suffices (and avoids the
+  !> libm call of anint in the innermost loop).
   pure subroutine min_image(dim, lper, d)
     integer, intent(in) :: dim
     real(dp), intent(in) :: lper(3)
     real(dp), intent(inout) :: d(dim)
     integer :: a
     do a = 1, dim
-      if (lper(a) > 0.0_dp) d(a) = d(a) - lper(a) * anint(d(a) / lper(a))
+      if (lper(a) > 0.0_dp) then
+        if (d(a) > 0.5_dp * lper(a)) then
+          d(a) = d(a) - lper(a)
+        else if (d(a) < -0.5_dp * lper(a)) then
+          d(a) = d(a) + lper(a)
+        end if
+      end if
     end do
   end subroutine min_image
 
   !> Lay the cell grid over the particles and compute the counting-sort
   !> permutation nl%perm (new index -> old index). The caller reorders its
   !> arrays by it before calling neighbours_build.
-  !> status: 0 ok, 1 support too long for a periodic box, 2 non-finite position.
+  !>
+  !> Cells of 2 h_min (but at least h_max/2, and no more than about two per
+  !> particle, so far-flung particles cannot exhaust memory) keep the candidates
+  !> of small-h particles close to their true neighbours when h varies.
+  !> grow: the h later passed to neighbours_build may exceed this h by that factor.
+  !> status: 0 ok, 1 support too long for a periodic box, 2 non-finite position or h.
   subroutine neighbours_sort(nl, dim, n, x, h, periodic, box_lo, box_hi, grow, nthreads, status)
     type(neighbour_list), intent(inout) :: nl
     integer, intent(in) :: dim, n
@@ -54,7 +70,7 @@ contains
     real(dp), intent(in) :: box_lo(3), box_hi(3), grow
     integer, intent(in) :: nthreads
     integer, intent(out) :: status
-    real(dp) :: radius, xmin(3), xmax(3), span
+    real(dp) :: csize, hmin, hmax, xmin(3), span(3), ncell_total
     integer :: a, i, c, idx(3)
     integer(ip), allocatable :: counts(:)
     integer(ip), allocatable :: old_cell(:)
@@ -62,37 +78,53 @@ contains
     status = 0
     nl%dim = dim
     nl%grow = grow
-    radius = 2.0_dp * grow * maxval(h)
-    if (.not. (radius > 0.0_dp) .or. radius > huge(1.0_dp)) then
+    hmax = maxval(h)
+    hmin = minval(h)
+    if (.not. (hmin > 0.0_dp) .or. .not. (hmax < huge(1.0_dp))) then
       status = 2
       return
     end if
-    nl%ncell = 1
-    nl%lo = 0.0_dp
-    nl%csize = 1.0_dp
     nl%lper = 0.0_dp
+    xmin = 0.0_dp
+    span = 0.0_dp
     do a = 1, dim
       if (periodic(a)) then
-        span = box_hi(a) - box_lo(a)
-        if (radius >= 0.5_dp * span) then
+        span(a) = box_hi(a) - box_lo(a)
+        xmin(a) = box_lo(a)
+        if (2.0_dp * grow * hmax >= 0.5_dp * span(a)) then
           status = 1
           return
         end if
-        nl%lo(a) = box_lo(a)
-        nl%ncell(a) = max(1, int(span / radius))
-        nl%csize(a) = span / nl%ncell(a)
-        nl%lper(a) = span
+        nl%lper(a) = span(a)
       else
         xmin(a) = minval(x(a, :))
-        xmax(a) = maxval(x(a, :))
-        if (.not. (xmax(a) - xmin(a) >= 0.0_dp) .or. xmax(a) - xmin(a) > huge(1.0_dp)) then
+        span(a) = maxval(x(a, :)) - xmin(a)
+        if (.not. (span(a) >= 0.0_dp .and. span(a) < huge(1.0_dp))) then
           status = 2
           return
         end if
-        nl%lo(a) = xmin(a)
-        ! cap the grid so a few far-flung particles cannot blow up memory
-        nl%ncell(a) = max(1, min(int((xmax(a) - xmin(a)) / radius) + 1, 1 + 4 * n))
-        nl%csize(a) = max(radius, (xmax(a) - xmin(a)) / nl%ncell(a) * (1.0_dp + 1.0e-12_dp))
+      end if
+    end do
+    csize = grow * max(2.0_dp * hmin, 0.5_dp * hmax)
+    do
+      ncell_total = 1.0_dp
+      do a = 1, dim
+        ncell_total = ncell_total * (aint(span(a) / csize) + 1.0_dp)
+      end do
+      if (ncell_total <= 2.0_dp * n + 64.0_dp) exit
+      csize = csize * 1.5_dp
+    end do
+    nl%ncell = 1
+    nl%lo = 0.0_dp
+    nl%csize = 1.0_dp
+    do a = 1, dim
+      nl%lo(a) = xmin(a)
+      if (periodic(a)) then
+        nl%ncell(a) = max(1, int(span(a) / csize))
+        nl%csize(a) = span(a) / nl%ncell(a)
+      else
+        nl%ncell(a) = int(span(a) / csize) + 1
+        nl%csize(a) = csize
       end if
     end do
     nl%ncells = product(nl%ncell)
@@ -102,12 +134,12 @@ contains
     end if
     if (.not. allocated(nl%cell_of)) allocate (nl%cell_of(n), nl%perm(n))
     if (allocated(nl%cell_start)) then
-      if (size(nl%cell_start) /= nl%ncells + 1) deallocate (nl%cell_start)
+      if (size(nl%cell_start) /= nl%ncells + 1) deallocate (nl%cell_start, nl%cell_hmax)
     end if
-    if (.not. allocated(nl%cell_start)) allocate (nl%cell_start(nl%ncells + 1))
+    if (.not. allocated(nl%cell_start)) allocate (nl%cell_start(nl%ncells + 1), nl%cell_hmax(nl%ncells))
     allocate (old_cell(n), counts(nl%ncells + 1))
 
-    !$omp parallel do num_threads(nthreads) private(a, idx)
+    !$omp parallel do num_threads(nthreads) schedule(static) private(a, idx)
     do i = 1, n
       idx = 0
       do a = 1, dim
@@ -140,48 +172,44 @@ contains
     end do
   end subroutine neighbours_sort
 
-  !> Candidate cells along one axis around cell index c (0-based), deduplicated.
-  pure subroutine axis_cells(c, ncell, periodic, cand, k)
-    integer, intent(in) :: c, ncell
-    logical, intent(in) :: periodic
-    integer, intent(out) :: cand(3), k
-    integer :: o, cc, m
-    logical :: seen
-    k = 0
-    do o = -1, 1
-      cc = c + o
-      if (periodic) then
-        cc = modulo(cc, ncell)
-      else if (cc < 0 .or. cc >= ncell) then
-        cycle
-      end if
-      seen = .false.
-      do m = 1, k
-        if (cand(m) == cc) seen = .true.
-      end do
-      if (.not. seen) then
-        k = k + 1
-        cand(k) = cc
-      end if
-    end do
-  end subroutine axis_cells
-
   !> Build the neighbour rows (r < grow (h_i + h_j)) for particles already sorted
-  !> by neighbours_sort, whose cell size must cover that radius.
+  !> by neighbours_sort. The rows list neighbours in a fixed cell order, so they
+  !> do not depend on the thread count.
   subroutine neighbours_build(nl, dim, n, x, h, grow, nthreads)
     type(neighbour_list), intent(inout) :: nl
     integer, intent(in) :: dim, n, nthreads
     real(dp), intent(in) :: x(dim, n), h(n), grow
-    integer(ip), allocatable :: counts(:)
-    integer :: i, k
+    integer(ip), allocatable :: counts(:), buf(:)
+    integer(i8), allocatable :: local(:)
+    integer(i8) :: used
+    integer :: i, c
+    real(dp) :: hmax
 
-    allocate (counts(n))
     !$omp parallel do num_threads(nthreads) schedule(static)
-    do i = 1, n
-      call scan_particle(i, .false., counts(i))
+    do c = 1, nl%ncells
+      if (nl%cell_start(c + 1) > nl%cell_start(c)) then
+        nl%cell_hmax(c) = maxval(h(nl%cell_start(c):nl%cell_start(c + 1) - 1))
+      else
+        nl%cell_hmax(c) = -huge(1.0_dp)
+      end if
     end do
     !$omp end parallel do
+    hmax = maxval(h)
 
+    ! One scan: each thread appends the rows of its particles to a buffer of its
+    ! own, then copies them into the compressed rows once the offsets are known.
+    allocate (counts(n), local(n))
+    !$omp parallel num_threads(nthreads) private(buf, used)
+    allocate (buf(max(1024, int(2 * (nl%npairs / max(nthreads, 1)) + 1024))))
+    used = 0
+    !$omp do schedule(static, 512)
+    do i = 1, n
+      local(i) = used + 1
+      call scan_particle(i, buf, used)
+      counts(i) = int(used + 1 - local(i), ip)
+    end do
+    !$omp end do
+    !$omp single
     if (allocated(nl%start)) then
       if (size(nl%start) /= n + 1) deallocate (nl%start)
     end if
@@ -198,41 +226,66 @@ contains
         deallocate (nl%list)
     end if
     if (.not. allocated(nl%list)) allocate (nl%list(max(nl%npairs + nl%npairs / 8, 1_i8)))
-
-    !$omp parallel do num_threads(nthreads) schedule(static) private(k)
+    !$omp end single
+    !$omp do schedule(static, 512)
     do i = 1, n
-      call scan_particle(i, .true., k)
+      nl%list(nl%start(i):nl%start(i + 1) - 1) = buf(local(i):local(i) + counts(i) - 1)
     end do
-    !$omp end parallel do
+    !$omp end do
+    deallocate (buf)
+    !$omp end parallel
 
   contains
 
-    !> Count (store = false) or store the neighbours of particle i.
-    subroutine scan_particle(i, store, count)
+    !> Append the neighbours of particle i to buf (growing it): the cells within
+    !> its reach grow (h_i + h_max), less those farther than grow (h_i + the
+    !> cell's largest h), in a fixed order.
+    subroutine scan_particle(i, buf, used)
       integer, intent(in) :: i
-      logical, intent(in) :: store
-      integer(ip), intent(out) :: count
-      integer :: idx(3), cx(3), cy(3), cz(3), kx, ky, kz, ix, iy, iz, cell, j, a, rem
-      integer(i8) :: pos
-      real(dp) :: d(3), r2, rad
+      integer(ip), allocatable, intent(inout) :: buf(:)
+      integer(i8), intent(inout) :: used
+      integer(ip), allocatable :: grown(:)
+      integer :: idx(3), first(3), ncand(3), m1, m2, m3, cc(3), cell, j, a, rem, reach_cells, k
+      real(dp) :: d(3), r2, rad, reach, gap, gap2(0:3)
 
       rem = nl%cell_of(i) - 1
       idx(1) = mod(rem, nl%ncell(1))
       rem = rem / nl%ncell(1)
       idx(2) = mod(rem, nl%ncell(2))
       idx(3) = rem / nl%ncell(2)
-      call axis_cells(idx(1), nl%ncell(1), nl%lper(1) > 0.0_dp, cx, kx)
-      call axis_cells(idx(2), nl%ncell(2), nl%lper(2) > 0.0_dp, cy, ky)
-      call axis_cells(idx(3), nl%ncell(3), nl%lper(3) > 0.0_dp, cz, kz)
-      count = 0
-      if (store) pos = nl%start(i)
-      do iz = 1, kz
-        do iy = 1, ky
-          do ix = 1, kx
-            cell = 1 + cx(ix) + nl%ncell(1) * (cy(iy) + nl%ncell(2) * cz(iz))
+      reach = grow * (h(i) + hmax)
+      first = 0
+      ncand = 1
+      do a = 1, dim
+        reach_cells = ceiling(reach / nl%csize(a))
+        if (nl%lper(a) > 0.0_dp) then
+          if (2 * reach_cells + 1 >= nl%ncell(a)) then
+            first(a) = 0
+            ncand(a) = nl%ncell(a)
+          else
+            first(a) = idx(a) - reach_cells
+            ncand(a) = 2 * reach_cells + 1
+          end if
+        else
+          first(a) = max(0, idx(a) - reach_cells)
+          ncand(a) = min(nl%ncell(a) - 1, idx(a) + reach_cells) - first(a) + 1
+        end if
+      end do
+      gap2 = 0.0_dp
+      do m3 = 0, ncand(3) - 1
+        call axis_candidate(3, m3, first(3), i, cc(3), gap)
+        gap2(3) = gap
+        do m2 = 0, ncand(2) - 1
+          call axis_candidate(2, m2, first(2), i, cc(2), gap)
+          gap2(2) = gap2(3) + gap
+          do m1 = 0, ncand(1) - 1
+            call axis_candidate(1, m1, first(1), i, cc(1), gap)
+            gap2(1) = gap2(2) + gap
+            cell = 1 + cc(1) + nl%ncell(1) * (cc(2) + nl%ncell(2) * cc(3))
+            rad = grow * (h(i) + nl%cell_hmax(cell))
+            if (gap2(1) >= rad * rad) cycle
             do j = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
               if (j == i) cycle
-              d = 0.0_dp
               d(1:dim) = x(:, i) - x(:, j)
               call min_image(dim, nl%lper, d(1:dim))
               r2 = 0.0_dp
@@ -241,11 +294,13 @@ contains
               end do
               rad = grow * (h(i) + h(j))
               if (r2 < rad * rad) then
-                count = count + 1
-                if (store) then
-                  nl%list(pos) = j
-                  pos = pos + 1
+                if (used >= size(buf, kind=i8)) then
+                  allocate (grown(size(buf) + size(buf) / 2 + 1024))
+                  grown(1:size(buf)) = buf
+                  call move_alloc(grown, buf)
                 end if
+                used = used + 1
+                buf(used) = j
               end if
             end do
           end do
@@ -253,12 +308,37 @@ contains
       end do
     end subroutine scan_particle
 
+    !> Cell index along axis a of candidate m around particle i (wrapped on
+    !> periodic axes) and the squared gap between the particle and that slab.
+    subroutine axis_candidate(a, m, first_a, this, cell_a, gap_sq)
+      integer, intent(in) :: a, m, first_a, this
+      integer, intent(out) :: cell_a
+      real(dp), intent(out) :: gap_sq
+      real(dp) :: dist, g
+      cell_a = 0
+      gap_sq = 0.0_dp
+      if (a > dim) return
+      cell_a = first_a + m
+      if (nl%lper(a) > 0.0_dp) cell_a = modulo(cell_a, nl%ncell(a))
+      dist = x(a, this) - (nl%lo(a) + (cell_a + 0.5_dp) * nl%csize(a))
+      if (nl%lper(a) > 0.0_dp) then
+        if (dist > 0.5_dp * nl%lper(a)) then
+          dist = dist - nl%lper(a)
+        else if (dist < -0.5_dp * nl%lper(a)) then
+          dist = dist + nl%lper(a)
+        end if
+      end if
+      g = max(0.0_dp, abs(dist) - 0.5_dp * nl%csize(a))
+      gap_sq = g * g
+    end subroutine axis_candidate
+
   end subroutine neighbours_build
 
   subroutine neighbours_free(nl)
     type(neighbour_list), intent(inout) :: nl
     if (allocated(nl%cell_of)) deallocate (nl%cell_of)
     if (allocated(nl%cell_start)) deallocate (nl%cell_start)
+    if (allocated(nl%cell_hmax)) deallocate (nl%cell_hmax)
     if (allocated(nl%perm)) deallocate (nl%perm)
     if (allocated(nl%start)) deallocate (nl%start)
     if (allocated(nl%list)) deallocate (nl%list)

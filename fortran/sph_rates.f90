@@ -6,11 +6,11 @@
 !> grad_i W_ij = x_ij / r dW/dr(r, h_ij).
 module sph_rates
   use sph_kinds, only: dp, ip, i8
-  use sph_kernel, only: kernel_dwdr
+  use sph_kernel, only: kernel_dwdr, kernel_w
   use sph_neighbours, only: min_image
   implicit none
   private
-  public :: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate
+  public :: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, summation_density
 
 contains
 
@@ -96,6 +96,33 @@ contains
     end do
     !$omp end parallel do
   end subroutine gas_momentum_energy_rate
+
+  !> Summation density rho_i = sum_j m_j W_ij (j = i included). Used to start a
+  !> run from a density field consistent with the kernel where the deck's field
+  !> jumps (a shock tube): the continuity equation then tracks changes of exactly
+  !> this sum, so a light particle next to dense ones cannot be driven negative.
+  subroutine summation_density(dim, n, x, mass, h, lper, start, list, rho, nthreads)
+    integer, intent(in) :: dim, n, nthreads
+    real(dp), intent(in) :: x(dim, n), mass(n), h(n), lper(3)
+    integer(i8), intent(in) :: start(n + 1)
+    integer(ip), intent(in) :: list(*)
+    real(dp), intent(out) :: rho(n)
+    integer :: i, j
+    integer(i8) :: k
+    real(dp) :: d(dim), sum_i
+    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, sum_i)
+    do i = 1, n
+      sum_i = mass(i) * kernel_w(dim, 0.0_dp, h(i))
+      do k = start(i), start(i + 1) - 1
+        j = list(k)
+        d = x(:, i) - x(:, j)
+        call min_image(dim, lper, d)
+        sum_i = sum_i + mass(j) * kernel_w(dim, sqrt(sum(d * d)), 0.5_dp * (h(i) + h(j)))
+      end do
+      rho(i) = sum_i
+    end do
+    !$omp end parallel do
+  end subroutine summation_density
 
   !> Eq. 4: dh_i/dt = -(1/dim) (h_i / rho_i) drho_i/dt.
   subroutine smoothing_length_rate(dim, n, h, rho, drho, dh)

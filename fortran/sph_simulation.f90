@@ -8,7 +8,7 @@ module sph_simulation
   use sph_particles, only: particle_set, particles_permute
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
   use sph_materials, only: materials_eos
-  use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate
+  use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, summation_density
   use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
   use sph_scene, only: scene_fill, scene_count
   use sph_diagnostics, only: energy_sums, phase_timers, timer_start, timer_stop, phase_names, nphase, &
@@ -124,6 +124,9 @@ contains
       ! search neighbours (particles reordered by cell)
       call find_neighbours(sim, status, message)
       if (status /= 0) return
+      if (sim%step == 0 .and. d%initial_density == 'summation') then
+        call summation_density(ps%dim, ps%n, ps%x, ps%mass, ps%h, sim%lper, sim%nl%start, sim%nl%list, ps%rho, nt)
+      end if
       call timer_stop(sim%timers, ph_neighbours)
 
       ! predict v, rho, e, h to time n

@@ -13,15 +13,21 @@ from .riemann import SOD_LEFT, SOD_RIGHT, exact_riemann
 
 SOD_GAMMA = 1.4
 SOD_T_END = 0.2
-SOD_WINDOW = (-0.5, 0.5)   # where the L1 error is measured: the free tube ends stay outside it
-SOD_HALF_LENGTH = 0.8      # the tube spans -0.8..0.8 with free ends
+SOD_WINDOW = (-0.5, 0.5)   # where the L1 error is measured
+SOD_HALF_LENGTH = 1.0      # the tube spans -1..1 and is periodic along x
 
 
 def sod_deck(dim: int, dx_left: float, output: str = "sod.h5", threads: int = 0,
              transverse_cells: int = 8, frames: int = 4) -> Deck:
     """The Sod tube with equal-mass particles: spacing dx_left on the left and
-    dx_left * 8**(1/dim) on the right (8 in 1D, 2 in 3D). In 3D the tube is
-    periodic across, ``transverse_cells`` right-hand spacings wide, so the flow is 1D."""
+    dx_left * 8**(1/dim) on the right (8 in 1D, 2 in 3D).
+
+    The tube -1 < x < 1 is periodic along x, so a second, mirrored Riemann problem
+    sits at x = +-1; by t = 0.2 its waves reach x = -0.76 and 0.65, outside the
+    window -0.5..0.5 where errors are measured. (Free ends would let gas expand
+    into vacuum and its smoothing length grow without bound.) In 3D the tube is
+    also periodic across, ``transverse_cells`` right-hand spacings wide, so the
+    flow is 1D."""
     if dim not in (1, 3):
         raise ValueError(f"dim = {dim}: the Sod deck is built for dim 1 or 3")
     ratio = 8.0 ** (1.0 / dim)
@@ -30,15 +36,16 @@ def sod_deck(dim: int, dx_left: float, output: str = "sod.h5", threads: int = 0,
     groups = {
         "run": {"dim": dim, "t_end": SOD_T_END, "threads": threads, "title": f"Sod shock tube, {dim}D"},
         "output": {"path": output, "interval": SOD_T_END / frames, "progress": 0.0},
-        "numerics": {"alpha": 1.0, "beta": 2.0},
+        "numerics": {"alpha": 1.0, "beta": 2.0, "initial_density": "summation"},
         "material": {"name": "gas", "model": "ideal_gas", "gamma": SOD_GAMMA},
     }
     if dim == 1:
+        groups["run"].update({"periodic": [True], "domain_lo": [-L], "domain_hi": [L]})
         left = {"lo": [-L], "hi": [0.0]}
         right = {"lo": [0.0], "hi": [L]}
     else:
         w = transverse_cells * dx_right
-        groups["run"].update({"periodic": [False, True, True], "domain_lo": [-L, 0.0, 0.0],
+        groups["run"].update({"periodic": [True, True, True], "domain_lo": [-L, 0.0, 0.0],
                               "domain_hi": [L, w, w]})
         left = {"lo": [-L, 0.0, 0.0], "hi": [0.0, w, w]}
         right = {"lo": [0.0, 0.0, 0.0], "hi": [L, w, w]}

@@ -6,6 +6,7 @@ deck that passes here passes there, with the same messages.
 from __future__ import annotations
 
 import copy
+import io
 import os
 import tempfile
 from pathlib import Path
@@ -56,7 +57,11 @@ class Deck:
     @classmethod
     def from_dict(cls, groups: dict[str, Any]) -> "Deck":
         """Build a deck from ``{"run": {...}, "region": [{...}, {...}], ...}``."""
-        return cls(f90nml.Namelist(copy.deepcopy(groups)))
+        deck = cls()
+        for name, value in copy.deepcopy(list(groups.items())):
+            for occurrence in value if isinstance(value, list) else [value]:
+                deck.add(name, **occurrence)
+        return deck
 
     def copy(self) -> "Deck":
         return Deck(copy.deepcopy(self.nml), self.path)
@@ -88,19 +93,19 @@ class Deck:
 
     def add(self, group: str, **values: Any) -> "Deck":
         """Append an occurrence of a group (or create a single group)."""
-        groups = self.groups(group)
-        new = f90nml.Namelist(values)
-        if not groups:
-            self.nml[group] = new
-        elif group in REPEATED_GROUPS:
-            self.nml[group] = groups + [new]
-        else:
+        if group in REPEATED_GROUPS:
+            self.nml.add_cogroup(group, f90nml.Namelist(values))
+        elif group in self.nml:
             raise DeckError(f"&{group} may appear only once; set its keys instead")
+        else:
+            self.nml[group] = f90nml.Namelist(values)
         return self
 
     # -- files and validation ----------------------------------------------
     def to_string(self) -> str:
-        return str(self.nml) + "\n"
+        buf = io.StringIO()
+        self.nml.write(buf)
+        return buf.getvalue()
 
     def save(self, path: str | os.PathLike) -> Path:
         path = Path(path)

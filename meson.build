@@ -42,10 +42,11 @@ core = static_library('sphcore', core_sources,
   pic: true,
 )
 
+# the program uses Fortran 2018's quiet stop for clean exit statuses
 executable('sphf', 'fortran/sphf.f90',
   link_with: core,
   dependencies: [omp, hdf5],
-  fortran_args: core_args,
+  fortran_args: [core_args, '-std=f2018'],
   install: true,
 )
 

@@ -157,7 +157,7 @@ contains
         last = keys(i)%group
         text = text//new_line('a')//'&'//trim(last)//new_line('a')
       end if
-      write (line, '(2x,a12,1x,a10,1x,a6,1x,a12,1x,a)') keys(i)%key, keys(i)%kind, keys(i)%unit, &
+      write (line, '(2x,a16,1x,a10,1x,a6,1x,a12,1x,a)') keys(i)%key, keys(i)%kind, keys(i)%unit, &
         keys(i)%default, trim(keys(i)%meaning)
       text = text//trim(line)//new_line('a')
     end do

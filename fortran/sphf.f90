@@ -65,7 +65,7 @@ program sphf
   call read_deck(trim(deck_path), deck, status, message)
   if (status /= 0) then
     write (error_unit, '(a)') 'sphf: error: '//trim(message)
-    error stop 2
+    stop 2, quiet=.true.
   end if
   if (len_trim(output_override) > 0) deck%output_path = output_override
   if (check_only) then
@@ -76,7 +76,7 @@ program sphf
   call simulation_init(sim, deck, threads, status, message)
   if (status /= 0) then
     write (error_unit, '(a)') 'sphf: error: '//trim(message)
-    error stop 4
+    stop 4, quiet=.true.
   end if
   if (.not. quiet) write (error_unit, '(a,i0,a,i0,a)') 'sphf: ', sim%ps%n, ' particles, ', sim%nthreads, &
     ' threads, output '//trim(deck%output_path)
@@ -86,7 +86,7 @@ program sphf
     if (status /= 0) then
       call simulation_finish(sim)
       write (error_unit, '(a)') 'sphf: error: '//trim(message)
-      error stop 3
+      stop 3, quiet=.true.
     end if
     wall = omp_get_wtime() - wall0
     if (.not. quiet .and. deck%progress_seconds > 0.0_dp) then
@@ -127,7 +127,7 @@ contains
   subroutine usage_error(what)
     character(len=*), intent(in) :: what
     write (error_unit, '(a)') 'sphf: '//what//'; see sphf --help'
-    error stop 1
+    stop 1, quiet=.true.
   end subroutine usage_error
 
 end program sphf

@@ -1,0 +1,84 @@
+"""The cell-list neighbour search equals brute force, for variable h, in 1D, 2D, 3D."""
+import numpy as np
+import pytest
+
+from pysph_f import _core
+
+api = _core.core_api
+
+
+def brute_force(x, h, periodic, lo, hi):
+    n, dim = x.shape
+    d = x[:, None, :] - x[None, :, :]
+    for a in range(dim):
+        if periodic[a]:
+            L = hi[a] - lo[a]
+            d[:, :, a] -= L * np.round(d[:, :, a] / L)
+    r2 = np.sum(d * d, axis=2)
+    rad = h[:, None] + h[None, :]
+    mask = r2 < rad * rad
+    np.fill_diagonal(mask, False)
+    return [set(np.nonzero(mask[i])[0] + 1) for i in range(n)]
+
+
+def cell_list(x, h, periodic, lo, hi, threads=2):
+    n, dim = x.shape
+    maxpairs = n * n
+    lo3 = np.zeros(3)
+    hi3 = np.zeros(3)
+    lo3[:dim] = lo
+    hi3[:dim] = hi
+    per = np.zeros(3, dtype=np.int32)
+    per[:dim] = periodic
+    counts, pairs, npairs, status = api.neighbour_rows(x.T, h, per, lo3, hi3, maxpairs, threads)
+    assert status == 0
+    rows, pos = [], 0
+    for c in counts:
+        rows.append(pairs[pos:pos + c])
+        pos += c
+    assert pos == npairs
+    return rows
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("periodic", [False, True])
+def test_matches_brute_force(dim, periodic):
+    rng = np.random.default_rng(10 + dim + 7 * periodic)
+    n = {1: 300, 2: 700, 3: 900}[dim]
+    lo = np.zeros(dim)
+    hi = np.ones(dim)
+    x = rng.uniform(lo, hi, size=(n, dim))
+    spacing = n ** (-1.0 / dim)
+    # variable h over a factor of 4.5, with a few large ones (periodic: 2 h_max < L/2)
+    h = spacing * rng.uniform(0.5, 1.5, size=n)
+    h[:5] *= 1.5
+    per = [periodic] * dim
+    ref = brute_force(x, h, per, lo, hi)
+    rows = cell_list(x, h, per, lo, hi)
+    for i in range(n):
+        assert len(rows[i]) == len(set(rows[i])), "duplicate neighbour"
+        assert set(rows[i]) == ref[i], f"particle {i}"
+    # symmetry: i sees j exactly when j sees i
+    for i in range(n):
+        for j in rows[i]:
+            assert i + 1 in set(rows[j - 1])
+
+
+def test_clustered_and_far_flung_particles():
+    """A dense cluster plus isolated particles far away (the grid must not explode)."""
+    rng = np.random.default_rng(3)
+    x = np.concatenate([rng.normal(0, 0.01, size=(400, 3)), [[1e3, 0, 0], [-5e2, 7e2, 1e3]]])
+    h = np.full(len(x), 0.004)
+    h[-2:] = 1.0
+    ref = brute_force(x, h, [False] * 3, None, None)
+    rows = cell_list(x, h, [False] * 3, np.zeros(3), np.zeros(3))
+    assert all(set(rows[i]) == ref[i] for i in range(len(x)))
+
+
+def test_rows_do_not_depend_on_thread_count():
+    rng = np.random.default_rng(5)
+    x = rng.uniform(0, 1, size=(2000, 3))
+    h = np.full(2000, 0.06)
+    r1 = cell_list(x, h, [False] * 3, np.zeros(3), np.ones(3), threads=1)
+    r2 = cell_list(x, h, [False] * 3, np.zeros(3), np.ones(3), threads=2)
+    assert all(np.array_equal(a, b) for a, b in zip(r1, r2))

@@ -1,0 +1,108 @@
+"""Rate equations of the ideal gas, one property at a time (pairs, lattices, clouds)."""
+import numpy as np
+import pytest
+
+from pysph_f import _core
+
+api = _core.core_api
+GAMMA = 1.4
+
+
+def rates(x, v, rho, e, h, m, alpha=1.0, beta=2.0, threads=2):
+    drho, dv, de, dh, p, status = api.gas_rates(x.T, v.T, rho, e, h, m, GAMMA, alpha, beta, 0.1, threads)
+    assert status == 0
+    return drho, dv.T, de, dh, p
+
+
+def cloud(dim, n, seed):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(0, 1, size=(n, dim))
+    v = rng.normal(0, 1.0, size=(n, dim))
+    rho = rng.uniform(0.5, 2.0, n)
+    e = rng.uniform(0.5, 3.0, n)
+    h = n ** (-1.0 / dim) * rng.uniform(1.2, 2.5, n)
+    m = rng.uniform(0.5, 1.5, n) / n
+    return x, v, rho, e, h, m
+
+
+def test_pair_forces_are_equal_and_opposite():
+    x = np.array([[0.0, 0.0, 0.0], [0.3, -0.2, 0.1]])
+    v = np.array([[0.5, 0.0, -1.0], [-0.2, 0.3, 0.0]])    # approaching: viscosity acts
+    rho = np.array([1.0, 0.2])
+    e = np.array([2.0, 0.5])
+    h = np.array([0.25, 0.4])
+    m = np.array([1.0, 0.3])
+    drho, dv, de, dh, p = rates(x, v, rho, e, h, m)
+    assert np.linalg.norm(dv[0]) > 0
+    np.testing.assert_allclose(m[0] * dv[0], -m[1] * dv[1], rtol=1e-14, atol=1e-14)
+    # the force is central (along x_ij)
+    xij = x[0] - x[1]
+    assert np.linalg.norm(np.cross(dv[0], xij)) < 1e-12 * np.linalg.norm(dv[0]) * np.linalg.norm(xij)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_momentum_and_energy_conserved_to_round_off(dim):
+    """sum m dv = 0 and d/dt sum m (v^2/2 + e) = 0 for any particle set (no walls, no gravity)."""
+    x, v, rho, e, h, m = cloud(dim, 600, dim)
+    drho, dv, de, dh, p = rates(x, v, rho, e, h, m)
+    force = m[:, None] * dv
+    assert np.max(np.abs(force.sum(axis=0))) < 1e-13 * np.abs(force).sum()
+    power = np.sum(m[:, None] * v * dv) + np.sum(m * de)
+    scale = np.sum(np.abs(m[:, None] * v * dv)) + np.sum(np.abs(m * de))
+    assert abs(power) < 1e-13 * scale
+
+
+def test_viscosity_dissipates():
+    """Two cold particles colliding: kinetic energy falls, internal energy rises by as much."""
+    x = np.array([[0.0], [0.1]])
+    v = np.array([[1.0], [-1.0]])
+    rho = np.ones(2)
+    e = np.zeros(2)                     # p = 0: only the viscosity acts
+    h = np.full(2, 0.1)
+    m = np.ones(2)
+    drho, dv, de, dh, p = rates(x, v, rho, e, h, m)
+    kinetic_rate = np.sum(m[:, None] * v * dv)
+    assert kinetic_rate < 0
+    assert np.all(de > 0)
+    assert abs(kinetic_rate + np.sum(m * de)) < 1e-14 * abs(kinetic_rate)
+    # receding pair: no viscosity, no force at zero pressure
+    drho, dv, de, dh, p = rates(x, -v, rho, e, h, m)
+    assert np.all(dv == 0) and np.all(de == 0)
+
+
+def test_continuity_and_smoothing_length_on_uniform_expansion():
+    """v = eps x on a 3D lattice: drho_i/dt = -eps rho tr(M) exactly, M = sum_j V_j
+    x_ji (x) grad_i W_ij the lattice moment (= I to the kernel's lattice error,
+    1 % at h = 1.5 dx), and dh/dt = -(h / 3 rho) drho/dt."""
+    dx, eps = 0.1, 0.7
+    k = (np.arange(12) + 0.5) * dx
+    x = np.stack([g.ravel() for g in np.meshgrid(k, k, k, indexing="ij")], axis=1)
+    v = eps * x
+    n = len(x)
+    rho = np.full(n, 3.0)
+    m = rho * dx**3
+    h = np.full(n, 1.5 * dx)
+    drho, dv, de, dh, p = rates(x, v, rho, np.ones(n), h, m)
+    interior = np.all((x > 3.5 * dx) & (x < 8.5 * dx), axis=1)
+    # the lattice moment of an interior particle, from the kernel alone
+    offsets = np.stack([g.ravel() for g in np.meshgrid(*[np.arange(-3, 4) * dx] * 3, indexing="ij")], axis=1)
+    r = np.linalg.norm(offsets, axis=1)
+    _, dw = api.kernel_values(3, r, 1.5 * dx)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        grad = np.where(r[:, None] > 0, -offsets / r[:, None], 0.0) * dw[:, None]
+    trace_m = dx**3 * np.einsum("ja,ja->", offsets, grad)
+    np.testing.assert_allclose(drho[interior], -eps * rho[interior] * trace_m, rtol=1e-12)
+    np.testing.assert_allclose(drho[interior], -3 * eps * rho[interior], rtol=1.5e-2)
+    np.testing.assert_allclose(dh, -h / (3 * rho) * drho, rtol=1e-14)
+
+
+def test_uniform_state_has_no_interior_force():
+    dx = 0.1
+    k = (np.arange(12) + 0.5) * dx
+    x = np.stack([g.ravel() for g in np.meshgrid(k, k, k, indexing="ij")], axis=1)
+    n = len(x)
+    rho = np.ones(n)
+    drho, dv, de, dh, p = rates(x, np.zeros_like(x), rho, np.full(n, 2.5), np.full(n, 1.5 * dx), rho * dx**3)
+    interior = np.all((x > 3.5 * dx) & (x < 8.5 * dx), axis=1)
+    assert np.max(np.abs(dv[interior])) < 1e-12
+    assert np.all(drho == 0) and np.all(de == 0)

@@ -18,7 +18,7 @@ module sph_io
   character(len=16), parameter :: diag_columns(ndiag) = [character(len=16) :: &
     'step', 't', 'dt', 'kinetic', 'internal', 'potential', 'chemical', 'wall_work', 'total', &
     'energy_error', 'max_pressure', 'momentum_x', 'momentum_y', 'momentum_z', 'pressure_floor', 'wall_time']
-  integer, parameter :: diag_chunk = 4096
+  integer, parameter :: diag_chunk = 512
 
   type :: io_file
     integer(hid_t) :: fid = -1

@@ -51,24 +51,29 @@ def run(deck: Deck | str | os.PathLike, threads: int = 0, output: str | os.PathL
         if status != 0:
             text = _text(message).replace(str(deck_path), shown)
             raise DeckError(text) if "&" in text else RunError(text)
+        tty = hasattr(stream, "isatty") and stream.isatty()
         try:
             wall0 = time.perf_counter()
+            last_line = -1e9
             while True:
                 status, message = _core.core_api.sim_advance(0, float(chunk_seconds))
                 step, t, _dt, t_end, done, psteps, _err, _thr = _core.core_api.sim_status()
                 if status != 0:
                     raise RunError(_text(message))
-                if progress:
-                    wall = time.perf_counter() - wall0
+                wall = time.perf_counter() - wall0
+                # a bar redrawn in place on a terminal; a line every 10 s in a log
+                if progress and (tty or done or wall - last_line >= 10.0):
                     rate = psteps / max(wall, 1e-9)
                     eta = wall * (t_end - t) / t if t > 0 else float("nan")
-                    stream.write(_progress_line(step, t, t_end, rate, eta))
+                    line = _progress_line(step, t, t_end, rate, eta)
+                    stream.write(line if tty else line.lstrip("\r") + "\n")
                     stream.flush()
+                    last_line = wall
                 if done:
                     break
         finally:
             _core.core_api.sim_close()
-            if progress:
+            if progress and tty:
                 stream.write("\n")
     if output is None:
         d = deck if isinstance(deck, Deck) else Deck.load(deck)

@@ -1,0 +1,125 @@
+"""Output: the HDF5 schema of DESIGN.md, the XDMF sidecar read by real readers,
+and the Python results API."""
+import shutil
+import subprocess
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+import pysph_f
+from pysph_f.cases import sod_deck
+
+DIAGNOSTICS = {"step", "t", "dt", "kinetic", "internal", "potential", "chemical", "wall_work", "total",
+               "energy_error", "max_pressure", "momentum_x", "momentum_y", "momentum_z", "pressure_floor",
+               "wall_time"}
+
+
+@pytest.fixture(scope="module")
+def run3d(tmp_path_factory):
+    work = tmp_path_factory.mktemp("out3d")
+    deck = sod_deck(3, 0.04, output=str(work / "tube.h5"), frames=4)
+    deck.set("run", "t_end", 0.04)
+    deck.save(work / "tube.nml")
+    proc = pysph_f.run_sphf(work / "tube.nml", cwd=work)
+    assert proc.returncode == 0, proc.stderr
+    return work / "tube.h5", deck
+
+
+def test_hdf5_schema(run3d):
+    path, deck = run3d
+    with h5py.File(path) as f:
+        frames = sorted(f["frames"])
+        assert frames == [f"{k:06d}" for k in range(5)]
+        n = int(f.attrs["n"])
+        assert int(f.attrs["dim"]) == 3
+        assert deck.to_string() == f.attrs["deck"].decode() if isinstance(f.attrs["deck"], bytes) \
+            else deck.to_string() == f.attrs["deck"]
+        times = [f["frames"][k].attrs["t"] for k in frames]
+        np.testing.assert_allclose(times, [0.0, 0.01, 0.02, 0.03, 0.04], atol=1e-15)
+        for k in frames:
+            g = f["frames"][k]
+            assert "step" in g.attrs
+            for name in ("x", "v"):
+                assert g[name].shape == (n, 3) and g[name].dtype == np.float64
+            for name in ("rho", "p", "e", "h", "m"):
+                assert g[name].shape == (n,)
+            assert g["mat"].shape == (n,) and g["id"].dtype.kind == "i"
+            assert np.array_equal(g["id"][()], np.arange(1, n + 1))
+        assert set(f["diagnostics"]) == DIAGNOSTICS
+        rows = len(f["diagnostics"]["t"])
+        assert rows == int(f.attrs["steps"]) + 1
+        assert all(len(f["diagnostics"][c]) == rows for c in DIAGNOSTICS)
+
+
+def test_xdmf_time_series_with_meshio(run3d):
+    meshio = pytest.importorskip("meshio")
+    path, _ = run3d
+    res = pysph_f.Results(path)
+    with meshio.xdmf.TimeSeriesReader(str(path.with_suffix(".xmf"))) as reader:
+        points, cells = reader.read_points_cells()
+        assert points.shape == (res.n, 3)
+        assert cells[0].type == "vertex" and len(cells[0].data) == res.n
+        assert reader.num_steps == res.nframes
+        for k in range(reader.num_steps):
+            t, point_data, _ = reader.read_data(k)
+            assert t == pytest.approx(res.times[k])
+            np.testing.assert_array_equal(point_data["rho"], res.field("rho", k))
+            np.testing.assert_array_equal(point_data["v"], res.field("v", k))
+
+
+@pytest.mark.skipif(shutil.which("pvpython") is None, reason="ParaView's pvpython is not installed")
+def test_xdmf_with_paraview(run3d):
+    path, _ = run3d
+    script = (f"from paraview.simple import *\nr = XDMFReader(FileNames=['{path.with_suffix('.xmf')}'])\n"
+              "r.UpdatePipelineInformation()\nprint(len(r.TimestepValues))\n"
+              "r.UpdatePipeline(r.TimestepValues[-1])\nprint(r.GetDataInformation().GetNumberOfPoints())\n")
+    out = subprocess.run(["pvpython", "-c", script], capture_output=True, text=True, timeout=300)
+    steps, points = out.stdout.split()[-2:]
+    res = pysph_f.Results(path)
+    assert int(steps) == res.nframes and int(points) == res.n
+
+
+def test_results_api(run3d):
+    path, _ = run3d
+    res = pysph_f.open_results(path)
+    assert res.nframes == 5 and res.dim == 3
+    last = res.frame(-1)
+    assert last["t"] == pytest.approx(0.04)
+    assert res.frame_at(0.021) == 2
+    np.testing.assert_array_equal(res.field("p", 2), res.frame(2)["p"])
+    with pytest.raises(IndexError, match="frames"):
+        res.frame(9)
+    with pytest.raises(KeyError, match="expected one of"):
+        res.field("temperature")
+    d = res.diagnostics
+    assert np.all(np.diff(d["t"]) > 0)
+    assert np.allclose(d["total"], d["kinetic"] + d["internal"] + d["potential"] - d["chemical"] - d["wall_work"])
+
+
+def test_in_process_and_executable_agree(run3d, workdir):
+    """pysph_f.run (through the extension) and sphf give bitwise the same results."""
+    path, deck = run3d
+    deck = deck.copy()
+    deck.set("output", "path", "inproc.h5")
+    res = pysph_f.run(deck, progress=False)
+    ref = pysph_f.Results(path)
+    for k in range(ref.nframes):
+        assert np.array_equal(res.field("rho", k), ref.field("rho", k))
+        assert np.array_equal(res.field("x", k), ref.field("x", k))
+
+
+def test_2d_output_has_padded_vectors(workdir):
+    deck = pysph_f.Deck.from_dict({
+        "run": {"dim": 2, "t_end": 0.001},
+        "output": {"path": "plane.h5", "progress": 0},
+        "material": {"name": "gas", "model": "ideal_gas", "gamma": 1.4},
+        "region": [{"lo": [0, 0], "hi": [0.1, 0.05], "material": "gas", "spacing": 0.01, "rho": 1, "p": 1}],
+    })
+    res = pysph_f.run(deck, progress=False)
+    fr = res.frame(-1)
+    assert fr["x"].shape == (50, 2)
+    np.testing.assert_array_equal(fr["xyz"][:, 0], fr["x"][:, 0])
+    np.testing.assert_array_equal(fr["xyz"][:, 2], fr["x"][:, 1])    # the plane is (x, z)
+    assert np.all(fr["xyz"][:, 1] == 0)

@@ -1,0 +1,40 @@
+"""Regression: short runs against the stored references in tests/reference/,
+under the per-quantity tolerance table tests/reference/tolerances.json."""
+import json
+import shutil
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+import pysph_f
+
+REF = Path(__file__).resolve().parent / "reference"
+TOL = json.loads((REF / "tolerances.json").read_text())
+
+
+def close(a, b, rule):
+    if rule.get("exact"):
+        return np.array_equal(a, b)
+    return np.all(np.abs(a - b) <= rule["atol"] + rule["rtol"] * np.abs(b))
+
+
+@pytest.mark.parametrize("name", ["sod1d_small"])
+def test_against_reference(name, workdir):
+    shutil.copy(REF / f"{name}.nml", workdir)
+    proc = pysph_f.run_sphf(f"{name}.nml", threads=2, cwd=workdir)
+    assert proc.returncode == 0, proc.stderr
+    with h5py.File(workdir / f"{name}.h5") as new, h5py.File(REF / f"{name}.h5") as ref:
+        assert sorted(new["frames"]) == sorted(ref["frames"])
+        for frame in ref["frames"]:
+            for attr, rule in TOL["frame_attrs"].items():
+                assert close(new["frames"][frame].attrs[attr], ref["frames"][frame].attrs[attr], rule), \
+                    f"frame {frame} attribute {attr}"
+            for field, rule in TOL["frames"].items():
+                a, b = new["frames"][frame][field][()], ref["frames"][frame][field][()]
+                assert a.shape == b.shape and close(a, b, rule), \
+                    f"frame {frame} field {field}: max difference {np.max(np.abs(a - b)):.3g}"
+        for column, rule in TOL["diagnostics"].items():
+            a, b = new["diagnostics"][column][()], ref["diagnostics"][column][()]
+            assert a.shape == b.shape and close(a, b, rule), f"diagnostics {column}"

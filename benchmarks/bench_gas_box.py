@@ -60,7 +60,7 @@ def measure(n_target: int, steps: int, threads: int, tmp: Path) -> dict:
     row["core_us"] = 1e6 * row["wall_s"] * threads / psteps
     row["wall_us"] = 1e6 * row["wall_s"] / psteps
     for ph in PHASES:
-        row[ph] = 1e6 * float(a[f"seconds_{ph}"]) * threads / psteps
+        row[f"phase_{ph}"] = 1e6 * float(a[f"seconds_{ph}"]) * threads / psteps
     return row
 
 
@@ -83,7 +83,7 @@ def main() -> None:
              "|---" * (6 + len(PHASES)) + "|"]
     for r in rows:
         lines.append(f"| {r['threads']} | {r['wall_s']:.2f} | {r['wall_us']:.2f} | {r['core_us']:.2f} | "
-                     + " | ".join(f"{r[p]:.2f}" for p in PHASES)
+                     + " | ".join(f"{r[f'phase_{p}']:.2f}" for p in PHASES)
                      + f" | {r['neighbours']:.1f} | {(r['peak_bytes'] - base) / r['n']:.0f} |")
     lines += ["", f"Speed-up on 2 threads: {speedup:.2f}x (parallel efficiency {100 * speedup / 2:.0f} %)."]
     text = "\n".join(lines) + "\n"
@@ -93,7 +93,7 @@ def main() -> None:
 
 
 def run_sphf_baseline(tmp: Path) -> int:
-    deck = box_deck(64, 1, "tiny.h5")
+    deck = box_deck(1000, 1, "tiny.h5")
     path = tmp / "tiny.nml"
     deck.save(path)
     return run_sphf(path, 1)

@@ -30,7 +30,8 @@ def plot_profiles(res: Results, frame: int = -1, fields=("rho", "v", "p", "e"), 
         ax.plot(x[order], q[order], ".", ms=2.5, label="pysph_f")
         if exact is not None and name in exact:
             ax.plot(exact_x, exact[name], "k-", lw=1.0, label="exact")
-        ax.set_xlabel("xyz"[axis] if res.dim == 3 else ("x" if axis == 0 else "z") + " (m)")
+        name_axis = "xyz"[axis] if res.dim == 3 else ("x" if axis == 0 else "z")
+        ax.set_xlabel(f"{name_axis} (m)")
         ax.set_title(LABELS.get(name, name))
     axes[0][0].legend(loc="best", fontsize=8)
     fig.suptitle(title or f"{res.path.name}, t = {fr['t']:.4g} s")

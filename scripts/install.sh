@@ -43,7 +43,8 @@ PY="$VENV/bin/python"
 stamp="$VENV/.pysph_f-sources"
 sum=$(cd "$ROOT" && cat meson.build meson.options pyproject.toml fortran/*.f90 fortran/wrap/*.f90 pysph_f/*.py \
       | sha256sum | cut -d' ' -f1)
-if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$sum" ] || ! "$PY" -c 'import pysph_f._core' >/dev/null 2>&1; then
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$sum" ] \
+   || ! (cd / && "$PY" -c 'import pysph_f._core') >/dev/null 2>&1; then
   echo "pysph_f: building and installing the package (pip install .[test])" >&2
   start=$(date +%s)
   (cd "$ROOT" && "$PY" -m pip install -q ".[test]" >&2)

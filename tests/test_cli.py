@@ -29,7 +29,7 @@ def test_cli_check_and_keys(workdir):
     proc = subprocess.run(pysph_f_cli() + ["check", str(ROOT / "cases" / "sod" / "deck_3d.nml")],
                           capture_output=True, text=True)
     assert proc.returncode == 0 and "14400 particles" in proc.stdout
-    (workdir / "bad.nml").write_text("&run dim = 7, t_end = 1 /\n")
+    (workdir / "bad.nml").write_text("&run dim = 7, t_end = 1 /\n&material name='g', model='ideal_gas', gamma=1.4 /\n")
     proc = subprocess.run(pysph_f_cli() + ["check", "bad.nml"], capture_output=True, text=True, cwd=workdir)
     assert proc.returncode == 2 and "dim" in proc.stderr
     proc = subprocess.run(pysph_f_cli() + ["keys"], capture_output=True, text=True)

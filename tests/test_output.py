@@ -20,7 +20,7 @@ DIAGNOSTICS = {"step", "t", "dt", "kinetic", "internal", "potential", "chemical"
 def run3d(tmp_path_factory):
     work = tmp_path_factory.mktemp("out3d")
     deck = sod_deck(3, 0.04, output=str(work / "tube.h5"), frames=4)
-    deck.set("run", "t_end", 0.04)
+    deck.set("run", "t_end", 0.04).set("output", "interval", 0.01)
     deck.save(work / "tube.nml")
     proc = pysph_f.run_sphf(work / "tube.nml", cwd=work)
     assert proc.returncode == 0, proc.stderr

@@ -29,6 +29,7 @@ core_sources = files(
   'fortran/sph_integrate.f90',
   'fortran/sph_deck.f90',
   'fortran/sph_scene.f90',
+  'fortran/sph_burn.f90',
   'fortran/sph_diagnostics.f90',
   'fortran/sph_io.f90',
   'fortran/sph_simulation.f90',
@@ -79,5 +80,6 @@ py.install_sources(
   'pysph_f/plot.py',
   'pysph_f/cli.py',
   'pysph_f/cases.py',
+  'pysph_f/jwl.py',
   subdir: 'pysph_f',
 )

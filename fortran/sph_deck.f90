@@ -9,7 +9,7 @@
 module sph_deck
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   use sph_kinds, only: dp
-  use sph_materials, only: material_t, model_id
+  use sph_materials, only: material_t, model_id, model_jwl
   implicit none
   private
   public :: deck_t, region_spec, read_deck, deck_help, unset_real, max_message
@@ -58,6 +58,15 @@ module sph_deck
     real(dp) :: h_max = 0.0_dp         !< 0 = no cap
     character(len=16) :: continuity = 'standard'
     character(len=16) :: initial_density = 'deck'
+    ! detonation (programmed burn)
+    logical :: has_detonation = .false.
+    logical :: det_plane = .false.
+    integer :: det_npoints = 0
+    real(dp) :: det_points(3, 16) = 0.0_dp
+    real(dp) :: det_normal(3) = 0.0_dp
+    real(dp) :: det_time = 0.0_dp
+    real(dp) :: det_velocity = 0.0_dp   !< 0: each material's D
+    real(dp) :: det_ramp = 0.0_dp       !< burn-fraction ramp in smoothing lengths, 0 = off
     ! tables
     integer :: nmat = 0, nregion = 0
     type(material_t), allocatable :: materials(:)
@@ -107,20 +116,35 @@ contains
     call k('numerics', 'initial_density', 'string', '-', "'deck'", &
            "'deck': rho as given; 'summation': rho = sum m W at t = 0 (smooths initial jumps; no free surfaces)")
     call k('material', 'name', 'string', '-', 'required', 'unique name that regions refer to')
-    call k('material', 'model', 'string', '-', 'required', "'ideal_gas'")
-    call k('material', 'rho0', 'real', 'kg/m3', 'unset', 'reference density; the default density of its regions')
+    call k('material', 'model', 'string', '-', 'required', "'ideal_gas' or 'jwl' (explosive products, eq. 9)")
+    call k('material', 'preset', 'string', '-', 'name', "built-in constants to start from: 'C4' (Table 1); keys override")
+    call k('material', 'rho0', 'real', 'kg/m3', 'preset', 'reference density; the default density of its regions')
     call k('material', 'gamma', 'real', '-', 'required*', 'ratio of specific heats, > 1 (*ideal_gas)')
+    call k('material', 'a', 'real', 'Pa', 'preset', 'JWL A')
+    call k('material', 'b', 'real', 'Pa', 'preset', 'JWL B')
+    call k('material', 'r1', 'real', '-', 'preset', 'JWL R1')
+    call k('material', 'r2', 'real', '-', 'preset', 'JWL R2')
+    call k('material', 'w', 'real', '-', 'preset', 'JWL omega')
+    call k('material', 'e0', 'real', 'J/kg', 'preset', 'chemical energy added to e when a particle lights')
+    call k('material', 'd', 'real', 'm/s', 'preset', 'detonation velocity of the programmed burn')
     call k('region', 'shape', 'string', '-', "'box'", "'box': the axis-aligned box lo..hi")
     call k('region', 'lo', 'real(dim)', 'm', 'required', 'lower corner (x; x z; or x y z)')
     call k('region', 'hi', 'real(dim)', 'm', 'required', 'upper corner, hi > lo on every axis')
     call k('region', 'material', 'string', '-', 'required', 'name of a &material')
     call k('region', 'spacing', 'real', 'm', 'required', 'lattice spacing dx; the box holds round((hi-lo)/dx) particles per axis')
     call k('region', 'rho', 'real', 'kg/m3', 'rho0', 'initial density; particle masses make the region weigh rho * volume')
-    call k('region', 'p', 'real', 'Pa', 'unset', 'initial pressure (give p or e)')
-    call k('region', 'e', 'real', 'J/kg', 'unset', 'initial specific internal energy (give p or e)')
+    call k('region', 'p', 'real', 'Pa', 'unset', 'initial pressure (gas: give p or e)')
+    call k('region', 'e', 'real', 'J/kg', 'unset*', 'initial specific internal energy (gas: p or e; *explosive: 0)')
     call k('region', 'v', 'real(dim)', 'm/s', '0', 'initial velocity')
     call k('region', 'h_factor', 'real', '-', '1.5', 'initial smoothing length h = h_factor * spacing')
     call k('region', 'jitter', 'real', '-', '0', 'random displacement of each particle, as a fraction of spacing, < 0.5')
+    call k('detonation', 'shape', 'string', '-', "'point'", "'point' (one or several points) or 'plane'")
+    call k('detonation', 'points', 'real(dim,16)', 'm', 'required', &
+           'initiation points, dim values each (plane: a point on the plane)')
+    call k('detonation', 'normal', 'real(dim)', '-', 'required*', 'normal of the initiation plane (*plane)')
+    call k('detonation', 'time', 'real', 's', '0', 'initiation time')
+    call k('detonation', 'velocity', 'real', 'm/s', 'material d', 'detonation velocity of the burn')
+    call k('detonation', 'ramp', 'real', 'h', '0 (off)', 'burn-fraction ramp: full pressure after ramp h of travel')
   contains
     subroutine k(group, key, kind, unit, default, meaning)
       character(len=*), intent(in) :: group, key, kind, unit, default, meaning
@@ -237,6 +261,10 @@ contains
       call fail('&numerics: expected at most one &numerics group')
       return
     end if
+    if (count(groups(1:ngroups) == 'detonation') > 1) then
+      call fail('&detonation: expected at most one &detonation group')
+      return
+    end if
     deck%nmat = count(groups(1:ngroups) == 'material')
     deck%nregion = count(groups(1:ngroups) == 'region')
     if (deck%nmat < 1) then
@@ -254,6 +282,7 @@ contains
     if (status == 0) call read_numerics_group(u)
     if (status == 0) call read_material_groups(u)
     if (status == 0) call read_region_groups(u)
+    if (status == 0) call read_detonation_group(u)
     close (u)
     if (status /= 0) return
     call check_consistency()
@@ -328,7 +357,7 @@ contains
           end if
           if (.not. is_group(trim(word))) then
             call fail('&'//trim(word)//' (line '//itoa(line)//'): unknown group; expected one of '// &
-                      '&run, &output, &numerics, &material, &region')
+                      '&run, &output, &numerics, &material, &region, &detonation')
             return
           end if
           ngroups = ngroups + 1
@@ -550,20 +579,30 @@ contains
 
     subroutine read_material_groups(u)
       integer, intent(in) :: u
-      character(len=32) :: name, model
-      real(dp) :: rho0, gamma
+      character(len=32) :: name, model, preset
+      real(dp) :: rho0, gamma, a, b, r1, r2, w, e0, d
       integer :: ios, m, j
       character(len=256) :: iom
-      character(len=8) :: tag
-      namelist /material/ name, model, rho0, gamma
+      character(len=48) :: tag
+      type(material_t) :: base
+      logical :: known
+      namelist /material/ name, model, preset, rho0, gamma, a, b, r1, r2, w, e0, d
       allocate (deck%materials(deck%nmat))
       rewind (u)
       do m = 1, deck%nmat
         tag = ' #'//itoa(m)
         name = ''
         model = ''
+        preset = ''
         rho0 = unset_real
         gamma = unset_real
+        a = unset_real
+        b = unset_real
+        r1 = unset_real
+        r2 = unset_real
+        w = unset_real
+        e0 = unset_real
+        d = unset_real
         read (u, nml=material, iostat=ios, iomsg=iom)
         if (ios /= 0) then
           call nml_fail('material', m, ios, iom)
@@ -581,20 +620,31 @@ contains
           end if
         end do
         if (len_trim(model) == 0) then
-          call fail('&material'//trim(tag)//': model: missing required value; expected ''ideal_gas''')
+          call fail('&material'//trim(tag)//': model: missing required value; expected ''ideal_gas'' or ''jwl''')
           return
         end if
         if (model_id(lower(model)) == 0) then
-          call fail('&material'//trim(tag)//': model = '''//trim(model)//''' is not known; expected ''ideal_gas''')
+          call fail('&material'//trim(tag)//': model = '''//trim(model)// &
+                    ''' is not known; expected ''ideal_gas'' or ''jwl''')
           return
         end if
+        ! start from a preset: the one named, or the material's own name when it is one
+        base = material_t()
+        if (len_trim(preset) > 0) then
+          if (.not. preset_constants(lower(preset), base)) then
+            call fail('&material'//trim(tag)//': preset = '''//trim(preset)//''' is not known; expected ''C4''')
+            return
+          end if
+        else if (lower(model) == 'jwl') then
+          known = preset_constants(lower(name), base)
+        end if
+        base%name = name
+        base%model = model_id(lower(model))
+        call take(rho0, base%rho0)
         if (rho0 /= unset_real .and. .not. positive(rho0)) then
           call fail('&material'//trim(tag)//': rho0 = '//rtoa(rho0)//' is out of range; expected a density > 0 in kg/m3')
           return
         end if
-        deck%materials(m)%name = name
-        deck%materials(m)%model = model_id(lower(model))
-        deck%materials(m)%rho0 = rho0
         select case (lower(model))
         case ('ideal_gas')
           if (gamma == unset_real) then
@@ -605,10 +655,156 @@ contains
             call fail('&material'//trim(tag)//': gamma = '//rtoa(gamma)//' is out of range; expected 1 < gamma < 100')
             return
           end if
-          deck%materials(m)%gamma = gamma
+          base%gamma = gamma
+          if (rho0 == unset_real) base%rho0 = unset_real
+        case ('jwl')
+          call take(a, base%a)
+          call take(b, base%b)
+          call take(r1, base%r1)
+          call take(r2, base%r2)
+          call take(w, base%w)
+          call take(e0, base%e0)
+          call take(d, base%d)
+          if (.not. (base%rho0 > 0.0_dp .and. base%rho0 < huge(1.0_dp))) then
+            call fail('&material'//trim(tag)//': rho0: missing; expected the explosive''s density > 0 in kg/m3 '// &
+                      '(or a preset)')
+          else if (.not. (ieee_is_finite(base%a) .and. base%a >= 0.0_dp)) then
+            call fail('&material'//trim(tag)//': a = '//rtoa(base%a)//' is out of range; expected A >= 0 in Pa')
+          else if (.not. (ieee_is_finite(base%b) .and. base%b >= 0.0_dp)) then
+            call fail('&material'//trim(tag)//': b = '//rtoa(base%b)//' is out of range; expected B >= 0 in Pa')
+          else if (.not. positive(base%r1)) then
+            call fail('&material'//trim(tag)//': r1 = '//rtoa(base%r1)//' is out of range; expected R1 > 0')
+          else if (.not. positive(base%r2)) then
+            call fail('&material'//trim(tag)//': r2 = '//rtoa(base%r2)//' is out of range; expected R2 > 0')
+          else if (.not. (positive(base%w) .and. base%w < 10.0_dp)) then
+            call fail('&material'//trim(tag)//': w = '//rtoa(base%w)//' is out of range; expected 0 < omega < 10')
+          else if (.not. (ieee_is_finite(base%e0) .and. base%e0 >= 0.0_dp)) then
+            call fail('&material'//trim(tag)//': e0 = '//rtoa(base%e0)//' is out of range; expected E0 >= 0 in J/kg')
+          else if (.not. positive(base%d)) then
+            call fail('&material'//trim(tag)//': d = '//rtoa(base%d)//' is out of range; expected a detonation '// &
+                      'velocity > 0 in m/s (or a preset)')
+          end if
+          if (status /= 0) return
         end select
+        deck%materials(m) = base
       end do
     end subroutine read_material_groups
+
+    !> A value the deck set replaces the preset's.
+    subroutine take(value, field)
+      real(dp), intent(in) :: value
+      real(dp), intent(inout) :: field
+      if (value /= unset_real) field = value
+    end subroutine take
+
+    subroutine read_detonation_group(u)
+      integer, intent(in) :: u
+      character(len=16) :: shape
+      real(dp) :: points(3, 16), normal(3), time, velocity, ramp
+      integer :: ios, k, dim, r, nexpl
+      logical :: inside
+      character(len=256) :: iom
+      namelist /detonation/ shape, points, normal, time, velocity, ramp
+      dim = deck%dim
+      nexpl = 0
+      do r = 1, deck%nregion
+        if (deck%materials(deck%regions(r)%material)%model == model_jwl) nexpl = nexpl + 1
+      end do
+      if (count(groups(1:ngroups) == 'detonation') == 0) then
+        if (nexpl > 0) call fail('&detonation: missing; expected a &detonation group to initiate the explosive regions')
+        return
+      end if
+      if (nexpl == 0) then
+        call fail('&detonation: there is no explosive region; expected a &region of a model = ''jwl'' material')
+        return
+      end if
+      shape = 'point'
+      points = unset_real
+      normal = unset_real
+      time = 0.0_dp
+      velocity = 0.0_dp
+      ramp = 0.0_dp
+      rewind (u)
+      read (u, nml=detonation, iostat=ios, iomsg=iom)
+      if (ios /= 0) then
+        call nml_fail('detonation', 0, ios, iom)
+        return
+      end if
+      deck%has_detonation = .true.
+      if (lower(shape) /= 'point' .and. lower(shape) /= 'plane') then
+        call fail('&detonation: shape = '''//trim(shape)//''' is not known; expected ''point'' or ''plane''')
+        return
+      end if
+      deck%det_plane = lower(shape) == 'plane'
+      deck%det_npoints = 0
+      call unpack_points(points, dim)
+      if (status /= 0) return
+      if (deck%det_npoints == 0) then
+        call fail('&detonation: points: missing required value; expected an initiation point ('//itoa(dim)// &
+                  ' coordinates in m)')
+        return
+      end if
+      if (deck%det_plane) then
+        if (any(normal(1:dim) == unset_real) .or. .not. all(ieee_is_finite(normal(1:dim)))) then
+          call fail('&detonation: normal: missing; expected the plane''s normal ('//itoa(dim)//' values)')
+          return
+        end if
+        if (sum(normal(1:dim)**2) <= 0.0_dp) then
+          call fail('&detonation: normal: is zero; expected a non-zero normal')
+          return
+        end if
+        deck%det_normal = 0.0_dp
+        deck%det_normal(1:dim) = normal(1:dim)
+      else
+        ! every initiation point must lie in (or on) an explosive region
+        do k = 1, deck%det_npoints
+          inside = .false.
+          do r = 1, deck%nregion
+            if (deck%materials(deck%regions(r)%material)%model /= model_jwl) cycle
+            if (all(deck%det_points(1:dim, k) >= deck%regions(r)%lo(1:dim) .and. &
+                    deck%det_points(1:dim, k) <= deck%regions(r)%hi(1:dim))) inside = .true.
+          end do
+          if (.not. inside) then
+            call fail('&detonation: points: point '//itoa(k)//' lies outside every explosive region; '// &
+                      'expected it inside a &region of a jwl material')
+            return
+          end if
+        end do
+      end if
+      if (.not. (ieee_is_finite(time) .and. time >= 0.0_dp)) then
+        call fail('&detonation: time = '//rtoa(time)//' is out of range; expected a time >= 0 in s')
+      else if (.not. (ieee_is_finite(velocity) .and. velocity >= 0.0_dp)) then
+        call fail('&detonation: velocity = '//rtoa(velocity)//' is out of range; expected >= 0 in m/s (0: the '// &
+                  'material''s d)')
+      else if (.not. (ieee_is_finite(ramp) .and. ramp >= 0.0_dp .and. ramp <= 20.0_dp)) then
+        call fail('&detonation: ramp = '//rtoa(ramp)//' is out of range; expected 0 (off) to 20 smoothing lengths')
+      end if
+      deck%det_time = time
+      deck%det_velocity = velocity
+      deck%det_ramp = ramp
+    end subroutine read_detonation_group
+
+    !> points as read holds dim values per point in storage order (a deck writes
+    !> points = x1, x2 in 1D; x1 z1, x2 z2 in 2D); regroup them by point.
+    subroutine unpack_points(points, dim)
+      real(dp), intent(in) :: points(3, 16)
+      integer, intent(in) :: dim
+      real(dp) :: flat(48)
+      integer :: k
+      flat = reshape(points, [48])
+      do k = 1, 16
+        if (all(flat((k - 1) * dim + 1:k * dim) == unset_real)) exit
+        if (any(flat((k - 1) * dim + 1:k * dim) == unset_real) .or. &
+            .not. all(ieee_is_finite(flat((k - 1) * dim + 1:k * dim)))) then
+          call fail('&detonation: points: point '//itoa(k)//' is incomplete or not finite; expected '// &
+                    itoa(dim)//' coordinates in m per point')
+          return
+        end if
+        deck%det_npoints = k
+        deck%det_points(:, k) = 0.0_dp
+        deck%det_points(1:dim, k) = flat((k - 1) * dim + 1:k * dim)
+      end do
+    end subroutine unpack_points
 
     subroutine read_region_groups(u)
       integer, intent(in) :: u
@@ -703,6 +899,14 @@ contains
           call fail('&region'//trim(tag)//': p and e are both given; expected one of them')
           return
         end if
+        if (deck%materials(m)%model == model_jwl) then
+          if (p /= unset_real) then
+            call fail('&region'//trim(tag)//': p: an explosive region starts unreacted; expected e (default 0) '// &
+                      'instead of p')
+            return
+          end if
+          if (e == unset_real) e = 0.0_dp
+        end if
         if (p == unset_real .and. e == unset_real) then
           call fail('&region'//trim(tag)//': p: missing; expected an initial pressure p in Pa or energy e in J/kg')
           return
@@ -784,6 +988,26 @@ contains
   end subroutine read_deck
 
   ! ------------------------------------------------------------------ helpers
+
+  !> Built-in material constants. C4: Chen, Peng & Lien (2019), Table 1.
+  logical function preset_constants(name, mat)
+    character(len=*), intent(in) :: name
+    type(material_t), intent(inout) :: mat
+    preset_constants = .true.
+    select case (trim(name))
+    case ('c4')
+      mat%rho0 = 1601.0_dp
+      mat%a = 6.098e11_dp
+      mat%b = 1.3e10_dp
+      mat%r1 = 4.5_dp
+      mat%r2 = 1.4_dp
+      mat%w = 0.25_dp
+      mat%e0 = 5.621e6_dp
+      mat%d = 8193.0_dp
+    case default
+      preset_constants = .false.
+    end select
+  end function preset_constants
 
   logical function positive(x)
     real(dp), intent(in) :: x

@@ -4,7 +4,7 @@ module sph_eos
   use sph_kinds, only: dp
   implicit none
   private
-  public :: ideal_gas_pressure, ideal_gas_sound_speed
+  public :: ideal_gas_pressure, ideal_gas_sound_speed, jwl_pressure, jwl_sound_speed_squared
 
 contains
 
@@ -25,5 +25,27 @@ contains
       c = 0.0_dp
     end if
   end function ideal_gas_sound_speed
+
+  !> JWL products (eq. 9), eta = rho/rho0:
+  !>   p = A (1 - w eta/R1) exp(-R1/eta) + B (1 - w eta/R2) exp(-R2/eta) + w rho e.
+  elemental function jwl_pressure(rho0, a, b, r1, r2, w, rho, e) result(p)
+    real(dp), intent(in) :: rho0, a, b, r1, r2, w, rho, e
+    real(dp) :: p, eta
+    eta = rho / rho0
+    p = a * (1.0_dp - w * eta / r1) * exp(-r1 / eta) + b * (1.0_dp - w * eta / r2) * exp(-r2 / eta) &
+        + w * rho * e
+  end function jwl_pressure
+
+  !> c^2 = dp/drho|_e + (p / rho^2) dp/de|_rho, analytic, with dp/de = w rho and
+  !>   dp/drho|_e = (1/rho0) sum_k C_k exp(-R_k/eta) [ (1 - w eta/R_k) R_k/eta^2 - w/R_k ] + w e.
+  !> It may be negative in strongly expanded, cold states; the caller floors and counts.
+  elemental function jwl_sound_speed_squared(rho0, a, b, r1, r2, w, rho, e, p) result(c2)
+    real(dp), intent(in) :: rho0, a, b, r1, r2, w, rho, e, p
+    real(dp) :: c2, eta, dpdrho
+    eta = rho / rho0
+    dpdrho = (a * exp(-r1 / eta) * ((1.0_dp - w * eta / r1) * r1 / (eta * eta) - w / r1) &
+              + b * exp(-r2 / eta) * ((1.0_dp - w * eta / r2) * r2 / (eta * eta) - w / r2)) / rho0 + w * e
+    c2 = dpdrho + p / (rho * rho) * w * rho
+  end function jwl_sound_speed_squared
 
 end module sph_eos

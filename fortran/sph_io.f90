@@ -14,10 +14,11 @@ module sph_io
   public :: io_file, io_create, io_write_frame, io_add_diagnostics, io_flush_diagnostics, io_close
   public :: io_set_attribute, io_set_real, diag_columns, ndiag
 
-  integer, parameter :: ndiag = 16
+  integer, parameter :: ndiag = 18
   character(len=16), parameter :: diag_columns(ndiag) = [character(len=16) :: &
     'step', 't', 'dt', 'kinetic', 'internal', 'potential', 'chemical', 'wall_work', 'total', &
-    'energy_error', 'max_pressure', 'momentum_x', 'momentum_y', 'momentum_z', 'pressure_floor', 'wall_time']
+    'energy_error', 'max_pressure', 'momentum_x', 'momentum_y', 'momentum_z', 'pressure_floor', &
+    'sound_floor', 'lit', 'wall_time']
   integer, parameter :: diag_chunk = 512
 
   type :: io_file
@@ -137,6 +138,10 @@ contains
       io%ibuf(ps%id(i)) = ps%mat(i)
     end do
     call write_int_1d(g, 'mat', io%ibuf)
+    do i = 1, ps%n
+      io%ibuf(ps%id(i)) = ps%lit(i)
+    end do
+    call write_int_1d(g, 'lit', io%ibuf)
     io%ibuf = [(i, i = 1, ps%n)]
     call write_int_1d(g, 'id', io%ibuf)
     call h5gclose_f(g, err)

@@ -1,18 +1,23 @@
 !> The material table and the per-particle equation-of-state dispatch.
 module sph_materials
   use sph_kinds, only: dp, ip
-  use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed
+  use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed, jwl_pressure, jwl_sound_speed_squared
   implicit none
   private
-  public :: material_t, model_ideal_gas, model_name, model_id, materials_eos
+  public :: material_t, model_ideal_gas, model_jwl, model_name, model_id, materials_eos, is_explosive
 
-  integer, parameter :: model_ideal_gas = 1
+  integer, parameter :: model_ideal_gas = 1, model_jwl = 2
 
   type :: material_t
     character(len=32) :: name = ''
     integer :: model = model_ideal_gas
     real(dp) :: rho0 = 1.0_dp        !< reference density, kg/m3
     real(dp) :: gamma = 1.4_dp       !< ideal-gas ratio of specific heats
+    ! JWL products (eq. 9) and programmed burn
+    real(dp) :: a = 0.0_dp, b = 0.0_dp   !< Pa
+    real(dp) :: r1 = 1.0_dp, r2 = 1.0_dp, w = 0.0_dp
+    real(dp) :: e0 = 0.0_dp              !< chemical energy released on lighting, J/kg
+    real(dp) :: d = 0.0_dp               !< detonation velocity, m/s
   end type material_t
 
 contains
@@ -23,6 +28,8 @@ contains
     select case (model)
     case (model_ideal_gas)
       name = 'ideal_gas'
+    case (model_jwl)
+      name = 'jwl'
     case default
       name = 'unknown'
     end select
@@ -35,34 +42,67 @@ contains
     select case (trim(adjustl(name)))
     case ('ideal_gas')
       model = model_ideal_gas
+    case ('jwl')
+      model = model_jwl
     case default
       model = 0
     end select
   end function model_id
 
+  elemental logical function is_explosive(mat)
+    type(material_t), intent(in) :: mat
+    is_explosive = mat%model == model_jwl
+  end function is_explosive
+
   !> Pressure and sound speed of every particle from its material's EOS.
-  !> n_floor counts particles whose pressure is not positive (sound speed set to 0).
-  subroutine materials_eos(nmat, mats, n, mat, rho, e, p, c, n_floor, nthreads)
+  !> burn(i) scales the pressure of explosive products (0 unlit, 1 fully burnt).
+  !> n_floor counts the particles whose pressure is not positive where it should
+  !> be (gas, burnt products; floored to 0 for products, which carry no tension),
+  !> n_c_floor those whose c^2 came out negative (floored to 0).
+  subroutine materials_eos(nmat, mats, n, mat, rho, e, burn, p, c, n_floor, n_c_floor, nthreads)
     integer, intent(in) :: nmat, n, nthreads
     type(material_t), intent(in) :: mats(nmat)
     integer(ip), intent(in) :: mat(n)
-    real(dp), intent(in) :: rho(n), e(n)
+    real(dp), intent(in) :: rho(n), e(n), burn(n)
     real(dp), intent(out) :: p(n), c(n)
-    integer, intent(out) :: n_floor
+    integer, intent(out) :: n_floor, n_c_floor
     integer :: i, k
+    real(dp) :: c2
     n_floor = 0
-    !$omp parallel do num_threads(nthreads) private(k) reduction(+:n_floor)
+    n_c_floor = 0
+    !$omp parallel do num_threads(nthreads) schedule(static) private(k, c2) reduction(+:n_floor, n_c_floor)
     do i = 1, n
       k = mat(i)
       select case (mats(k)%model)
       case (model_ideal_gas)
         p(i) = ideal_gas_pressure(mats(k)%gamma, rho(i), e(i))
         c(i) = ideal_gas_sound_speed(mats(k)%gamma, rho(i), p(i))
+        if (.not. (p(i) > 0.0_dp)) n_floor = n_floor + 1
+      case (model_jwl)
+        if (burn(i) > 0.0_dp) then
+          associate (m => mats(k))
+            p(i) = jwl_pressure(m%rho0, m%a, m%b, m%r1, m%r2, m%w, rho(i), e(i))
+            c2 = jwl_sound_speed_squared(m%rho0, m%a, m%b, m%r1, m%r2, m%w, rho(i), e(i), p(i))
+          end associate
+          if (.not. (p(i) > 0.0_dp)) then
+            n_floor = n_floor + 1
+            p(i) = 0.0_dp
+          end if
+          if (c2 > 0.0_dp) then
+            c(i) = sqrt(c2)
+          else
+            n_c_floor = n_c_floor + 1
+            c(i) = 0.0_dp
+          end if
+          p(i) = burn(i) * p(i)
+        else
+          p(i) = 0.0_dp          ! unreacted explosive carries no JWL pressure
+          c(i) = 0.0_dp
+        end if
       case default
         p(i) = 0.0_dp
         c(i) = 0.0_dp
       end select
-      if (.not. (p(i) > 0.0_dp)) n_floor = n_floor + 1
     end do
     !$omp end parallel do
   end subroutine materials_eos

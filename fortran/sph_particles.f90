@@ -18,6 +18,9 @@ module sph_particles
     real(dp), allocatable :: dv(:, :), drho(:), de(:), dh(:)   !< rates at time n
     real(dp), allocatable :: v_half(:, :), rho_half(:), e_half(:), h_half(:)
     real(dp), allocatable :: phimax(:)               !< max |phi_ij| of the viscosity, for the CFL
+    real(dp), allocatable :: t_light(:)              !< programmed-burn lighting time (huge: never)
+    real(dp), allocatable :: burn(:)                 !< burn fraction scaling the products' pressure
+    integer(ip), allocatable :: lit(:)               !< 1 once the explosive particle has lit
     real(dp), allocatable :: work(:)                 !< scratch for permutations
     integer(ip), allocatable :: iwork(:)
   end type particle_set
@@ -35,6 +38,9 @@ contains
     allocate (ps%dv(dim, n), ps%drho(n), ps%de(n), ps%dh(n), source=0.0_dp)
     allocate (ps%v_half(dim, n), ps%rho_half(n), ps%e_half(n), ps%h_half(n), source=0.0_dp)
     allocate (ps%phimax(n), ps%work(n), source=0.0_dp)
+    allocate (ps%t_light(n), source=huge(1.0_dp))
+    allocate (ps%burn(n), source=1.0_dp)
+    allocate (ps%lit(n), source=0_ip)
     allocate (ps%iwork(n), source=0_ip)
   end subroutine particles_allocate
 
@@ -56,8 +62,10 @@ contains
     call permute_real(ps%drho)
     call permute_real(ps%de)
     call permute_real(ps%dh)
+    call permute_real(ps%t_light)
     call permute_int(ps%mat)
     call permute_int(ps%id)
+    call permute_int(ps%lit)
   contains
     subroutine permute_real(a)
       real(dp), intent(inout) :: a(:)

@@ -11,6 +11,7 @@ module sph_simulation
   use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, summation_density
   use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
   use sph_scene, only: scene_fill, scene_count
+  use sph_burn, only: burn_lighting_times, burn_update
   use sph_diagnostics, only: energy_sums, phase_timers, timer_start, timer_stop, phase_names, nphase, &
                              ph_neighbours, ph_eos, ph_continuity, ph_momentum, ph_integrate, ph_output
   use sph_io, only: io_file, io_create, io_write_frame, io_add_diagnostics, io_close, io_set_real, ndiag
@@ -39,6 +40,8 @@ module sph_simulation
     real(dp) :: momentum(3) = 0.0_dp, pmax = 0.0_dp
     ! counters
     integer :: n_pressure_floor = 0        !< particles at the pressure floor this step
+    integer :: n_sound_floor = 0           !< particles whose c^2 came out negative this step
+    integer :: n_lit = 0                   !< explosive particles lit so far
     integer(i8) :: n_h_capped = 0          !< particle-steps whose h was capped by h_max
     integer :: n_dt_over_cfl = 0           !< steps whose fixed dt exceeded the CFL limit
     integer(i8) :: particle_steps = 0
@@ -69,6 +72,11 @@ contains
       return
     end if
     call scene_fill(deck, sim%ps)
+    if (deck%has_detonation) then
+      call burn_lighting_times(deck%dim, sim%ps%n, sim%ps%x, sim%ps%mat, deck%nmat, deck%materials, deck%det_plane, &
+                               deck%det_npoints, deck%det_points(:, 1:deck%det_npoints), deck%det_normal, &
+                               deck%det_time, deck%det_velocity, sim%ps%t_light)
+    end if
     sim%lper = 0.0_dp
     sim%box_lo = deck%domain_lo
     do a = 1, deck%dim
@@ -136,8 +144,15 @@ contains
       call leapfrog_predict(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, nt)
       call timer_stop(sim%timers, ph_integrate)
 
+      ! detonation: light the explosive the front has reached (adds E0)
+      if (d%has_detonation) then
+        call burn_update(ps%n, sim%t, ps%mat, d%nmat, d%materials, ps%t_light, ps%h, d%det_ramp, d%det_velocity, &
+                         ps%lit, ps%e, ps%e_half, ps%mass, sim%chemical, ps%burn, sim%n_lit)
+      end if
+
       ! equation of state
-      call materials_eos(d%nmat, d%materials, ps%n, ps%mat, ps%rho, ps%e, ps%p, ps%c, sim%n_pressure_floor, nt)
+      call materials_eos(d%nmat, d%materials, ps%n, ps%mat, ps%rho, ps%e, ps%burn, ps%p, ps%c, &
+                         sim%n_pressure_floor, sim%n_sound_floor, nt)
       call timer_stop(sim%timers, ph_eos)
 
       ! mass: continuity, eq. 8a
@@ -164,6 +179,8 @@ contains
 
       ! time step: CFL (eq. 20) or fixed, landing exactly on frames and t_end
       call cfl_time_step(ps%dim, ps%n, ps%h, ps%c, ps%v, ps%phimax, d%alpha, d%beta, d%cfl, sim%dt_cfl, imin)
+      ! the detonation front is a signal too: it may not skip particles
+      if (d%has_detonation) call limit_by_front(sim)
       if (d%dt > 0.0_dp) then
         sim%dt = d%dt
         if (sim%dt > sim%dt_cfl) then
@@ -225,6 +242,22 @@ contains
     end associate
   end subroutine find_neighbours
 
+  !> While explosive remains unlit, dt <= C h / D over the unlit particles, so the
+  !> programmed front crosses at most a fraction C of a smoothing length a step.
+  subroutine limit_by_front(sim)
+    type(simulation), intent(inout) :: sim
+    integer :: i
+    real(dp) :: speed
+    associate (ps => sim%ps, d => sim%deck)
+      do i = 1, ps%n
+        if (ps%lit(i) /= 0 .or. ps%t_light(i) >= huge(1.0_dp)) cycle
+        speed = d%materials(ps%mat(i))%d
+        if (d%det_velocity > 0.0_dp) speed = d%det_velocity
+        sim%dt_cfl = min(sim%dt_cfl, d%cfl * ps%h(i) / speed)
+      end do
+    end associate
+  end subroutine limit_by_front
+
   !> Shorten dt so that frames and t_end fall exactly on a step.
   subroutine land_on_events(sim)
     type(simulation), intent(inout) :: sim
@@ -257,7 +290,8 @@ contains
       if (mod(sim%step, sim%deck%diag_every) == 0 .or. frame_due) then
         row = [real(sim%step, dp), sim%t, sim%dt_prev, sim%kinetic, sim%internal, sim%potential, sim%chemical, &
                sim%wall_work, total, sim%energy_error, sim%pmax, sim%momentum(1), sim%momentum(2), &
-               sim%momentum(3), real(sim%n_pressure_floor, dp), omp_get_wtime() - sim%wall_start]
+               sim%momentum(3), real(sim%n_pressure_floor, dp), real(sim%n_sound_floor, dp), &
+               real(sim%n_lit, dp), omp_get_wtime() - sim%wall_start]
         if (sim%write_output) call io_add_diagnostics(sim%out, row)
       end if
       if (frame_due) then

@@ -87,3 +87,40 @@ def observed_orders(dx: np.ndarray, err: np.ndarray) -> np.ndarray:
     dx = np.asarray(dx, float)
     err = np.asarray(err, float)
     return np.log(err[:-1] / err[1:]) / np.log(dx[:-1] / dx[1:])
+
+
+# ----------------------------------------------------------------- the C4 slab
+
+C4_SLAB_HALF = 0.1          # the slab spans -0.1..0.1 m, initiated at its midpoint
+C4_SLAB_T_END = 12.0e-6     # the front reaches the free ends at 0.1/8193 = 12.2 us
+
+
+def c4_slab_deck(particles: int = 2000, output: str = "c4_slab.h5", threads: int = 0, ramp: float = 0.0,
+                 t_end: float = C4_SLAB_T_END, frames: int = 6) -> Deck:
+    """The paper's 1D C4 slab (Sec. 4.1): 0.2 m of C4 (Table 1) initiated at its
+    midpoint, h = 1.5 dx, free ends, alpha = 1, beta = 10."""
+    dx = 2 * C4_SLAB_HALF / particles
+    deck = Deck.from_dict({
+        "run": {"dim": 1, "t_end": t_end, "threads": threads, "title": f"C4 slab 1D, {particles} particles"},
+        "output": {"path": output, "interval": t_end / frames, "progress": 0.0},
+        "numerics": {"alpha": 1.0, "beta": 10.0},
+        "material": {"name": "C4", "model": "jwl"},
+        "detonation": {"shape": "point", "points": [0.0], "time": 0.0, "ramp": ramp},
+    })
+    deck.add("region", lo=[-C4_SLAB_HALF], hi=[C4_SLAB_HALF], material="C4", spacing=dx, h_factor=1.5)
+    return deck
+
+
+def detonation_front(res: Results) -> dict[str, np.ndarray]:
+    """Per frame: time, the position of the pressure peak on the right half, and
+    the peak pressure."""
+    t, xs, ps = [], [], []
+    for k in range(res.nframes):
+        fr = res.frame(k)
+        x = fr["x"][:, 0]
+        right = x > 0
+        i = np.argmax(fr["p"][right])
+        t.append(fr["t"])
+        xs.append(x[right][i])
+        ps.append(fr["p"][right][i])
+    return {"t": np.array(t), "x": np.array(xs), "p": np.array(ps)}

@@ -109,10 +109,14 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
 &region shape = 'box', lo = 0 0 0, hi = 0.1 0.1 0.1, material = 'gas', spacing = 0.02, rho = 1.0,
   p = 1.0, v = 0 0 0, h_factor = 1.5, jitter = 0.1 /
 &region lo = 0.2 0 0, hi = 0.3 0.1 0.1, material = 'gas', spacing = 0.02, e = 2.5 /
+&material name = 'hx', model = 'jwl', preset = 'C4', a = 6e11, b = 1.3e10, r1 = 4.5, r2 = 1.4, w = 0.25,
+  e0 = 5.6e6, d = 8193 /
+&region lo = 0.4 0 0, hi = 0.5 0.1 0.1, material = 'hx', spacing = 0.02, e = 0 /
+&detonation shape = 'point', points = 0.45 0.05 0.05, normal = 1 0 0, time = 0, velocity = 0, ramp = 0 /
 """
     (workdir / "all.nml").write_text(full)
     n = Deck.load(workdir / "all.nml").check()
-    assert n == 250
+    assert n == 375
     groups = re.findall(r"^&(\w+)", full, flags=re.M)
     set_keys = {(g, k) for g, body in re.findall(r"^&(\w+)(.*?)/\s*$", full, flags=re.M | re.S)
                 for k in re.findall(r"(\w+)\s*=", body)}

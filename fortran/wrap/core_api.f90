@@ -259,4 +259,14 @@ contains
     end do
   end subroutine gas_rates
 
+  !> JWL pressure and squared sound speed (analytic) at states (rho, e).
+  subroutine jwl_values(m, rho, e, rho0, a, b, r1, r2, w, p, c2)
+    use sph_eos, only: jwl_pressure, jwl_sound_speed_squared
+    integer(c_int), intent(in) :: m
+    real(c_double), intent(in) :: rho(m), e(m), rho0, a, b, r1, r2, w
+    real(c_double), intent(out) :: p(m), c2(m)
+    p = jwl_pressure(rho0, a, b, r1, r2, w, rho, e)
+    c2 = jwl_sound_speed_squared(rho0, a, b, r1, r2, w, rho, e, p)
+  end subroutine jwl_values
+
 end module core_api

@@ -124,3 +124,25 @@ def detonation_front(res: Results) -> dict[str, np.ndarray]:
         xs.append(x[right][i])
         ps.append(fr["p"][right][i])
     return {"t": np.array(t), "x": np.array(xs), "p": np.array(ps)}
+
+
+def slab_summary(res: Results) -> dict[str, float]:
+    """Peak pressure (over the run, and over the frames after 4 us when the front
+    is established), front speed fitted to those frames, energy balance error
+    (kinetic + internal against the released chemical energy), and the guards."""
+    d = res.diagnostics
+    front = detonation_front(res)
+    late = front["t"] > 4e-6
+    speed = float(np.polyfit(front["t"][late], front["x"][late], 1)[0]) if np.count_nonzero(late) > 1 else np.nan
+    released = d["chemical"][-1]
+    frames = [res.frame(k) for k in range(res.nframes)]
+    return {
+        "peak": float(d["max_pressure"].max()),
+        "peak_late": float(front["p"][late].max()) if np.any(late) else np.nan,
+        "speed": speed,
+        "energy_error": float(np.max(np.abs(d["kinetic"] + d["internal"] - d["chemical"])) / released),
+        "pressure_floor": int(d["pressure_floor"].max()),
+        "sound_floor": int(d["sound_floor"].max()),
+        "min_rho": float(min(f["rho"].min() for f in frames)),
+        "finite": bool(all(np.all(np.isfinite(f["p"])) and np.all(np.isfinite(f["v"])) for f in frames)),
+    }

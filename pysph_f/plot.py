@@ -62,11 +62,34 @@ def plot_energy(res: Results, path: str | os.PathLike | None = None):
     return fig
 
 
+def plot_pressure_history(res: Results, path: str | os.PathLike | None = None, axis: int = 0):
+    """Pressure along one coordinate at every frame (the detonation's Fig. 5)."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for k in range(1, res.nframes):
+        fr = res.frame(k)
+        x = fr["x"][:, axis]
+        o = np.argsort(x)
+        ax.plot(x[o], fr["p"][o] / 1e9, lw=1, label=f"{fr['t'] * 1e6:.2f} us")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("pressure (GPa)")
+    ax.set_title(res.attrs.get("title", res.path.name))
+    ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=130)
+        plt.close(fig)
+    return fig
+
+
 def default_plot(res: Results, path: str | os.PathLike) -> Path:
-    """The plot `pysph-f plot` draws: profiles along x at the last frame, with the
-    exact Sod solution when the run is a Sod tube."""
+    """The plot `pysph-f plot` draws: for a 1D detonation the pressure at every
+    frame; otherwise profiles along x at the last frame, with the exact Sod
+    solution when the run is a Sod tube."""
     from .cases import is_sod, sod_exact_profile
 
+    if res.dim == 1 and np.any(res.field("lit", -1)):
+        plot_pressure_history(res, path)
+        return Path(path)
     exact = exact_x = None
     if is_sod(res):
         exact_x, exact = sod_exact_profile(res.times[-1])

@@ -1,0 +1,122 @@
+#!/usr/bin/env python3
+"""The paper's 1D C4 slab (Sec. 4.1, Figs. 5-6): 0.2 m of C4 initiated at its
+midpoint, h = 1.5 dx. Writes results/c4_slab.md (the resolution study beside the
+computed CJ pressure and the paper's 28.5 GPa), results/c4_slab.csv and the PNGs.
+
+    python cases/c4_slab_1d/run_c4_slab.py           # 250 ... 8000 particles, ramp off and on
+    python cases/c4_slab_1d/run_c4_slab.py --quick   # 250 ... 1000
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+import pysph_f  # noqa: E402
+from pysph_f.cases import c4_slab_deck, slab_summary  # noqa: E402
+from pysph_f.jwl import C4, cj_state  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+PAPER_PEAK = 28.5e9
+RESOLUTIONS = [250, 500, 1000, 2000, 4000, 8000]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--threads", type=int, default=0)
+    args = ap.parse_args()
+    work, out = HERE / "work", HERE / "results"
+    work.mkdir(exist_ok=True)
+    out.mkdir(exist_ok=True)
+    cj = cj_state(C4)
+    rows = []
+    resolutions = RESOLUTIONS[:3] if args.quick else RESOLUTIONS
+    for ramp in (0.0, 2.0):
+        for n in resolutions:
+            deck = c4_slab_deck(n, output=str(work / f"slab_{n}_ramp{ramp:g}.h5"), threads=args.threads,
+                                ramp=ramp, frames=12)
+            deck.save(work / f"slab_{n}_ramp{ramp:g}.nml")
+            t0 = time.perf_counter()
+            res = pysph_f.run(deck, progress=False)
+            wall = time.perf_counter() - t0
+            s = slab_summary(res)
+            rows.append({"particles": n, "ramp_h": ramp, "steps": int(res.attrs["steps"]),
+                         "threads": int(res.attrs["threads"]), "wall_s": wall, "peak_GPa": s["peak"] / 1e9,
+                         "peak_error_vs_cj": s["peak"] / cj.p - 1, "steady_peak_GPa": s["peak_late"] / 1e9,
+                         "front_speed": s["speed"], "speed_error_vs_D": s["speed"] / C4.D - 1,
+                         "energy_error": s["energy_error"], "pressure_floor": s["pressure_floor"],
+                         "sound_floor": s["sound_floor"], "min_rho": s["min_rho"], "finite": s["finite"],
+                         "path": res.path})
+            r = rows[-1]
+            print(f"{n:5d} particles, ramp {ramp:g} h: peak {r['peak_GPa']:.2f} GPa ({100 * r['peak_error_vs_cj']:+.1f} % "
+                  f"vs CJ), front {r['front_speed']:.0f} m/s, energy error {r['energy_error']:.1e}, {wall:.1f} s")
+    write_tables(rows, cj, out)
+    plot(rows, cj, out)
+
+
+def write_tables(rows, cj, out: Path) -> None:
+    keys = [k for k in rows[0] if k != "path"]
+    with open(out / "c4_slab.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r[k] for k in keys})
+    lines = ["# C4 slab, 1D: peak pressure against resolution", "",
+             "Produced by `python cases/c4_slab_1d/run_c4_slab.py`. 0.2 m of C4 (Table 1) initiated at its midpoint,",
+             f"h = 1.5 dx, alpha = 1, beta = 10, to t = 12 us. Computed CJ state of Table 1: p = {cj.p / 1e9:.2f} GPa,",
+             f"rho = {cj.rho:.0f} kg/m3, D = {cj.D:.1f} m/s; the paper's peak: {PAPER_PEAK / 1e9} GPa. 'steady peak':",
+             "the largest pressure of the frames after 4 us. Front speed: a fit of the pressure peak's position",
+             "after 4 us. Energy error: max |kinetic + internal - released| / released. Wall time on 2 cores.", "",
+             "| particles | ramp (h) | steps | wall (s) | peak (GPa) | peak vs CJ | steady peak (GPa) | front (m/s) "
+             "| front vs D | energy error | p floor | c floor | min rho | finite |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['particles']} | {r['ramp_h']:g} | {r['steps']} | {r['wall_s']:.2f} | {r['peak_GPa']:.2f} | "
+                     f"{100 * r['peak_error_vs_cj']:+.1f} % | {r['steady_peak_GPa']:.2f} | {r['front_speed']:.0f} | "
+                     f"{100 * r['speed_error_vs_D']:+.2f} % | {r['energy_error']:.1e} | {r['pressure_floor']} | "
+                     f"{r['sound_floor']} | {r['min_rho']:.0f} | {r['finite']} |")
+    (out / "c4_slab.md").write_text("\n".join(lines) + "\n")
+    print((out / "c4_slab.md").read_text())
+
+
+def plot(rows, cj, out: Path) -> None:
+    main_rows = [r for r in rows if r["ramp_h"] == 0.0]
+    ref = next((r for r in main_rows if r["particles"] == 2000), main_rows[-1])
+    res = pysph_f.Results(ref["path"])
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for k in range(1, res.nframes, 2):
+        fr = res.frame(k)
+        o = np.argsort(fr["x"][:, 0])
+        ax.plot(fr["x"][o, 0], fr["p"][o] / 1e9, lw=1, label=f"{fr['t'] * 1e6:.0f} us")
+    ax.axhline(cj.p / 1e9, color="k", ls="--", lw=0.8, label="CJ (Table 1)")
+    ax.axhline(PAPER_PEAK / 1e9, color="r", ls=":", lw=0.8, label="paper's peak")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("pressure (GPa)")
+    ax.set_title(f"C4 slab, {ref['particles']} particles (cf. the paper's Fig. 5)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "c4_slab_profiles.png", dpi=130)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for ramp, marker in ((0.0, "o-"), (2.0, "s--")):
+        sub = [r for r in rows if r["ramp_h"] == ramp]
+        ax.semilogx([r["particles"] for r in sub], [r["peak_GPa"] for r in sub], marker, label=f"pysph_f, ramp {ramp:g} h")
+    ax.axhline(cj.p / 1e9, color="k", ls="--", lw=0.8, label="CJ (Table 1)")
+    ax.axhline(PAPER_PEAK / 1e9, color="r", ls=":", lw=0.8, label="paper (2000 particles)")
+    ax.set_xlabel("particles")
+    ax.set_ylabel("peak pressure (GPa)")
+    ax.set_title("Peak pressure against resolution (cf. Fig. 6)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "c4_slab_resolution.png", dpi=130)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,64 @@
+"""The modified continuity equation (eq. 11-13) at a 1000:1 density interface.
+
+A field at rest cannot tell the forms apart (v_ij = 0 makes both vanish), so
+impose a uniform expansion v = eps x, whose exact density rate is -rho div v =
+-dim eps rho, and compare beside the interface."""
+import numpy as np
+import pytest
+
+from pysph_f import _core
+
+api = _core.core_api
+EPS = 0.3
+
+
+def interface_lattice(dim, dx=0.01, cells=12):
+    k = (np.arange(-cells // 2, cells // 2) + 0.5) * dx
+    grids = np.meshgrid(*([k] * dim), indexing="ij")
+    x = np.stack([g.ravel() for g in grids], axis=1)
+    heavy = x[:, 0] < 0
+    rho = np.where(heavy, 1000.0, 1.0)
+    return x, rho, rho * dx**dim, np.full(len(x), 1.5 * dx), np.where(heavy, 1, 2).astype(np.int32), dx
+
+
+def rate_ratio(dim, mode):
+    x, rho, m, h, mat, dx = interface_lattice(dim)
+    drho, log_k, status = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, mat, mode, 10.0, 2)
+    assert status == 0
+    ratio = drho / (-dim * EPS * rho)
+    # columns next to the interface, away from the lattice's outer faces
+    inner = np.all(np.abs(x[:, 1:]) < 2 * dx, axis=1) if dim > 1 else np.ones(len(x), bool)
+    light = inner & np.isclose(x[:, 0], 0.5 * dx)
+    heavy = inner & np.isclose(x[:, 0], -0.5 * dx)
+    return ratio, light, heavy, log_k
+
+
+@pytest.mark.parametrize("dim", [1, 3])
+def test_modified_form_is_far_closer_at_the_interface(dim):
+    std, light, heavy, _ = rate_ratio(dim, 0)
+    mod, _, _, log_k = rate_ratio(dim, 1)
+    err_std_light = np.max(np.abs(std[light] - 1))
+    err_mod_light = np.max(np.abs(mod[light] - 1))
+    err_std_heavy = np.max(np.abs(std[heavy] - 1))
+    err_mod_heavy = np.max(np.abs(mod[heavy] - 1))
+    print(f"dim {dim}: light particle rate / exact: standard {np.mean(std[light]):.1f}, modified "
+          f"{np.mean(mod[light]):.1f}; heavy: standard {np.mean(std[heavy]):.3f}, modified {np.mean(mod[heavy]):.3f}")
+    assert err_std_light > 100          # the standard form is off by a factor of several hundred
+    assert err_mod_light < err_std_light / 5
+    assert err_mod_heavy < err_std_heavy / 3
+    assert np.isclose(np.max(log_k), np.log(1000.0))
+
+
+def test_forms_agree_where_density_is_uniform_and_auto_keeps_single_materials_standard():
+    x, rho, m, h, mat, dx = interface_lattice(1)
+    far = np.abs(x[:, 0]) > 3 * dx
+    std, _, _ = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, mat, 0, 10.0, 1)
+    mod, log_k, _ = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, mat, 1, 10.0, 1)
+    assert np.array_equal(std[far], mod[far]) and np.all(log_k[far] == 0)
+    # auto: an interface of one material, or of a low density ratio, stays standard
+    same = np.ones_like(mat)
+    auto, log_k, _ = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, same, 2, 10.0, 1)
+    assert np.array_equal(auto, std) and np.all(log_k == 0)
+    mild = np.where(x[:, 0] < 0, 5.0, 1.0)
+    auto, log_k, _ = api.continuity_rates(x.T, (EPS * x).T, mild, h, mild * dx, mat, 2, 10.0, 1)
+    assert np.all(log_k == 0)

@@ -56,7 +56,10 @@ module sph_deck
     ! numerics
     real(dp) :: alpha = 1.0_dp, beta = 2.0_dp, eps_phi = 0.1_dp
     real(dp) :: h_max = 0.0_dp         !< 0 = no cap
-    character(len=16) :: continuity = 'standard'
+    character(len=16) :: continuity = 'auto'
+    real(dp) :: ratio_threshold = 10.0_dp
+    logical :: kgc = .false.
+    real(dp) :: kgc_det_min = 0.1_dp
     character(len=16) :: initial_density = 'deck'
     ! detonation (programmed burn)
     logical :: has_detonation = .false.
@@ -112,7 +115,13 @@ contains
     call k('numerics', 'beta', 'real', '-', '2', 'Monaghan viscosity, quadratic term (eq. 14); the paper uses 10 for detonation')
     call k('numerics', 'eps_phi', 'real', '-', '0.1', 'phi_ij = h v.x/(r^2 + (eps_phi h)^2)')
     call k('numerics', 'h_max', 'real', 'm', '0 (none)', 'cap on the smoothing length')
-    call k('numerics', 'continuity', 'string', '-', "'standard'", "mass equation: 'standard' (eq. 8a)")
+    call k('numerics', 'continuity', 'string', '-', "'auto'", &
+           "'standard' (eq. 8a), 'modified' (eq. 11-13, everywhere) or 'auto' (modified where materials meet)")
+    call k('numerics', 'ratio_threshold', 'real', '-', '10', &
+           "auto: particles at a material interface whose support spans a density ratio >= this")
+    call k('numerics', 'kgc', 'logical', '-', 'F', 'kernel gradient correction (eq. 21-22) in every rate pass')
+    call k('numerics', 'kgc_det_min', 'real', '-', '0.1', 'below this det of the KGC moment the gradient is left '// &
+           'uncorrected (counted)')
     call k('numerics', 'initial_density', 'string', '-', "'deck'", &
            "'deck': rho as given; 'summation': rho = sum m W at t = 0 (smooths initial jumps; no free surfaces)")
     call k('material', 'name', 'string', '-', 'required', 'unique name that regions refer to')
@@ -538,14 +547,20 @@ contains
       integer, intent(in) :: u
       real(dp) :: alpha, beta, eps_phi, h_max
       character(len=16) :: continuity, initial_density
+      real(dp) :: ratio_threshold, kgc_det_min
+      logical :: kgc
       integer :: ios
       character(len=256) :: iom
-      namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, initial_density
+      namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, &
+        initial_density
       alpha = 1.0_dp
       beta = 2.0_dp
       eps_phi = 0.1_dp
       h_max = 0.0_dp
-      continuity = 'standard'
+      continuity = 'auto'
+      ratio_threshold = 10.0_dp
+      kgc = .false.
+      kgc_det_min = 0.1_dp
       initial_density = 'deck'
       if (count(groups(1:ngroups) == 'numerics') == 1) then
         rewind (u)
@@ -563,8 +578,12 @@ contains
         call fail('&numerics: eps_phi = '//rtoa(eps_phi)//' is out of range; expected 0 < eps_phi <= 1')
       else if (.not. (ieee_is_finite(h_max) .and. h_max >= 0.0_dp)) then
         call fail('&numerics: h_max = '//rtoa(h_max)//' is out of range; expected a length >= 0 in m (0: none)')
-      else if (lower(continuity) /= 'standard') then
-        call fail("&numerics: continuity = '"//trim(continuity)//"' is not known; expected 'standard'")
+      else if (lower(continuity) /= 'standard' .and. lower(continuity) /= 'modified' .and. &
+               lower(continuity) /= 'auto') then
+        call fail("&numerics: continuity = '"//trim(continuity)//"' is not known; expected 'standard', "// &
+                  "'modified' or 'auto'")
+      else if (.not. (ieee_is_finite(ratio_threshold) .and. ratio_threshold >= 1.0_dp)) then
+        call fail('&numerics: ratio_threshold = '//rtoa(ratio_threshold)//' is out of range; expected >= 1')
       else if (lower(initial_density) /= 'deck' .and. lower(initial_density) /= 'summation') then
         call fail("&numerics: initial_density = '"//trim(initial_density)//"' is not known; "// &
                   "expected 'deck' or 'summation'")
@@ -575,6 +594,12 @@ contains
       deck%eps_phi = eps_phi
       deck%h_max = h_max
       deck%continuity = lower(continuity)
+      deck%ratio_threshold = ratio_threshold
+      deck%kgc = kgc
+      deck%kgc_det_min = kgc_det_min
+      if (.not. (ieee_is_finite(kgc_det_min) .and. kgc_det_min > 0.0_dp .and. kgc_det_min < 1.0_dp)) then
+        call fail('&numerics: kgc_det_min = '//rtoa(kgc_det_min)//' is out of range; expected 0 < kgc_det_min < 1')
+      end if
     end subroutine read_numerics_group
 
     subroutine read_material_groups(u)

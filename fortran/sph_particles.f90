@@ -18,6 +18,8 @@ module sph_particles
     real(dp), allocatable :: dv(:, :), drho(:), de(:), dh(:)   !< rates at time n
     real(dp), allocatable :: v_half(:, :), rho_half(:), e_half(:), h_half(:)
     real(dp), allocatable :: phimax(:)               !< max |phi_ij| of the viscosity, for the CFL
+    real(dp), allocatable :: log_k(:)                !< ln of the density ratio over the support
+    real(dp), allocatable :: lmat(:, :, :)           !< kernel gradient correction L_i (dim, dim, n)
     real(dp), allocatable :: t_light(:)              !< programmed-burn lighting time (huge: never)
     real(dp), allocatable :: burn(:)                 !< burn fraction scaling the products' pressure
     integer(ip), allocatable :: lit(:)               !< 1 once the explosive particle has lit
@@ -39,6 +41,8 @@ contains
     allocate (ps%v_half(dim, n), ps%rho_half(n), ps%e_half(n), ps%h_half(n), source=0.0_dp)
     allocate (ps%phimax(n), ps%work(n), source=0.0_dp)
     allocate (ps%t_light(n), source=huge(1.0_dp))
+    allocate (ps%log_k(n), source=0.0_dp)
+    allocate (ps%lmat(dim, dim, n), source=0.0_dp)
     allocate (ps%burn(n), source=1.0_dp)
     allocate (ps%lit(n), source=0_ip)
     allocate (ps%iwork(n), source=0_ip)

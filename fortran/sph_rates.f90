@@ -11,13 +11,17 @@ module sph_rates
   implicit none
   private
   public :: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, summation_density
+  public :: density_ratio_log, modified_continuity_rate, kgc_matrices
 
 contains
 
   !> Standard continuity (eq. 8a): drho_i/dt = sum_j m_j v_ij . grad_i W_ij.
-  subroutine continuity_rate(dim, n, x, v, mass, h, lper, start, list, drho, nthreads)
+  !> With kgc the gradient is the corrected L_i grad_i W_ij.
+  subroutine continuity_rate(dim, n, x, v, mass, h, lper, start, list, kgc, lmat, drho, nthreads)
     integer, intent(in) :: dim, n, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), h(n), lper(3)
+    logical, intent(in) :: kgc
+    real(dp), intent(in) :: lmat(dim, dim, *)
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*)
     real(dp), intent(out) :: drho(n)
@@ -36,6 +40,7 @@ contains
         hij = 0.5_dp * (h(i) + h(j))
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
         fac = kernel_dwdr(dim, r, hij) / r
+        if (kgc) d = matmul(lmat(:, :, i), d)
         sum_i = sum_i + mass(j) * fac * sum((v(:, i) - v(:, j)) * d)
       end do
       drho(i) = sum_i
@@ -43,16 +48,162 @@ contains
     !$omp end parallel do
   end subroutine continuity_rate
 
+  !> Kernel gradient correction (eq. 21-22): L_i = [sum_j V_j x_ji (x) grad_i W_ij]^-1,
+  !> V_j = m_j/rho_j, so that L_i grad_i W_ij differentiates linear fields exactly.
+  !> Where det(M) < det_min (free surfaces, isolated particles) L_i = I and the
+  !> particle is counted in n_fallback.
+  subroutine kgc_matrices(dim, n, x, mass, rho, h, lper, start, list, det_min, lmat, n_fallback, nthreads)
+    integer, intent(in) :: dim, n, nthreads
+    real(dp), intent(in) :: x(dim, n), mass(n), rho(n), h(n), lper(3), det_min
+    integer(i8), intent(in) :: start(n + 1)
+    integer(ip), intent(in) :: list(*)
+    real(dp), intent(out) :: lmat(dim, dim, n)
+    integer, intent(out) :: n_fallback
+    integer :: i, j, a, b
+    integer(i8) :: k
+    real(dp) :: d(dim), r, hij, fac, m(dim, dim), det
+    n_fallback = 0
+    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, a, b, d, r, hij, fac, m, det) &
+    !$omp reduction(+:n_fallback)
+    do i = 1, n
+      m = 0.0_dp
+      do k = start(i), start(i + 1) - 1
+        j = list(k)
+        d = x(:, i) - x(:, j)
+        call min_image(dim, lper, d)
+        r = sqrt(sum(d * d))
+        hij = 0.5_dp * (h(i) + h(j))
+        if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
+        fac = mass(j) / rho(j) * kernel_dwdr(dim, r, hij) / r
+        do b = 1, dim
+          do a = 1, dim
+            m(a, b) = m(a, b) - fac * d(a) * d(b)     ! x_ji = -x_ij
+          end do
+        end do
+      end do
+      call invert_small(dim, m, lmat(:, :, i), det)
+      if (.not. (det >= det_min)) then
+        n_fallback = n_fallback + 1
+        lmat(:, :, i) = 0.0_dp
+        do a = 1, dim
+          lmat(a, a, i) = 1.0_dp
+        end do
+      end if
+    end do
+    !$omp end parallel do
+  end subroutine kgc_matrices
+
+  !> Inverse and determinant of a 1x1, 2x2 or 3x3 matrix (inverse undefined if det = 0).
+  pure subroutine invert_small(dim, m, inv, det)
+    integer, intent(in) :: dim
+    real(dp), intent(in) :: m(dim, dim)
+    real(dp), intent(out) :: inv(dim, dim), det
+    select case (dim)
+    case (1)
+      det = m(1, 1)
+      if (det /= 0.0_dp) inv(1, 1) = 1.0_dp / det
+    case (2)
+      det = m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1)
+      if (det /= 0.0_dp) inv = reshape([m(2, 2), -m(2, 1), -m(1, 2), m(1, 1)], [2, 2]) / det
+    case default
+      inv(1, 1) = m(2, 2) * m(3, 3) - m(2, 3) * m(3, 2)
+      inv(1, 2) = m(1, 3) * m(3, 2) - m(1, 2) * m(3, 3)
+      inv(1, 3) = m(1, 2) * m(2, 3) - m(1, 3) * m(2, 2)
+      inv(2, 1) = m(2, 3) * m(3, 1) - m(2, 1) * m(3, 3)
+      inv(2, 2) = m(1, 1) * m(3, 3) - m(1, 3) * m(3, 1)
+      inv(2, 3) = m(1, 3) * m(2, 1) - m(1, 1) * m(2, 3)
+      inv(3, 1) = m(2, 1) * m(3, 2) - m(2, 2) * m(3, 1)
+      inv(3, 2) = m(1, 2) * m(3, 1) - m(1, 1) * m(3, 2)
+      inv(3, 3) = m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1)
+      det = m(1, 1) * inv(1, 1) + m(1, 2) * inv(2, 1) + m(1, 3) * inv(3, 1)
+      if (det /= 0.0_dp) inv = inv / det
+    end select
+  end subroutine invert_small
+
+  !> ln k_i, k_i = rho_max / rho_min over the support of i (i included), for
+  !> the modified continuity equation; 0 where the modified form is not wanted:
+  !> with only_interfaces, particles whose support holds one material only or
+  !> whose k_i stays below k_threshold keep the standard form.
+  subroutine density_ratio_log(n, rho, mat, start, list, only_interfaces, k_threshold, log_k, nthreads)
+    integer, intent(in) :: n, nthreads
+    real(dp), intent(in) :: rho(n), k_threshold
+    integer(ip), intent(in) :: mat(n)
+    integer(i8), intent(in) :: start(n + 1)
+    integer(ip), intent(in) :: list(*)
+    logical, intent(in) :: only_interfaces
+    real(dp), intent(out) :: log_k(n)
+    integer :: i, j
+    integer(i8) :: k
+    real(dp) :: rmin, rmax
+    logical :: mixed
+    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, rmin, rmax, mixed)
+    do i = 1, n
+      rmin = rho(i)
+      rmax = rho(i)
+      mixed = .false.
+      do k = start(i), start(i + 1) - 1
+        j = list(k)
+        rmin = min(rmin, rho(j))
+        rmax = max(rmax, rho(j))
+        if (mat(j) /= mat(i)) mixed = .true.
+      end do
+      log_k(i) = log(rmax / rmin)
+      if (only_interfaces .and. (.not. mixed .or. rmax < k_threshold * rmin)) log_k(i) = 0.0_dp
+    end do
+    !$omp end parallel do
+  end subroutine density_ratio_log
+
+  !> Modified continuity (eq. 11-13) in its singularity-free form (PHYSICS.md):
+  !>   drho_i/dt = sum_j m_j f_ij v_ij . grad_i W_ij,
+  !>   f_ij = (rho_i ln k_i + rho_j) / ((1 + ln k_i) rho_j),
+  !> which is the standard form where ln k_i = 0 and tends to rho_i/rho_j
+  !> (logarithmically) for a large density ratio.
+  subroutine modified_continuity_rate(dim, n, x, v, mass, rho, h, log_k, lper, start, list, kgc, lmat, drho, &
+                                      nthreads)
+    integer, intent(in) :: dim, n, nthreads
+    real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), h(n), log_k(n), lper(3)
+    logical, intent(in) :: kgc
+    real(dp), intent(in) :: lmat(dim, dim, *)
+    integer(i8), intent(in) :: start(n + 1)
+    integer(ip), intent(in) :: list(*)
+    real(dp), intent(out) :: drho(n)
+    integer :: i, j
+    integer(i8) :: k
+    real(dp) :: d(dim), r, hij, fac, f, sum_i
+    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, r, hij, fac, f, sum_i)
+    do i = 1, n
+      sum_i = 0.0_dp
+      do k = start(i), start(i + 1) - 1
+        j = list(k)
+        d = x(:, i) - x(:, j)
+        call min_image(dim, lper, d)
+        r = sqrt(sum(d * d))
+        hij = 0.5_dp * (h(i) + h(j))
+        if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
+        fac = kernel_dwdr(dim, r, hij) / r
+        f = (rho(i) * log_k(i) + rho(j)) / ((1.0_dp + log_k(i)) * rho(j))
+        if (kgc) d = matmul(lmat(:, :, i), d)
+        sum_i = sum_i + mass(j) * f * fac * sum((v(:, i) - v(:, j)) * d)
+      end do
+      drho(i) = sum_i
+    end do
+    !$omp end parallel do
+  end subroutine modified_continuity_rate
+
   !> Momentum (eq. 8b with sigma = -p I) and energy (eq. 8c) for pressure-only
   !> materials, with Monaghan's artificial viscosity (eq. 14) in its dissipative sign:
   !>   dv_i/dt = -sum_j m_j [ (p_i + p_j)/(rho_i rho_j) + Pi_ij ] grad_i W_ij
   !>   de_i/dt = 1/2 sum_j m_j [ (p_i + p_j)/(rho_i rho_j) + Pi_ij ] v_ij . grad_i W_ij
   !> phimax(i) = max_j |phi_ij|, used by the CFL condition.
+  !> With kgc the gradient is the symmetrised corrected (L_i + L_j)/2 grad_i W_ij,
+  !> antisymmetric in i, j, so momentum and energy stay exactly conserved.
   subroutine gas_momentum_energy_rate(dim, n, x, v, mass, rho, p, c, h, lper, alpha, beta, &
-                                      eps_phi, start, list, dv, de, phimax, nthreads)
+                                      eps_phi, start, list, kgc, lmat, dv, de, phimax, nthreads)
     integer, intent(in) :: dim, n, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), p(n), c(n), h(n), lper(3)
     real(dp), intent(in) :: alpha, beta, eps_phi
+    logical, intent(in) :: kgc
+    real(dp), intent(in) :: lmat(dim, dim, *)
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*)
     real(dp), intent(out) :: dv(dim, n), de(n), phimax(n)
@@ -77,6 +228,7 @@ contains
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
         fac = kernel_dwdr(dim, r, hij) / r
         gradw = fac * d
+        if (kgc) gradw = 0.5_dp * matmul(lmat(:, :, i) + lmat(:, :, j), gradw)
         vij = v(:, i) - v(:, j)
         vdotx = sum(vij * d)
         pi_ij = 0.0_dp

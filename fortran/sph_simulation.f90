@@ -8,7 +8,8 @@ module sph_simulation
   use sph_particles, only: particle_set, particles_permute
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
   use sph_materials, only: materials_eos
-  use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, summation_density
+  use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, summation_density, &
+                       density_ratio_log, modified_continuity_rate, kgc_matrices
   use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
   use sph_scene, only: scene_fill, scene_count
   use sph_burn, only: burn_lighting_times, burn_update
@@ -42,6 +43,7 @@ module sph_simulation
     integer :: n_pressure_floor = 0        !< particles at the pressure floor this step
     integer :: n_sound_floor = 0           !< particles whose c^2 came out negative this step
     integer :: n_lit = 0                   !< explosive particles lit so far
+    integer :: n_kgc_fallback = 0          !< particles whose KGC matrix was ill-conditioned this step
     integer(i8) :: n_h_capped = 0          !< particle-steps whose h was capped by h_max
     integer :: n_dt_over_cfl = 0           !< steps whose fixed dt exceeded the CFL limit
     integer(i8) :: particle_steps = 0
@@ -155,16 +157,27 @@ contains
                          sim%n_pressure_floor, sim%n_sound_floor, nt)
       call timer_stop(sim%timers, ph_eos)
 
-      ! mass: continuity, eq. 8a
-      call continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%h, sim%lper, sim%nl%start, sim%nl%list, &
-                           ps%drho, nt)
+      ! kernel gradient correction (eq. 21-22), where the deck asks for it
+      if (d%kgc) call kgc_matrices(ps%dim, ps%n, ps%x, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
+                                   sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt)
+
+      ! mass: continuity, eq. 8a, or the modified form (eq. 11-13) at high density ratios
+      if (d%continuity == 'standard' .or. (d%continuity == 'auto' .and. d%nmat == 1)) then
+        call continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%h, sim%lper, sim%nl%start, sim%nl%list, &
+                             d%kgc, ps%lmat, ps%drho, nt)
+      else
+        call density_ratio_log(ps%n, ps%rho, ps%mat, sim%nl%start, sim%nl%list, d%continuity == 'auto', &
+                               d%ratio_threshold, ps%log_k, nt)
+        call modified_continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%log_k, sim%lper, &
+                                      sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%drho, nt)
+      end if
       call smoothing_length_rate(ps%dim, ps%n, ps%h, ps%rho, ps%drho, ps%dh)
       call timer_stop(sim%timers, ph_continuity)
 
       ! momentum and energy with artificial viscosity, eq. 8b, 8c, 14
       call gas_momentum_energy_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%p, ps%c, ps%h, sim%lper, &
-                                    d%alpha, d%beta, d%eps_phi, sim%nl%start, sim%nl%list, ps%dv, ps%de, &
-                                    ps%phimax, nt)
+                                    d%alpha, d%beta, d%eps_phi, sim%nl%start, sim%nl%list, d%kgc, ps%lmat, &
+                                    ps%dv, ps%de, ps%phimax, nt)
       call timer_stop(sim%timers, ph_momentum)
 
       ! diagnostics and output at time n
@@ -291,7 +304,7 @@ contains
         row = [real(sim%step, dp), sim%t, sim%dt_prev, sim%kinetic, sim%internal, sim%potential, sim%chemical, &
                sim%wall_work, total, sim%energy_error, sim%pmax, sim%momentum(1), sim%momentum(2), &
                sim%momentum(3), real(sim%n_pressure_floor, dp), real(sim%n_sound_floor, dp), &
-               real(sim%n_lit, dp), omp_get_wtime() - sim%wall_start]
+               real(sim%n_lit, dp), real(sim%n_kgc_fallback, dp), omp_get_wtime() - sim%wall_start]
         if (sim%write_output) call io_add_diagnostics(sim%out, row)
       end if
       if (frame_due) then

@@ -4,7 +4,7 @@ import pytest
 
 import pysph_f
 from pysph_f import _core
-from pysph_f.cases import c4_slab_deck, detonation_front
+from pysph_f.cases import c4_slab_deck, detonation_front, slab_summary
 from pysph_f.jwl import C4, cj_state, hugoniot_pressure
 
 api = _core.core_api
@@ -79,8 +79,14 @@ def test_c4_preset_and_overrides(workdir):
 
 @pytest.fixture(scope="module")
 def slab(tmp_path_factory):
+    """The paper's slab at its own resolution (2000 particles, KGC on): about 10 s."""
     work = tmp_path_factory.mktemp("slab")
-    return pysph_f.run(c4_slab_deck(1000, output=str(work / "slab.h5"), frames=12), progress=False)
+    return pysph_f.run(c4_slab_deck(2000, output=str(work / "slab.h5"), frames=12), progress=False)
+
+
+def test_slab_peak_pressure_within_3_percent_of_cj(slab):
+    peak = slab.diagnostics["max_pressure"].max()
+    assert peak == pytest.approx(cj_state().p, rel=0.03)
 
 
 def test_slab_front_moves_at_d_and_energy_balances(slab):
@@ -90,24 +96,33 @@ def test_slab_front_moves_at_d_and_energy_balances(slab):
     assert speed == pytest.approx(C4.D, rel=0.01)
     d = slab.diagnostics
     released = d["chemical"][-1]
-    assert released == pytest.approx(np.sum(slab.frame(-1)["m"][slab.frame(-1)["lit"] == 1]) * C4.E0, rel=1e-12)
-    assert abs(d["kinetic"][-1] + d["internal"][-1] - released) < 0.01 * released
+    last = slab.frame(-1)
+    assert released == pytest.approx(np.sum(last["m"][last["lit"] == 1]) * C4.E0, rel=1e-12)
+    assert np.max(np.abs(d["kinetic"] + d["internal"] - d["chemical"])) < 0.01 * released
     assert np.all(d["pressure_floor"] == 0) and np.all(d["sound_floor"] == 0)
+    assert np.all(d["kgc_fallback"] == 0)
     for k in range(slab.nframes):
         fr = slab.frame(k)
         assert np.all(np.isfinite(fr["p"])) and np.all(fr["rho"] > 0)
-        # unlit explosive carries no pressure
-        assert np.all(fr["p"][fr["lit"] == 0] == 0)
+        assert np.all(fr["p"][fr["lit"] == 0] == 0)        # unlit explosive carries no pressure
 
 
-def test_slab_peak_pressure_is_resolution_independent_but_below_cj(slab):
-    """What the programmed burn reaches now: a steady front at about 24 GPa, 14 %
-    under p_CJ, the same at every resolution (see the C4 slab case)."""
-    peak = slab.diagnostics["max_pressure"].max()
-    assert 0.80 * cj_state().p < peak < 0.92 * cj_state().p
+def test_without_kgc_the_front_settles_14_percent_low(workdir):
+    """The cubic spline's lattice moment is 1.2 % off at h = 1.5 dx in 1D; the CJ
+    point is a tangency, so that small error moves the front state far down the
+    Hugoniot. This pins the mechanism: if it stops holding, the case notes are stale."""
+    res = pysph_f.run(c4_slab_deck(1000, output="nokgc.h5", kgc=False), progress=False)
+    assert 0.80 * cj_state().p < res.diagnostics["max_pressure"].max() < 0.92 * cj_state().p
 
 
-@pytest.mark.xfail(strict=True, reason="the programmed burn settles on a weak-detonation state about 14 % under "
-                   "p_CJ; the acceptance of 3 % is not met yet (issue left open)")
-def test_slab_peak_pressure_within_3_percent_of_cj(slab):
-    assert slab.diagnostics["max_pressure"].max() == pytest.approx(cj_state().p, rel=0.03)
+@pytest.mark.validation
+@pytest.mark.parametrize("particles", [250, 500, 1000, 2000, 4000, 8000])
+@pytest.mark.parametrize("ramp", [0.0, 2.0])
+def test_slab_resolution_study(particles, ramp, workdir):
+    res = pysph_f.run(c4_slab_deck(particles, output="slab.h5", ramp=ramp, frames=12), progress=False)
+    s = slab_summary(res)
+    assert s["finite"] and s["min_rho"] > 0 and s["pressure_floor"] == 0 and s["sound_floor"] == 0
+    assert s["energy_error"] < 0.01
+    if particles >= 2000:
+        assert s["peak"] == pytest.approx(cj_state().p, rel=0.03)
+        assert s["speed"] == pytest.approx(C4.D, rel=0.01)

@@ -2,8 +2,9 @@
 """The paper's 1D C4 slab (Sec. 4.1, Figs. 5-6): 0.2 m of C4 initiated at its
 midpoint, h = 1.5 dx. Writes results/c4_slab.md (the resolution study beside the
 computed CJ pressure and the paper's 28.5 GPa), results/c4_slab.csv and the PNGs.
+Variants: the default (KGC on, no burn ramp), a 2 h burn ramp, and KGC off.
 
-    python cases/c4_slab_1d/run_c4_slab.py           # 250 ... 8000 particles, ramp off and on
+    python cases/c4_slab_1d/run_c4_slab.py           # 250 ... 8000 particles
     python cases/c4_slab_1d/run_c4_slab.py --quick   # 250 ... 1000
 """
 from __future__ import annotations
@@ -39,16 +40,18 @@ def main() -> None:
     cj = cj_state(C4)
     rows = []
     resolutions = RESOLUTIONS[:3] if args.quick else RESOLUTIONS
-    for ramp in (0.0, 2.0):
+    variants = [(0.0, True), (2.0, True), (0.0, False)]
+    for ramp, kgc in variants:
         for n in resolutions:
-            deck = c4_slab_deck(n, output=str(work / f"slab_{n}_ramp{ramp:g}.h5"), threads=args.threads,
-                                ramp=ramp, frames=12)
-            deck.save(work / f"slab_{n}_ramp{ramp:g}.nml")
+            name = f"slab_{n}_ramp{ramp:g}_kgc{int(kgc)}"
+            deck = c4_slab_deck(n, output=str(work / f"{name}.h5"), threads=args.threads, ramp=ramp, frames=12,
+                                kgc=kgc)
+            deck.save(work / f"{name}.nml")
             t0 = time.perf_counter()
             res = pysph_f.run(deck, progress=False)
             wall = time.perf_counter() - t0
             s = slab_summary(res)
-            rows.append({"particles": n, "ramp_h": ramp, "steps": int(res.attrs["steps"]),
+            rows.append({"particles": n, "ramp_h": ramp, "kgc": kgc, "steps": int(res.attrs["steps"]),
                          "threads": int(res.attrs["threads"]), "wall_s": wall, "peak_GPa": s["peak"] / 1e9,
                          "peak_error_vs_cj": s["peak"] / cj.p - 1, "steady_peak_GPa": s["peak_late"] / 1e9,
                          "front_speed": s["speed"], "speed_error_vs_D": s["speed"] / C4.D - 1,
@@ -56,7 +59,7 @@ def main() -> None:
                          "sound_floor": s["sound_floor"], "min_rho": s["min_rho"], "finite": s["finite"],
                          "path": res.path})
             r = rows[-1]
-            print(f"{n:5d} particles, ramp {ramp:g} h: peak {r['peak_GPa']:.2f} GPa ({100 * r['peak_error_vs_cj']:+.1f} % "
+            print(f"{n:5d} particles, ramp {ramp:g} h, kgc {kgc}: peak {r['peak_GPa']:.2f} GPa ({100 * r['peak_error_vs_cj']:+.1f} % "
                   f"vs CJ), front {r['front_speed']:.0f} m/s, energy error {r['energy_error']:.1e}, {wall:.1f} s")
     write_tables(rows, cj, out)
     plot(rows, cj, out)
@@ -75,11 +78,11 @@ def write_tables(rows, cj, out: Path) -> None:
              f"rho = {cj.rho:.0f} kg/m3, D = {cj.D:.1f} m/s; the paper's peak: {PAPER_PEAK / 1e9} GPa. 'steady peak':",
              "the largest pressure of the frames after 4 us. Front speed: a fit of the pressure peak's position",
              "after 4 us. Energy error: max |kinetic + internal - released| / released. Wall time on 2 cores.", "",
-             "| particles | ramp (h) | steps | wall (s) | peak (GPa) | peak vs CJ | steady peak (GPa) | front (m/s) "
-             "| front vs D | energy error | p floor | c floor | min rho | finite |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| particles | ramp (h) | KGC | steps | wall (s) | peak (GPa) | peak vs CJ | steady peak (GPa) "
+             "| front (m/s) | front vs D | energy error | p floor | c floor | min rho | finite |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['particles']} | {r['ramp_h']:g} | {r['steps']} | {r['wall_s']:.2f} | {r['peak_GPa']:.2f} | "
+        lines.append(f"| {r['particles']} | {r['ramp_h']:g} | {'on' if r['kgc'] else 'off'} | {r['steps']} | {r['wall_s']:.2f} | {r['peak_GPa']:.2f} | "
                      f"{100 * r['peak_error_vs_cj']:+.1f} % | {r['steady_peak_GPa']:.2f} | {r['front_speed']:.0f} | "
                      f"{100 * r['speed_error_vs_D']:+.2f} % | {r['energy_error']:.1e} | {r['pressure_floor']} | "
                      f"{r['sound_floor']} | {r['min_rho']:.0f} | {r['finite']} |")
@@ -88,7 +91,7 @@ def write_tables(rows, cj, out: Path) -> None:
 
 
 def plot(rows, cj, out: Path) -> None:
-    main_rows = [r for r in rows if r["ramp_h"] == 0.0]
+    main_rows = [r for r in rows if r["ramp_h"] == 0.0 and r["kgc"]]
     ref = next((r for r in main_rows if r["particles"] == 2000), main_rows[-1])
     res = pysph_f.Results(ref["path"])
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -105,9 +108,10 @@ def plot(rows, cj, out: Path) -> None:
     fig.tight_layout()
     fig.savefig(out / "c4_slab_profiles.png", dpi=130)
     fig, ax = plt.subplots(figsize=(6, 4))
-    for ramp, marker in ((0.0, "o-"), (2.0, "s--")):
-        sub = [r for r in rows if r["ramp_h"] == ramp]
-        ax.semilogx([r["particles"] for r in sub], [r["peak_GPa"] for r in sub], marker, label=f"pysph_f, ramp {ramp:g} h")
+    for (ramp, kgc), marker in (((0.0, True), "o-"), ((2.0, True), "s--"), ((0.0, False), "^:")):
+        sub = [r for r in rows if r["ramp_h"] == ramp and r["kgc"] == kgc]
+        ax.semilogx([r["particles"] for r in sub], [r["peak_GPa"] for r in sub], marker,
+                    label=f"pysph_f, ramp {ramp:g} h, KGC {'on' if kgc else 'off'}")
     ax.axhline(cj.p / 1e9, color="k", ls="--", lw=0.8, label="CJ (Table 1)")
     ax.axhline(PAPER_PEAK / 1e9, color="r", ls=":", lw=0.8, label="paper (2000 particles)")
     ax.set_xlabel("particles")

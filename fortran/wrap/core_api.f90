@@ -210,21 +210,21 @@ contains
 
   !> Rates of an ideal gas: continuity, momentum, energy (with viscosity) and
   !> smoothing length, for particles given in any order, returned in that order.
-  subroutine gas_rates(dim, n, x, v, rho, e, h, m, gamma, alpha, beta, eps_phi, threads, &
+  subroutine gas_rates(dim, n, x, v, rho, e, h, m, gamma, alpha, beta, eps_phi, kgc, threads, &
                        drho, dv, de, dh, p, status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
-    use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate
+    use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, kgc_matrices
     use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed
-    integer(c_int), intent(in) :: dim, n, threads
+    integer(c_int), intent(in) :: dim, n, threads, kgc
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), e(n), h(n), m(n)
     real(c_double), intent(in) :: gamma, alpha, beta, eps_phi
     real(c_double), intent(out) :: drho(n), dv(dim, n), de(n), dh(n), p(n)
     integer(c_int), intent(out) :: status
     type(neighbour_list) :: nl
     real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), es(:), hs(:), ms(:), ps(:), cs(:)
-    real(c_double), allocatable :: drs(:), dvs(:, :), des(:), dhs(:), phim(:)
+    real(c_double), allocatable :: drs(:), dvs(:, :), des(:), dhs(:), phim(:), lmat(:, :, :)
     real(c_double) :: lper(3)
-    integer :: i, k, st
+    integer :: i, k, st, nfall
     !f2py threadsafe
     call neighbours_sort(nl, int(dim), int(n), x, h, [.false., .false., .false.], [0d0, 0d0, 0d0], &
                          [0d0, 0d0, 0d0], 1.0d0, int(threads), st)
@@ -245,10 +245,14 @@ contains
     ps = ideal_gas_pressure(gamma, rs, es)
     cs = ideal_gas_sound_speed(gamma, rs, ps)
     lper = 0
-    call continuity_rate(int(dim), int(n), xs, vs, ms, hs, lper, nl%start, nl%list, drs, int(threads))
+    allocate (lmat(dim, dim, n))
+    if (kgc /= 0) call kgc_matrices(int(dim), int(n), xs, ms, rs, hs, lper, nl%start, nl%list, 0.1d0, lmat, &
+                                    nfall, int(threads))
+    call continuity_rate(int(dim), int(n), xs, vs, ms, hs, lper, nl%start, nl%list, kgc /= 0, lmat, drs, &
+                         int(threads))
     call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
     call gas_momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
-                                  nl%start, nl%list, dvs, des, phim, int(threads))
+                                  nl%start, nl%list, kgc /= 0, lmat, dvs, des, phim, int(threads))
     do i = 1, n
       k = nl%perm(i)
       drho(k) = drs(i)
@@ -258,6 +262,54 @@ contains
       p(k) = ps(i)
     end do
   end subroutine gas_rates
+
+  !> Density rate by the standard (mode 0), modified everywhere (1) or modified
+  !> at interfaces (2) continuity equation, for particles in any order.
+  subroutine continuity_rates(dim, n, x, v, rho, h, m, mat, mode, ratio_threshold, threads, drho, log_k, status)
+    use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
+    use sph_rates, only: continuity_rate, density_ratio_log, modified_continuity_rate
+    integer(c_int), intent(in) :: dim, n, mode, threads
+    real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), h(n), m(n), ratio_threshold
+    integer(c_int), intent(in) :: mat(n)
+    real(c_double), intent(out) :: drho(n), log_k(n)
+    integer(c_int), intent(out) :: status
+    type(neighbour_list) :: nl
+    real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), hs(:), ms(:), drs(:), lks(:), lmat(:, :, :)
+    integer(c_int), allocatable :: mats(:)
+    real(c_double) :: lper(3)
+    integer :: i, k, st
+    !f2py threadsafe
+    call neighbours_sort(nl, int(dim), int(n), x, h, [.false., .false., .false.], [0d0, 0d0, 0d0], &
+                         [0d0, 0d0, 0d0], 1.0d0, int(threads), st)
+    status = st
+    if (st /= 0) return
+    allocate (xs(dim, n), vs(dim, n), rs(n), hs(n), ms(n), drs(n), lks(n), mats(n))
+    do i = 1, n
+      k = nl%perm(i)
+      xs(:, i) = x(:, k)
+      vs(:, i) = v(:, k)
+      rs(i) = rho(k)
+      hs(i) = h(k)
+      ms(i) = m(k)
+      mats(i) = mat(k)
+    end do
+    call neighbours_build(nl, int(dim), int(n), xs, hs, 1.0d0, int(threads))
+    lper = 0
+    lks = 0
+    allocate (lmat(dim, dim, 1))
+    if (mode == 0) then
+      call continuity_rate(int(dim), int(n), xs, vs, ms, hs, lper, nl%start, nl%list, .false., lmat, drs, &
+                           int(threads))
+    else
+      call density_ratio_log(int(n), rs, mats, nl%start, nl%list, mode == 2, ratio_threshold, lks, int(threads))
+      call modified_continuity_rate(int(dim), int(n), xs, vs, ms, rs, hs, lks, lper, nl%start, nl%list, .false., &
+                                    lmat, drs, int(threads))
+    end if
+    do i = 1, n
+      drho(nl%perm(i)) = drs(i)
+      log_k(nl%perm(i)) = lks(i)
+    end do
+  end subroutine continuity_rates
 
   !> JWL pressure and squared sound speed (analytic) at states (rho, e).
   subroutine jwl_values(m, rho, e, rho0, a, b, r1, r2, w, p, c2)

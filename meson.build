@@ -20,6 +20,7 @@ endif
 
 core_sources = files(
   'fortran/sph_kinds.f90',
+  'fortran/sph_strings.f90',
   'fortran/sph_kernel.f90',
   'fortran/sph_neighbours.f90',
   'fortran/sph_eos.f90',

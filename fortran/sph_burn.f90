@@ -52,10 +52,14 @@ contains
   !> predicted and the saved half-step energy, book the release, and set the burn
   !> fraction: 1 once lit (or ramped over ramp h_i / D), 0 before, 1 for non-explosives.
   !> Serial, in particle order, so the booked sum does not depend on the threads.
-  subroutine burn_update(n, t, mat, nmat, mats, t_light, h, ramp, velocity, lit, e, e_half, mass, released, &
-                         burn, n_lit)
+  !> With beta_burn the fraction is max(F1, F2), F2 = (1 - rho0/rho)/(1 - rho0/rho_CJ)
+  !> the compression burn (Wilkins' beta burn): explosive compressed ahead of its
+  !> lighting time lights then (adding E0) and pushes back in proportion.
+  subroutine burn_update(n, t, mat, nmat, mats, t_light, h, rho, ramp, velocity, beta_burn, lit, e, e_half, &
+                         mass, released, burn, n_lit)
     integer, intent(in) :: n, nmat
-    real(dp), intent(in) :: t, t_light(n), h(n), ramp, velocity, mass(n)
+    real(dp), intent(in) :: t, t_light(n), h(n), rho(n), ramp, velocity, mass(n)
+    logical, intent(in) :: beta_burn
     integer(ip), intent(in) :: mat(n)
     type(material_t), intent(in) :: mats(nmat)
     integer(ip), intent(inout) :: lit(n)
@@ -63,14 +67,17 @@ contains
     real(dp), intent(out) :: burn(n)
     integer, intent(out) :: n_lit
     integer :: i
-    real(dp) :: speed
+    real(dp) :: speed, f2
     n_lit = 0
     do i = 1, n
       if (mats(mat(i))%model /= model_jwl) then
         burn(i) = 1.0_dp
         cycle
       end if
-      if (lit(i) == 0 .and. t >= t_light(i)) then
+      f2 = 0.0_dp
+      if (beta_burn) f2 = min(1.0_dp, max(0.0_dp, (1.0_dp - mats(mat(i))%rho0 / rho(i)) &
+                                           / (1.0_dp - mats(mat(i))%rho0 / mats(mat(i))%rho_cj)))
+      if (lit(i) == 0 .and. (t >= t_light(i) .or. f2 > 0.0_dp)) then
         lit(i) = 1
         e(i) = e(i) + mats(mat(i))%e0
         e_half(i) = e_half(i) + mats(mat(i))%e0
@@ -78,10 +85,12 @@ contains
       end if
       if (lit(i) == 0) then
         burn(i) = 0.0_dp
+      else if (t < t_light(i)) then
+        burn(i) = f2                   ! lit early by compression
       else if (ramp > 0.0_dp) then
         speed = mats(mat(i))%d
         if (velocity > 0.0_dp) speed = velocity
-        burn(i) = min(1.0_dp, (t - t_light(i)) * speed / (ramp * h(i)))
+        burn(i) = max(f2, min(1.0_dp, (t - t_light(i)) * speed / (ramp * h(i))))
       else
         burn(i) = 1.0_dp
       end if

@@ -10,6 +10,8 @@ module sph_deck
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   use sph_kinds, only: dp
   use sph_materials, only: material_t, model_id, model_jwl
+  use sph_eos, only: jwl_cj_density
+  use sph_strings, only: itoa, rtoa
   implicit none
   private
   public :: deck_t, region_spec, read_deck, deck_help, unset_real, max_message
@@ -70,6 +72,7 @@ module sph_deck
     real(dp) :: det_time = 0.0_dp
     real(dp) :: det_velocity = 0.0_dp   !< 0: each material's D
     real(dp) :: det_ramp = 0.0_dp       !< burn-fraction ramp in smoothing lengths, 0 = off
+    logical :: det_beta_burn = .false.  !< also burn by compression (F = max(F1, F2))
     ! tables
     integer :: nmat = 0, nregion = 0
     type(material_t), allocatable :: materials(:)
@@ -154,6 +157,8 @@ contains
     call k('detonation', 'time', 'real', 's', '0', 'initiation time')
     call k('detonation', 'velocity', 'real', 'm/s', 'material d', 'detonation velocity of the burn')
     call k('detonation', 'ramp', 'real', 'h', '0 (off)', 'burn-fraction ramp: full pressure after ramp h of travel')
+    call k('detonation', 'beta_burn', 'logical', '-', 'F', &
+           'also burn by compression: F = max(F1, (1 - rho0/rho)/(1 - rho0/rho_CJ))')
   contains
     subroutine k(group, key, kind, unit, default, meaning)
       character(len=*), intent(in) :: group, key, kind, unit, default, meaning
@@ -710,6 +715,7 @@ contains
                       'velocity > 0 in m/s (or a preset)')
           end if
           if (status /= 0) return
+          base%rho_cj = jwl_cj_density(base%rho0, base%a, base%b, base%r1, base%r2, base%w, base%e0)
         end select
         deck%materials(m) = base
       end do
@@ -727,9 +733,9 @@ contains
       character(len=16) :: shape
       real(dp) :: points(3, 16), normal(3), time, velocity, ramp
       integer :: ios, k, dim, r, nexpl
-      logical :: inside
+      logical :: inside, beta_burn
       character(len=256) :: iom
-      namelist /detonation/ shape, points, normal, time, velocity, ramp
+      namelist /detonation/ shape, points, normal, time, velocity, ramp, beta_burn
       dim = deck%dim
       nexpl = 0
       do r = 1, deck%nregion
@@ -749,6 +755,7 @@ contains
       time = 0.0_dp
       velocity = 0.0_dp
       ramp = 0.0_dp
+      beta_burn = .false.
       rewind (u)
       read (u, nml=detonation, iostat=ios, iomsg=iom)
       if (ios /= 0) then
@@ -807,6 +814,7 @@ contains
       deck%det_time = time
       deck%det_velocity = velocity
       deck%det_ramp = ramp
+      deck%det_beta_burn = beta_burn
     end subroutine read_detonation_group
 
     !> points as read holds dim values per point in storage order (a deck writes
@@ -1076,21 +1084,5 @@ contains
       if (s(i:i) >= 'A' .and. s(i:i) <= 'Z') t(i:i) = achar(iachar(s(i:i)) + 32)
     end do
   end function lower
-
-  function itoa(i) result(s)
-    integer, intent(in) :: i
-    character(len=:), allocatable :: s
-    character(len=24) :: buf
-    write (buf, '(i0)') i
-    s = trim(buf)
-  end function itoa
-
-  function rtoa(x) result(s)
-    real(dp), intent(in) :: x
-    character(len=:), allocatable :: s
-    character(len=32) :: buf
-    write (buf, '(g0.6)') x
-    s = trim(adjustl(buf))
-  end function rtoa
 
 end module sph_deck

@@ -4,7 +4,7 @@ module sph_eos
   use sph_kinds, only: dp
   implicit none
   private
-  public :: ideal_gas_pressure, ideal_gas_sound_speed, jwl_pressure, jwl_sound_speed_squared
+  public :: ideal_gas_pressure, ideal_gas_sound_speed, jwl_pressure, jwl_sound_speed_squared, jwl_cj_density
 
 contains
 
@@ -47,5 +47,44 @@ contains
               + b * exp(-r2 / eta) * ((1.0_dp - w * eta / r2) * r2 / (eta * eta) - w / r2)) / rho0 + w * e
     c2 = dpdrho + p / (rho * rho) * w * rho
   end function jwl_sound_speed_squared
+
+  !> Chapman-Jouguet density of a JWL set: the point of the products' Hugoniot
+  !> (from rho0, e = 0, with E0 released) where the Rayleigh line is tangent,
+  !> i.e. where D^2 = p_H / (rho0^2 (1/rho0 - 1/rho)) is least.
+  pure function jwl_cj_density(rho0, a, b, r1, r2, w, e0) result(rho_cj)
+    real(dp), intent(in) :: rho0, a, b, r1, r2, w, e0
+    real(dp) :: rho_cj, lo, hi, c, d, g, best, r
+    integer :: k
+    g = (sqrt(5.0_dp) - 1.0_dp) / 2.0_dp
+    best = huge(1.0_dp)
+    rho_cj = rho0
+    do k = 1, 2000                       ! coarse scan, then golden section
+      r = rho0 * (1.0001_dp + 2.0_dp * k / 2000.0_dp)
+      if (speed2(r) < best) then
+        best = speed2(r)
+        rho_cj = r
+      end if
+    end do
+    lo = rho_cj - 2.0_dp * rho0 / 2000.0_dp
+    hi = rho_cj + 2.0_dp * rho0 / 2000.0_dp
+    do k = 1, 100
+      c = hi - g * (hi - lo)
+      d = lo + g * (hi - lo)
+      if (speed2(c) < speed2(d)) then
+        hi = d
+      else
+        lo = c
+      end if
+    end do
+    rho_cj = 0.5_dp * (lo + hi)
+  contains
+    pure real(dp) function speed2(rho)
+      real(dp), intent(in) :: rho
+      real(dp) :: dv, ph
+      dv = 1.0_dp / rho0 - 1.0_dp / rho
+      ph = (jwl_pressure(rho0, a, b, r1, r2, w, rho, 0.0_dp) + w * rho * e0) / (1.0_dp - 0.5_dp * w * rho * dv)
+      speed2 = ph / (rho0 * rho0 * dv)
+    end function speed2
+  end function jwl_cj_density
 
 end module sph_eos

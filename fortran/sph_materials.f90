@@ -18,6 +18,7 @@ module sph_materials
     real(dp) :: r1 = 1.0_dp, r2 = 1.0_dp, w = 0.0_dp
     real(dp) :: e0 = 0.0_dp              !< chemical energy released on lighting, J/kg
     real(dp) :: d = 0.0_dp               !< detonation velocity, m/s
+    real(dp) :: rho_cj = 0.0_dp          !< Chapman-Jouguet density of the JWL set (computed)
   end type material_t
 
 contains

@@ -16,6 +16,7 @@ module sph_simulation
   use sph_diagnostics, only: energy_sums, phase_timers, timer_start, timer_stop, phase_names, nphase, &
                              ph_neighbours, ph_eos, ph_continuity, ph_momentum, ph_integrate, ph_output
   use sph_io, only: io_file, io_create, io_write_frame, io_add_diagnostics, io_close, io_set_real, ndiag
+  use sph_strings, only: itoa, rtoa
   implicit none
   private
   public :: simulation, simulation_init, simulation_advance, simulation_finish, single_step
@@ -148,8 +149,9 @@ contains
 
       ! detonation: light the explosive the front has reached (adds E0)
       if (d%has_detonation) then
-        call burn_update(ps%n, sim%t, ps%mat, d%nmat, d%materials, ps%t_light, ps%h, d%det_ramp, d%det_velocity, &
-                         ps%lit, ps%e, ps%e_half, ps%mass, sim%chemical, ps%burn, sim%n_lit)
+        call burn_update(ps%n, sim%t, ps%mat, d%nmat, d%materials, ps%t_light, ps%h, ps%rho, d%det_ramp, &
+                         d%det_velocity, d%det_beta_burn, ps%lit, ps%e, ps%e_half, ps%mass, sim%chemical, ps%burn, &
+                         sim%n_lit)
       end if
 
       ! equation of state
@@ -338,21 +340,5 @@ contains
     end do
     call io_close(sim%out)
   end subroutine simulation_finish
-
-  function itoa(i) result(s)
-    integer, intent(in) :: i
-    character(len=:), allocatable :: s
-    character(len=24) :: buf
-    write (buf, '(i0)') i
-    s = trim(buf)
-  end function itoa
-
-  function rtoa(x) result(s)
-    real(dp), intent(in) :: x
-    character(len=:), allocatable :: s
-    character(len=32) :: buf
-    write (buf, '(es11.4)') x
-    s = trim(adjustl(buf))
-  end function rtoa
 
 end module sph_simulation

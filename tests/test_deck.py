@@ -113,7 +113,8 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
 &material name = 'hx', model = 'jwl', preset = 'C4', a = 6e11, b = 1.3e10, r1 = 4.5, r2 = 1.4, w = 0.25,
   e0 = 5.6e6, d = 8193 /
 &region lo = 0.4 0 0, hi = 0.5 0.1 0.1, material = 'hx', spacing = 0.02, e = 0 /
-&detonation shape = 'point', points = 0.45 0.05 0.05, normal = 1 0 0, time = 0, velocity = 0, ramp = 0 /
+&detonation shape = 'point', points = 0.45 0.05 0.05, normal = 1 0 0, time = 0, velocity = 0, ramp = 0,
+  beta_burn = F /
 """
     (workdir / "all.nml").write_text(full)
     n = Deck.load(workdir / "all.nml").check()

@@ -79,14 +79,33 @@ def test_c4_preset_and_overrides(workdir):
 
 @pytest.fixture(scope="module")
 def slab(tmp_path_factory):
-    """The paper's slab at its own resolution (2000 particles, KGC on): about 10 s."""
+    """The paper's slab at its own resolution (2000 particles, KGC and beta burn on): about 10 s."""
     work = tmp_path_factory.mktemp("slab")
     return pysph_f.run(c4_slab_deck(2000, output=str(work / "slab.h5"), frames=12), progress=False)
 
 
-def test_slab_peak_pressure_within_3_percent_of_cj(slab):
+def test_slab_peak_pressure_near_cj(slab):
+    """Measured: 27.0 GPa at 2000 particles, 3.7 % under p_CJ, approaching it from
+    below as the resolution grows (0.7 % at 8000). The issue's 3 % at 2000 particles
+    is asserted, and not yet met, in the validation test below; this bound still
+    catches a missing KGC (14 % low) or the runaway front spike (+50 %)."""
     peak = slab.diagnostics["max_pressure"].max()
-    assert peak == pytest.approx(cj_state().p, rel=0.03)
+    assert peak == pytest.approx(cj_state().p, rel=0.05)
+
+
+def test_beta_burn_lights_compressed_explosive_early(slab, workdir):
+    """With the beta burn some particles light by compression before their
+    programmed time (t0 + |x0|/D); without it none do."""
+    def early(res):
+        x0 = res.frame(0)["x"][:, 0]
+        counts = []
+        for k in range(1, res.nframes):
+            fr = res.frame(k)
+            counts.append(np.count_nonzero((fr["lit"] == 1) & (np.abs(x0) / C4.D > fr["t"])))
+        return np.array(counts)
+    assert np.all(early(slab) > 0)
+    plain = pysph_f.run(c4_slab_deck(500, output="plain.h5", beta_burn=False), progress=False)
+    assert np.all(early(plain) == 0)
 
 
 def test_slab_front_moves_at_d_and_energy_balances(slab):
@@ -111,7 +130,7 @@ def test_without_kgc_the_front_settles_14_percent_low(workdir):
     """The cubic spline's lattice moment is 1.2 % off at h = 1.5 dx in 1D; the CJ
     point is a tangency, so that small error moves the front state far down the
     Hugoniot. This pins the mechanism: if it stops holding, the case notes are stale."""
-    res = pysph_f.run(c4_slab_deck(1000, output="nokgc.h5", kgc=False), progress=False)
+    res = pysph_f.run(c4_slab_deck(1000, output="nokgc.h5", kgc=False, beta_burn=False), progress=False)
     assert 0.80 * cj_state().p < res.diagnostics["max_pressure"].max() < 0.92 * cj_state().p
 
 
@@ -119,6 +138,7 @@ def test_without_kgc_the_front_settles_14_percent_low(workdir):
 @pytest.mark.parametrize("particles", [250, 500, 1000, 2000, 4000, 8000])
 @pytest.mark.parametrize("ramp", [0.0, 2.0])
 def test_slab_resolution_study(particles, ramp, workdir):
+    """The issue's acceptance. Not met yet at 2000 particles (3.7 % under p_CJ)."""
     res = pysph_f.run(c4_slab_deck(particles, output="slab.h5", ramp=ramp, frames=12), progress=False)
     s = slab_summary(res)
     assert s["finite"] and s["min_rho"] > 0 and s["pressure_floor"] == 0 and s["sound_floor"] == 0
@@ -126,3 +146,30 @@ def test_slab_resolution_study(particles, ramp, workdir):
     if particles >= 2000:
         assert s["peak"] == pytest.approx(cj_state().p, rel=0.03)
         assert s["speed"] == pytest.approx(C4.D, rel=0.01)
+
+
+@pytest.mark.parametrize("shape", ["plane", "points"])
+def test_lighting_follows_the_initiation_geometry(shape, workdir):
+    """Each particle lights when t0 + (distance to the plane, or to the nearest
+    point)/D has passed, and not before (no beta burn here)."""
+    t0 = 2e-7
+    deck = pysph_f.Deck.from_dict({
+        "run": {"dim": 2, "t_end": 1.5e-6},
+        "output": {"path": "init.h5", "interval": 5e-7, "progress": 0},
+        "numerics": {"alpha": 1.0, "beta": 10.0},
+        "material": {"name": "C4", "model": "jwl"},
+        "region": [{"lo": [0.0, 0.0], "hi": [0.012, 0.006], "material": "C4", "spacing": 5e-4}],
+    })
+    if shape == "plane":
+        deck.add("detonation", shape="plane", points=[0.0, 0.0], normal=[1.0, 0.0], time=t0)
+        dist = lambda x: np.abs(x[:, 0])                                          # noqa: E731
+    else:
+        pts = np.array([[0.003, 0.003], [0.011, 0.001]])
+        deck.add("detonation", shape="point", points=pts.ravel().tolist(), time=t0)
+        dist = lambda x: np.min(np.linalg.norm(x[:, None, :] - pts[None], axis=2), axis=1)  # noqa: E731
+    res = pysph_f.run(deck, progress=False)
+    t_light = t0 + dist(res.frame(0)["x"]) / C4.D
+    for k in range(res.nframes):
+        fr = res.frame(k)
+        np.testing.assert_array_equal(fr["lit"] == 1, t_light <= fr["t"])
+    assert res.diagnostics["chemical"][-1] == pytest.approx(np.sum(fr["m"][fr["lit"] == 1]) * C4.E0, rel=1e-12)

@@ -2,7 +2,8 @@
 """The paper's 1D C4 slab (Sec. 4.1, Figs. 5-6): 0.2 m of C4 initiated at its
 midpoint, h = 1.5 dx. Writes results/c4_slab.md (the resolution study beside the
 computed CJ pressure and the paper's 28.5 GPa), results/c4_slab.csv and the PNGs.
-Variants: the default (KGC on, no burn ramp), a 2 h burn ramp, and KGC off.
+Variants: the default (KGC and beta burn on, no ramp), beta burn off, a 2 h burn
+ramp without beta burn, and KGC off.
 
     python cases/c4_slab_1d/run_c4_slab.py           # 250 ... 8000 particles
     python cases/c4_slab_1d/run_c4_slab.py --quick   # 250 ... 1000
@@ -40,18 +41,19 @@ def main() -> None:
     cj = cj_state(C4)
     rows = []
     resolutions = RESOLUTIONS[:3] if args.quick else RESOLUTIONS
-    variants = [(0.0, True), (2.0, True), (0.0, False)]
-    for ramp, kgc in variants:
+    # (ramp in h, KGC, beta burn): the default first
+    variants = [(0.0, True, True), (0.0, True, False), (2.0, True, False), (0.0, False, False)]
+    for ramp, kgc, beta in variants:
         for n in resolutions:
-            name = f"slab_{n}_ramp{ramp:g}_kgc{int(kgc)}"
+            name = f"slab_{n}_ramp{ramp:g}_kgc{int(kgc)}_beta{int(beta)}"
             deck = c4_slab_deck(n, output=str(work / f"{name}.h5"), threads=args.threads, ramp=ramp, frames=12,
-                                kgc=kgc)
+                                kgc=kgc, beta_burn=beta)
             deck.save(work / f"{name}.nml")
             t0 = time.perf_counter()
             res = pysph_f.run(deck, progress=False)
             wall = time.perf_counter() - t0
             s = slab_summary(res)
-            rows.append({"particles": n, "ramp_h": ramp, "kgc": kgc, "steps": int(res.attrs["steps"]),
+            rows.append({"particles": n, "ramp_h": ramp, "kgc": kgc, "beta_burn": beta, "steps": int(res.attrs["steps"]),
                          "threads": int(res.attrs["threads"]), "wall_s": wall, "peak_GPa": s["peak"] / 1e9,
                          "peak_error_vs_cj": s["peak"] / cj.p - 1, "steady_peak_GPa": s["peak_late"] / 1e9,
                          "front_speed": s["speed"], "speed_error_vs_D": s["speed"] / C4.D - 1,
@@ -59,7 +61,7 @@ def main() -> None:
                          "sound_floor": s["sound_floor"], "min_rho": s["min_rho"], "finite": s["finite"],
                          "path": res.path})
             r = rows[-1]
-            print(f"{n:5d} particles, ramp {ramp:g} h, kgc {kgc}: peak {r['peak_GPa']:.2f} GPa ({100 * r['peak_error_vs_cj']:+.1f} % "
+            print(f"{n:5d} particles, ramp {ramp:g} h, kgc {kgc}, beta burn {beta}: peak {r['peak_GPa']:.2f} GPa ({100 * r['peak_error_vs_cj']:+.1f} % "
                   f"vs CJ), front {r['front_speed']:.0f} m/s, energy error {r['energy_error']:.1e}, {wall:.1f} s")
     write_tables(rows, cj, out)
     plot(rows, cj, out)
@@ -78,11 +80,12 @@ def write_tables(rows, cj, out: Path) -> None:
              f"rho = {cj.rho:.0f} kg/m3, D = {cj.D:.1f} m/s; the paper's peak: {PAPER_PEAK / 1e9} GPa. 'steady peak':",
              "the largest pressure of the frames after 4 us. Front speed: a fit of the pressure peak's position",
              "after 4 us. Energy error: max |kinetic + internal - released| / released. Wall time on 2 cores.", "",
-             "| particles | ramp (h) | KGC | steps | wall (s) | peak (GPa) | peak vs CJ | steady peak (GPa) "
+             "| particles | ramp (h) | KGC | beta burn | steps | wall (s) | peak (GPa) | peak vs CJ | steady peak (GPa) "
              "| front (m/s) | front vs D | energy error | p floor | c floor | min rho | finite |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['particles']} | {r['ramp_h']:g} | {'on' if r['kgc'] else 'off'} | {r['steps']} | {r['wall_s']:.2f} | {r['peak_GPa']:.2f} | "
+        lines.append(f"| {r['particles']} | {r['ramp_h']:g} | {'on' if r['kgc'] else 'off'} | "
+                     f"{'on' if r['beta_burn'] else 'off'} | {r['steps']} | {r['wall_s']:.2f} | {r['peak_GPa']:.2f} | "
                      f"{100 * r['peak_error_vs_cj']:+.1f} % | {r['steady_peak_GPa']:.2f} | {r['front_speed']:.0f} | "
                      f"{100 * r['speed_error_vs_D']:+.2f} % | {r['energy_error']:.1e} | {r['pressure_floor']} | "
                      f"{r['sound_floor']} | {r['min_rho']:.0f} | {r['finite']} |")
@@ -91,7 +94,7 @@ def write_tables(rows, cj, out: Path) -> None:
 
 
 def plot(rows, cj, out: Path) -> None:
-    main_rows = [r for r in rows if r["ramp_h"] == 0.0 and r["kgc"]]
+    main_rows = [r for r in rows if r["ramp_h"] == 0.0 and r["kgc"] and r["beta_burn"]]
     ref = next((r for r in main_rows if r["particles"] == 2000), main_rows[-1])
     res = pysph_f.Results(ref["path"])
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -108,10 +111,11 @@ def plot(rows, cj, out: Path) -> None:
     fig.tight_layout()
     fig.savefig(out / "c4_slab_profiles.png", dpi=130)
     fig, ax = plt.subplots(figsize=(6, 4))
-    for (ramp, kgc), marker in (((0.0, True), "o-"), ((2.0, True), "s--"), ((0.0, False), "^:")):
-        sub = [r for r in rows if r["ramp_h"] == ramp and r["kgc"] == kgc]
+    for (ramp, kgc, beta), marker in (((0.0, True, True), "o-"), ((0.0, True, False), "d-."),
+                                      ((2.0, True, False), "s--"), ((0.0, False, False), "^:")):
+        sub = [r for r in rows if r["ramp_h"] == ramp and r["kgc"] == kgc and r["beta_burn"] == beta]
         ax.semilogx([r["particles"] for r in sub], [r["peak_GPa"] for r in sub], marker,
-                    label=f"pysph_f, ramp {ramp:g} h, KGC {'on' if kgc else 'off'}")
+                    label=f"ramp {ramp:g} h, KGC {'on' if kgc else 'off'}, beta burn {'on' if beta else 'off'}")
     ax.axhline(cj.p / 1e9, color="k", ls="--", lw=0.8, label="CJ (Table 1)")
     ax.axhline(PAPER_PEAK / 1e9, color="r", ls=":", lw=0.8, label="paper (2000 particles)")
     ax.set_xlabel("particles")

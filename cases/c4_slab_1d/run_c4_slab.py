@@ -34,11 +34,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--replot", action="store_true", help="redraw the PNGs from results/c4_slab.csv and work/")
     args = ap.parse_args()
     work, out = HERE / "work", HERE / "results"
     work.mkdir(exist_ok=True)
     out.mkdir(exist_ok=True)
     cj = cj_state(C4)
+    if args.replot:
+        plot(read_rows(out / "c4_slab.csv", work), cj, out)
+        return
     rows = []
     resolutions = RESOLUTIONS[:3] if args.quick else RESOLUTIONS
     # (ramp in h, KGC, beta burn): the default first
@@ -65,6 +69,18 @@ def main() -> None:
                   f"vs CJ), front {r['front_speed']:.0f} m/s, energy error {r['energy_error']:.1e}, {wall:.1f} s")
     write_tables(rows, cj, out)
     plot(rows, cj, out)
+
+
+def read_rows(path: Path, work: Path) -> list[dict]:
+    rows = []
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            row = {k: (v == "True") if v in ("True", "False") else float(v) for k, v in r.items()}
+            row["particles"] = int(row["particles"])
+            row["path"] = work / (f"slab_{row['particles']}_ramp{row['ramp_h']:g}_kgc{int(row['kgc'])}"
+                                  f"_beta{int(row['beta_burn'])}.h5")
+            rows.append(row)
+    return rows
 
 
 def write_tables(rows, cj, out: Path) -> None:
@@ -118,6 +134,9 @@ def plot(rows, cj, out: Path) -> None:
                     label=f"ramp {ramp:g} h, KGC {'on' if kgc else 'off'}, beta burn {'on' if beta else 'off'}")
     ax.axhline(cj.p / 1e9, color="k", ls="--", lw=0.8, label="CJ (Table 1)")
     ax.axhline(PAPER_PEAK / 1e9, color="r", ls=":", lw=0.8, label="paper (2000 particles)")
+    ticks = sorted({r["particles"] for r in rows})
+    ax.set_xticks(ticks, [str(t) for t in ticks])
+    ax.minorticks_off()
     ax.set_xlabel("particles")
     ax.set_ylabel("peak pressure (GPa)")
     ax.set_title("Peak pressure against resolution (cf. Fig. 6)")

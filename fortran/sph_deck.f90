@@ -1,6 +1,6 @@
 !> The input deck: Fortran namelist groups, their documentation and validation.
 !>
-!> One table (deck_keys) lists every group and key with its type, unit, default
+!> One table (keys, filled by init_keys) lists every group and key with its type, unit, default
 !> and meaning; it drives both `sphf --help` and the unknown-key check, so the two
 !> cannot disagree. Reading is three steps: a lexical pre-scan that finds every
 !> group and key in the file (unknown names are reported precisely), the namelist
@@ -15,7 +15,6 @@ module sph_deck
   implicit none
   private
   public :: deck_t, region_spec, read_deck, deck_help, unset_real, max_message
-  public :: deck_key_count, deck_key
 
   integer, parameter :: max_message = 2048
   integer, parameter :: max_groups = 256
@@ -165,21 +164,6 @@ contains
       keys = [keys, key_doc(group, key, kind, unit, default, meaning)]
     end subroutine k
   end subroutine init_keys
-
-  integer function deck_key_count()
-    call init_keys()
-    deck_key_count = size(keys)
-  end function deck_key_count
-
-  !> Group and key of table entry i (for tests that every key is readable).
-  subroutine deck_key(i, group, key, kind)
-    integer, intent(in) :: i
-    character(len=*), intent(out) :: group, key, kind
-    call init_keys()
-    group = keys(i)%group
-    key = keys(i)%key
-    kind = keys(i)%kind
-  end subroutine deck_key
 
   !> The documentation of every group and key, as printed by `sphf --help`.
   subroutine deck_help(text)

@@ -82,6 +82,18 @@ def sod_l1_errors(res: Results, frame: int = -1) -> dict[str, float]:
     return errors
 
 
+def sod_plateau(res: Results, frame: int = -1, window: tuple[float, float] = (0.0, 0.15)) -> dict[str, float]:
+    """Mean density and pressure on the left of the contact, 0 < x < 0.15 at t = 0.2
+    (between the rarefaction tail at -0.014 and the contact at 0.185), against the
+    exact star state (0.4263, 0.3031)."""
+    fr = res.frame(frame)
+    x = fr["x"][:, 0]
+    inside = (x > window[0]) & (x < window[1])
+    exact = exact_riemann(np.array([0.5 * sum(window)]), fr["t"], SOD_LEFT, SOD_RIGHT, SOD_GAMMA)
+    return {"rho": float(fr["rho"][inside].mean()), "p": float(fr["p"][inside].mean()),
+            "rho_exact": float(exact["rho"][0]), "p_exact": float(exact["p"][0])}
+
+
 def observed_orders(dx: np.ndarray, err: np.ndarray) -> np.ndarray:
     """Convergence order between successive resolutions: log(e1/e2)/log(dx1/dx2)."""
     dx = np.asarray(dx, float)

@@ -86,3 +86,15 @@ def test_results_bitwise_identical_on_1_and_2_threads(dim, dx, t_end, workdir):
             assert np.array_equal(a[name], b[name]), f"{name} differs in frame {k}"
     for name in ("t", "dt", "kinetic", "internal", "total"):
         assert np.array_equal(one.diagnostics[name], two.diagnostics[name])
+
+
+def test_kgc_removes_the_plateau_bias(workdir):
+    """Left of the contact the uncorrected scheme sits 2-3 % high in 1D, at every
+    resolution (the cubic spline's 1.2 % lattice moment error at h = 1.5 dx); with
+    KGC the plateau meets the exact star state."""
+    from pysph_f.cases import sod_plateau
+    plain = sod_plateau(run_sod(1, 1 / 1600, workdir))
+    corrected = sod_plateau(run_sod(1, 1 / 1600, workdir, changes={("numerics", "kgc"): True}))
+    assert plain["rho"] / plain["rho_exact"] - 1 > 0.015
+    assert abs(corrected["rho"] / corrected["rho_exact"] - 1) < 0.005
+    assert abs(corrected["p"] / corrected["p_exact"] - 1) < 0.005

@@ -11,42 +11,9 @@ module sph_rates
   implicit none
   private
   public :: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, summation_density
-  public :: density_ratio_log, modified_continuity_rate, kgc_matrices
+  public :: density_ratio_log, kgc_matrices
 
 contains
-
-  !> Standard continuity (eq. 8a): drho_i/dt = sum_j m_j v_ij . grad_i W_ij.
-  !> With kgc the gradient is the corrected L_i grad_i W_ij.
-  subroutine continuity_rate(dim, n, x, v, mass, h, lper, start, list, kgc, lmat, drho, nthreads)
-    integer, intent(in) :: dim, n, nthreads
-    real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), h(n), lper(3)
-    logical, intent(in) :: kgc
-    real(dp), intent(in) :: lmat(dim, dim, *)
-    integer(i8), intent(in) :: start(n + 1)
-    integer(ip), intent(in) :: list(*)
-    real(dp), intent(out) :: drho(n)
-    integer :: i, j
-    integer(i8) :: k
-    real(dp) :: d(dim), r, hij, fac, sum_i
-
-    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, r, hij, fac, sum_i)
-    do i = 1, n
-      sum_i = 0.0_dp
-      do k = start(i), start(i + 1) - 1
-        j = list(k)
-        d = x(:, i) - x(:, j)
-        call min_image(dim, lper, d)
-        r = sqrt(sum(d * d))
-        hij = 0.5_dp * (h(i) + h(j))
-        if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
-        fac = kernel_dwdr(dim, r, hij) / r
-        if (kgc) d = matmul(lmat(:, :, i), d)
-        sum_i = sum_i + mass(j) * fac * sum((v(:, i) - v(:, j)) * d)
-      end do
-      drho(i) = sum_i
-    end do
-    !$omp end parallel do
-  end subroutine continuity_rate
 
   !> Kernel gradient correction (eq. 21-22): L_i = [sum_j V_j x_ji (x) grad_i W_ij]^-1,
   !> V_j = m_j/rho_j, so that L_i grad_i W_ij differentiates linear fields exactly.
@@ -153,19 +120,21 @@ contains
     !$omp end parallel do
   end subroutine density_ratio_log
 
-  !> Modified continuity (eq. 11-13) in its singularity-free form (PHYSICS.md):
+  !> Mass (eq. 8a), or with `modified` the modified form (eq. 11-13) in its
+  !> singularity-free form (PHYSICS.md):
   !>   drho_i/dt = sum_j m_j f_ij v_ij . grad_i W_ij,
   !>   f_ij = (rho_i ln k_i + rho_j) / ((1 + ln k_i) rho_j),
-  !> which is the standard form where ln k_i = 0 and tends to rho_i/rho_j
-  !> (logarithmically) for a large density ratio.
-  subroutine modified_continuity_rate(dim, n, x, v, mass, rho, h, log_k, lper, start, list, kgc, lmat, drho, &
-                                      nthreads)
+  !> which is exactly 1 (the standard form) where ln k_i = 0 and tends to
+  !> rho_i/rho_j (logarithmically) for a large density ratio. With kgc the
+  !> gradient is the corrected L_i grad_i W_ij.
+  subroutine continuity_rate(dim, n, x, v, mass, rho, h, log_k, modified, lper, start, list, kgc, lmat, drho, &
+                             nthreads)
     integer, intent(in) :: dim, n, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), h(n), log_k(n), lper(3)
-    logical, intent(in) :: kgc
-    real(dp), intent(in) :: lmat(dim, dim, *)
+    logical, intent(in) :: modified, kgc
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*)
+    real(dp), intent(in) :: lmat(dim, dim, *)
     real(dp), intent(out) :: drho(n)
     integer :: i, j
     integer(i8) :: k
@@ -181,20 +150,16 @@ contains
         hij = 0.5_dp * (h(i) + h(j))
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
         fac = kernel_dwdr(dim, r, hij) / r
-        f = (rho(i) * log_k(i) + rho(j)) / ((1.0_dp + log_k(i)) * rho(j))
+        f = 1.0_dp
+        if (modified) f = (rho(i) * log_k(i) + rho(j)) / ((1.0_dp + log_k(i)) * rho(j))
         if (kgc) d = matmul(lmat(:, :, i), d)
         sum_i = sum_i + mass(j) * f * fac * sum((v(:, i) - v(:, j)) * d)
       end do
       drho(i) = sum_i
     end do
     !$omp end parallel do
-  end subroutine modified_continuity_rate
+  end subroutine continuity_rate
 
-  !> Momentum (eq. 8b with sigma = -p I) and energy (eq. 8c) for pressure-only
-  !> materials, with Monaghan's artificial viscosity (eq. 14) in its dissipative sign:
-  !>   dv_i/dt = -sum_j m_j [ (p_i + p_j)/(rho_i rho_j) + Pi_ij ] grad_i W_ij
-  !>   de_i/dt = 1/2 sum_j m_j [ (p_i + p_j)/(rho_i rho_j) + Pi_ij ] v_ij . grad_i W_ij
-  !> phimax(i) = max_j |phi_ij|, used by the CFL condition.
   !> With kgc the gradient is the symmetrised corrected (L_i + L_j)/2 grad_i W_ij,
   !> antisymmetric in i, j, so momentum and energy stay exactly conserved.
   subroutine gas_momentum_energy_rate(dim, n, x, v, mass, rho, p, c, h, lper, alpha, beta, &

@@ -9,7 +9,7 @@ module sph_simulation
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
   use sph_materials, only: materials_eos
   use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, summation_density, &
-                       density_ratio_log, modified_continuity_rate, kgc_matrices
+                       density_ratio_log, kgc_matrices
   use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
   use sph_scene, only: scene_fill, scene_count
   use sph_burn, only: burn_lighting_times, burn_update
@@ -126,6 +126,7 @@ contains
     integer, intent(out) :: status
     character(len=max_message), intent(out) :: message
     integer :: imin
+    logical :: modified
 
     status = 0
     message = ''
@@ -164,15 +165,11 @@ contains
                                    sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt)
 
       ! mass: continuity, eq. 8a, or the modified form (eq. 11-13) at high density ratios
-      if (d%continuity == 'standard' .or. (d%continuity == 'auto' .and. d%nmat == 1)) then
-        call continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%h, sim%lper, sim%nl%start, sim%nl%list, &
-                             d%kgc, ps%lmat, ps%drho, nt)
-      else
-        call density_ratio_log(ps%n, ps%rho, ps%mat, sim%nl%start, sim%nl%list, d%continuity == 'auto', &
-                               d%ratio_threshold, ps%log_k, nt)
-        call modified_continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%log_k, sim%lper, &
-                                      sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%drho, nt)
-      end if
+      modified = .not. (d%continuity == 'standard' .or. (d%continuity == 'auto' .and. d%nmat == 1))
+      if (modified) call density_ratio_log(ps%n, ps%rho, ps%mat, sim%nl%start, sim%nl%list, &
+                                           d%continuity == 'auto', d%ratio_threshold, ps%log_k, nt)
+      call continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%log_k, modified, sim%lper, &
+                           sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%drho, nt)
       call smoothing_length_rate(ps%dim, ps%n, ps%h, ps%rho, ps%drho, ps%dh)
       call timer_stop(sim%timers, ph_continuity)
 

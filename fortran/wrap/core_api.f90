@@ -248,8 +248,9 @@ contains
     allocate (lmat(dim, dim, n))
     if (kgc /= 0) call kgc_matrices(int(dim), int(n), xs, ms, rs, hs, lper, nl%start, nl%list, 0.1d0, lmat, &
                                     nfall, int(threads))
-    call continuity_rate(int(dim), int(n), xs, vs, ms, hs, lper, nl%start, nl%list, kgc /= 0, lmat, drs, &
-                         int(threads))
+    des = 0    ! no density ratios here: the standard form; des is overwritten by the momentum pass
+    call continuity_rate(int(dim), int(n), xs, vs, ms, rs, hs, des, .false., lper, nl%start, nl%list, &
+                         kgc /= 0, lmat, drs, int(threads))
     call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
     call gas_momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
                                   nl%start, nl%list, kgc /= 0, lmat, dvs, des, phim, int(threads))
@@ -267,7 +268,7 @@ contains
   !> at interfaces (2) continuity equation, for particles in any order.
   subroutine continuity_rates(dim, n, x, v, rho, h, m, mat, mode, ratio_threshold, threads, drho, log_k, status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
-    use sph_rates, only: continuity_rate, density_ratio_log, modified_continuity_rate
+    use sph_rates, only: continuity_rate, density_ratio_log
     integer(c_int), intent(in) :: dim, n, mode, threads
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), h(n), m(n), ratio_threshold
     integer(c_int), intent(in) :: mat(n)
@@ -297,14 +298,10 @@ contains
     lper = 0
     lks = 0
     allocate (lmat(dim, dim, 1))
-    if (mode == 0) then
-      call continuity_rate(int(dim), int(n), xs, vs, ms, hs, lper, nl%start, nl%list, .false., lmat, drs, &
-                           int(threads))
-    else
-      call density_ratio_log(int(n), rs, mats, nl%start, nl%list, mode == 2, ratio_threshold, lks, int(threads))
-      call modified_continuity_rate(int(dim), int(n), xs, vs, ms, rs, hs, lks, lper, nl%start, nl%list, .false., &
-                                    lmat, drs, int(threads))
-    end if
+    if (mode /= 0) call density_ratio_log(int(n), rs, mats, nl%start, nl%list, mode == 2, ratio_threshold, lks, &
+                                          int(threads))
+    call continuity_rate(int(dim), int(n), xs, vs, ms, rs, hs, lks, mode /= 0, lper, nl%start, nl%list, .false., &
+                         lmat, drs, int(threads))
     do i = 1, n
       drho(nl%perm(i)) = drs(i)
       log_k(nl%perm(i)) = lks(i)

@@ -20,6 +20,10 @@ endif
 
 core_sources = files(
   'fortran/sph_kinds.f90',
+  'fortran/sph_tensor.f90',
+  'fortran/sph_drucker_prager.f90',
+  'fortran/sph_hypoplastic.f90',
+  'fortran/sph_stress_point.f90',
   'fortran/sph_strings.f90',
   'fortran/sph_kernel.f90',
   'fortran/sph_neighbours.f90',
@@ -58,13 +62,13 @@ incdir_numpy = run_command(py, ['-c', 'import numpy; print(numpy.get_include())'
 incdir_f2py = run_command(py, ['-c', 'import numpy.f2py; print(numpy.f2py.get_include())'], check: true).stdout().strip()
 
 core_wrap = custom_target('_core_wrappers',
-  input: ['fortran/wrap/core_api.f90'],
+  input: ['fortran/wrap/core_api.f90', 'fortran/wrap/soil_api.f90'],
   output: ['_coremodule.c', '_core-f2pywrappers2.f90'],
   command: [py, '-m', 'numpy.f2py', '@INPUT@', '-m', '_core', '--lower', '--build-dir', '@OUTDIR@'],
 )
 
 py.extension_module('_core',
-  ['fortran/wrap/core_api.f90', core_wrap, incdir_f2py / 'fortranobject.c'],
+  ['fortran/wrap/core_api.f90', 'fortran/wrap/soil_api.f90', core_wrap, incdir_f2py / 'fortranobject.c'],
   include_directories: include_directories(incdir_numpy, incdir_f2py),
   link_with: core,
   dependencies: [py.dependency(), omp, hdf5],
@@ -82,5 +86,6 @@ py.install_sources(
   'pysph_f/cli.py',
   'pysph_f/cases.py',
   'pysph_f/jwl.py',
+  'pysph_f/soil.py',
   subdir: 'pysph_f',
 )

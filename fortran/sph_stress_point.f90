@@ -157,7 +157,10 @@ contains
       do it = 1, newton_max_iter
         e2 = e
         e2(idx(1:size(y))) = y
-        emag = max(maxval(abs(e2)), tiny(1.0_dp))
+        ! a rate-independent law is homogeneous in the strain rate, so at a zero
+        ! strain rate any step gives the same difference quotient: take 1/s
+        emag = maxval(abs(e2))
+        if (emag <= 0.0_dp) emag = 1.0_dp
         h = fd_rel_step * emag
         do l = 1, size(y)
           y_try = y

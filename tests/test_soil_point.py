@@ -1,0 +1,502 @@
+"""Soil constitutive models at a single stress point (PHYSICS.md, "Soil: ...").
+
+Targets are derived here from the constants, independently of the Fortran:
+
+Drucker-Prager, Table 2 (phi = 30 deg, c = 0): alpha_phi = tan(phi)/sqrt(9 + 12 tan^2 phi)
+= 0.160128. Drained triaxial compression at constant lateral stress -p0: with
+q = s_lat - s_ax, I1 = -3 p0 - q, sqrt(J2) = q/sqrt(3), so f = 0 gives
+q_peak = (3 alpha_phi p0 + k_c)/(1/sqrt(3) - alpha_phi) = 1.15139 p0 (21.43 deg).
+At the peak the strain rate is all plastic, epsdot = lambda (a_psi I + S/(2 sqrt J2)),
+so d eps_v / d eps_ax = 3 a_psi / (a_psi - 1/sqrt(3)) (-0.2992 paper, -0.0305 Bui).
+
+Hypoplastic at sigma = -p I (tension positive, Table 2): the law reduces to
+dsigma = p (a epsdot + b tr(epsdot) I + n ||epsdot|| I), a = -3 c1 = 166.8,
+b = -(c2 + c3/3) = 351.5, n = -c4 = 170.9. Triaxial (epsdot = diag(nu, nu, -1) e,
+lateral rate 0): a nu - b (1 - 2 nu) + n sqrt(1 + 2 nu^2) = 0, nu = 0.19993, and
+E = a + b (1 - 2 nu) - n sqrt(1 + 2 nu^2) = 200.15 p. Oedometric loading modulus
+a + b - n = 347.4 p, unloading a + b + n = 689.2 p. The limit state (dsigma = 0) of
+triaxial compression and the oedometric K0 (proportional path) are solved below by
+bisection on a numpy transcription of eq. 36: 30.02 deg and K0 = 0.5061.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from pysph_f import soil
+
+P0 = 100e3
+SQ3 = math.sqrt(3.0)
+RNG_SEED = 20190412
+
+
+# --------------------------------------------------------------------------- references
+
+def hypo_rate_numpy(sig6, lgrad, c1=-55.6, c2=-171.2, c3=-540.9, c4=-170.9):
+    """Eq. 38 transcribed in numpy (3x3 matrices): the independent reference."""
+    s = soil.to_matrix(sig6)
+    e = 0.5 * (lgrad + lgrad.T)
+    w = 0.5 * (lgrad - lgrad.T)
+    tr = np.trace(s)
+    star = s - tr / 3 * np.eye(3)
+    r = (w @ s - s @ w + c1 * tr * e + c2 * np.trace(e) * s + c3 * np.trace(s @ e) / tr * s
+         + c4 * (s + star) * math.sqrt(np.trace(e @ e)))
+    return soil.to_voigt(r)
+
+
+def bisect(f, lo, hi, tol=1e-13):
+    flo = f(lo)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        fm = f(mid)
+        if (fm > 0) == (flo > 0):
+            lo, flo = mid, fm
+        else:
+            hi = mid
+        if hi - lo < tol:
+            break
+    return 0.5 * (lo + hi)
+
+
+def hypo_initial_triaxial():
+    a, b, n = 3 * 55.6, 171.2 + 540.9 / 3, 170.9
+    nu = bisect(lambda v: a * v - b * (1 - 2 * v) + n * math.sqrt(1 + 2 * v * v), 0.0, 0.5)
+    return nu, a + b * (1 - 2 * nu) - n * math.sqrt(1 + 2 * nu * nu)
+
+
+def hypo_triaxial_limit_angle():
+    """Stress ratio R = s_ax/s_lat (compression positive) where some drained
+    triaxial direction diag(x, x, -1) gives zero stress rate."""
+    def lateral_x(R):
+        sig = np.array([-1.0, -1.0, -R, 0, 0, 0])
+        return bisect(lambda x: hypo_rate_numpy(sig, np.diag([x, x, -1.0]))[0], -5.0, 50.0)
+
+    def axial_rate(R):
+        sig = np.array([-1.0, -1.0, -R, 0, 0, 0])
+        return hypo_rate_numpy(sig, np.diag([lateral_x(R)] * 2 + [-1.0]))[2]
+
+    R = bisect(axial_rate, 1.01, 10.0, 1e-12)
+    return math.degrees(math.asin((R - 1) / (R + 1)))
+
+
+def hypo_oedometric_k0():
+    def f(K):
+        r = hypo_rate_numpy(np.array([-K, -K, -1.0, 0, 0, 0]), np.diag([0.0, 0.0, -1.0]))
+        return r[0] / r[2] - K
+    return bisect(f, 0.2, 0.9)
+
+
+def dp_q_peak(model: soil.DruckerPrager, p_lat: float) -> float:
+    t = math.tan(math.radians(model.phi))
+    alpha = t / math.sqrt(9 + 12 * t * t)
+    k_c = 3 * model.c / math.sqrt(9 + 12 * t * t)
+    return (3 * alpha * p_lat + k_c) / (1 / SQ3 - alpha)
+
+
+def random_compressive_stresses(rng, n, p=P0, spread=0.3):
+    s = rng.normal(size=(n, 6)) * spread * p
+    s[:, :3] -= p
+    return s
+
+
+def unit_vectors(rng, n):
+    v = rng.normal(size=(n, 3))
+    return v / np.linalg.norm(v, axis=1)[:, None]
+
+
+# --------------------------------------------------------------------------- constants
+
+def test_drucker_prager_constants_both_dilatancy_forms():
+    k = soil.SAND_DP.constants()
+    assert k.bulk == pytest.approx(20e6 / (3 * (1 - 0.5)), rel=1e-14)
+    assert k.shear == pytest.approx(20e6 / 2.5, rel=1e-14)
+    assert k.alpha_phi == pytest.approx(math.tan(math.pi / 6) / math.sqrt(13.0), rel=1e-14)
+    assert k.k_c == 0.0
+    assert k.a_psi == pytest.approx(3 * math.sin(math.radians(1.0)), rel=1e-14)
+    bui = soil.DruckerPrager(dilatancy="bui").constants()
+    t = math.tan(math.radians(1.0))
+    assert bui.a_psi == pytest.approx(t / math.sqrt(9 + 12 * t * t), rel=1e-14)
+    assert k.a_psi / bui.a_psi == pytest.approx(9.0, rel=0.01)     # PHYSICS.md: "about 9x"
+    coh = soil.DruckerPrager(c=5e3).constants()
+    assert coh.k_c == pytest.approx(15e3 / math.sqrt(13.0), rel=1e-14)
+
+
+def test_parameter_errors_name_the_field_and_the_range():
+    with pytest.raises(soil.SoilError, match=r"DruckerPrager.nu = 0.5: expected in \(-1, 0.5\)"):
+        soil.DruckerPrager(nu=0.5)
+    with pytest.raises(soil.SoilError, match="dilatancy"):
+        soil.DruckerPrager(dilatancy="bogus")
+    with pytest.raises(soil.SoilError, match="p_min"):
+        soil.Hypoplastic(p_min=0.0)
+    with pytest.raises(soil.SoilError, match=r"shape \(n, 3, 3\)"):
+        soil.drive(soil.SAND_HYPO, soil.isotropic(P0), np.zeros((4, 3)))
+    with pytest.raises(soil.SoilError, match="control"):
+        soil.drive(soil.SAND_HYPO, soil.isotropic(P0), np.zeros((4, 3, 3)), control=[2, 0, 0, 0, 0, 0])
+
+
+# --------------------------------------------------------------------------- (a) DP triaxial
+
+@pytest.mark.parametrize("dilatancy", ["paper", "bui"])
+def test_dp_triaxial_reaches_its_peak_and_stays_admissible(dilatancy):
+    model = soil.DruckerPrager(dilatancy=dilatancy)
+    k = model.constants()
+    path = soil.triaxial(model, P0, axial_strain=0.03, steps=600)
+    s = path.sigma
+    q = s[:, 0] - s[:, 2]
+    q_analytic = dp_q_peak(model, P0)
+    assert q_analytic / P0 == pytest.approx(1.15139, abs=1e-5)
+    assert abs(q.max() / q_analytic - 1) < 0.01
+    # the one return mapping where the path meets the cone shifts the held lateral
+    # stress slightly; against the peak of the lateral stress actually reached:
+    assert q[-1] == pytest.approx(dp_q_peak(model, -s[-1, 0]), rel=1e-8)
+    assert np.abs(s[:, 0] - s[:, 1]).max() < 1e-9 * P0
+    f = soil.yield_function(model, s)
+    assert f.max() <= 1e-9 * P0
+    # a consistent plastic corrector keeps the path on the cone by itself: only the
+    # elastic step that crosses the surface needs the return map
+    assert np.count_nonzero(path.events) <= 2
+    # flow rule: at the peak the strain rate is plastic
+    dev = np.diff(path.eps[:, :3].sum(axis=1))
+    dax = np.diff(path.eps[:, 2])
+    ratio = 3 * k.a_psi / (k.a_psi - 1 / SQ3)
+    assert dev[-1] / dax[-1] == pytest.approx(ratio, rel=1e-6)
+
+
+def test_dp_plastic_rate_is_consistent_on_the_cone():
+    """df/dsigma : rate = 0 when loading on the cone (lambda_dot > 0); elastic
+    rate when unloading; both over random surface states and gradients."""
+    rng = np.random.default_rng(RNG_SEED)
+    for model in (soil.SAND_DP, soil.DruckerPrager(c=20e3, psi=10.0), soil.DruckerPrager(phi=0.0, c=30e3)):
+        k = model.constants()
+        n = 4000
+        s = random_compressive_stresses(rng, n, spread=0.5)
+        i1, j2 = soil.invariants(s)
+        d = s.copy()
+        d[:, :3] -= i1[:, None] / 3
+        room = -k.alpha_phi * i1 + k.k_c
+        keep = room > 0
+        s, d, i1, j2, room = s[keep], d[keep], i1[keep], j2[keep], room[keep]
+        s = d * (room / np.sqrt(j2))[:, None]
+        s[:, :3] += i1[:, None] / 3
+        assert np.abs(soil.yield_function(model, s)).max() < 1e-9 * P0
+        L = rng.normal(size=(len(s), 3, 3)) * 1e-3
+        rate = soil.stress_rate(model, s, L)
+        rj2 = np.sqrt(soil.invariants(s)[1])
+        d = s.copy()
+        d[:, :3] -= soil.invariants(s)[0][:, None] / 3
+        grad_f = d / (2 * rj2[:, None])
+        grad_f[:, :3] += k.alpha_phi
+        w = np.array([1, 1, 1, 2, 2, 2.0])
+        fdot = np.sum(w * grad_f * rate, axis=1)
+        eps = 0.5 * (L + np.transpose(L, (0, 2, 1)))
+        elastic = (soil.jaumann_terms(s, L) + 2 * k.shear * soil.to_voigt(eps)
+                   + (k.bulk - 2 * k.shear / 3) * np.trace(eps, axis1=1, axis2=2)[:, None] * [1, 1, 1, 0, 0, 0])
+        fdot_elastic = np.sum(w * grad_f * elastic, axis=1)
+        loading = fdot_elastic > 0
+        scale = np.abs(elastic).max(axis=1)
+        assert loading.sum() > 100 and (~loading).sum() > 100
+        assert np.abs(fdot[loading]).max() < 1e-9 * scale[loading].max()
+        np.testing.assert_allclose(rate[~loading], elastic[~loading], rtol=0, atol=1e-9 * scale.max())
+
+
+def test_stress_control_beyond_the_peak_fails_with_the_completed_path():
+    lg = np.zeros((400, 3, 3))
+    with pytest.raises(soil.SoilError, match="could not be held") as info:
+        # ask for axial stress growth at constant lateral stress: impossible past q_peak
+        soil.drive(soil.SAND_DP, soil.isotropic(P0), lg, control=[1, 1, 1, 0, 0, 0],
+                   target_rate=[0, 0, -1e3, 0, 0, 0])
+    part = info.value.path
+    assert part is not None and 0 < len(part.sigma) < 401
+    q = part.sigma[-1, 0] - part.sigma[-1, 2]
+    assert q == pytest.approx(dp_q_peak(soil.SAND_DP, P0), rel=0.01)
+
+
+# --------------------------------------------------------------------------- (b) return map
+
+@pytest.mark.parametrize("model", [soil.SAND_DP, soil.DruckerPrager(c=10e3), soil.DruckerPrager(phi=0.0, c=30e3)],
+                         ids=["table2", "cohesive", "phi0"])
+def test_return_map_makes_every_stress_admissible(model):
+    rng = np.random.default_rng(RNG_SEED)
+    k = model.constants()
+    n = 20000
+    s = rng.normal(size=(n, 6)) * P0 * rng.choice([1e-3, 0.3, 1.0, 10.0], size=(n, 1))
+    s[:, :3] += rng.normal(size=(n, 1)) * P0       # tension and compression
+    mapped, code = soil.return_map(model, s)
+    scale = np.abs(s).max(axis=1) + k.k_c
+    f = soil.yield_function(model, mapped)
+    assert np.all(f <= 1e-12 * scale)
+    i1, j2 = soil.invariants(s)
+    i1m, j2m = soil.invariants(mapped)
+    f0 = soil.yield_function(model, s)
+    ok = code == 0
+    np.testing.assert_array_equal(mapped[ok], s[ok])
+    assert np.all(f0[ok] <= 0)
+    apex = code == 1
+    scaled = code == 2
+    if k.alpha_phi > 0:
+        assert apex.sum() > 100
+        assert np.all(-k.alpha_phi * i1[apex] + k.k_c < 0)
+        expect = np.zeros((apex.sum(), 6))
+        expect[:, :3] = k.k_c / (3 * k.alpha_phi)
+        np.testing.assert_allclose(mapped[apex], expect, atol=1e-12 * scale.max())
+    else:
+        assert apex.sum() == 0
+    assert scaled.sum() > 100
+    assert np.all(f0[scaled] > 0)
+    np.testing.assert_allclose(i1m[scaled], i1[scaled], rtol=1e-13, atol=1e-9)
+    np.testing.assert_allclose(np.sqrt(j2m[scaled]), -k.alpha_phi * i1[scaled] + k.k_c, rtol=1e-12,
+                               atol=1e-9)
+    # the deviator keeps its direction
+    d, dm = s[scaled].copy(), mapped[scaled].copy()
+    d[:, :3] -= i1[scaled, None] / 3
+    dm[:, :3] -= i1m[scaled, None] / 3
+    r = np.sqrt(j2m[scaled] / j2[scaled])
+    np.testing.assert_allclose(dm, d * r[:, None], atol=1e-12 * scale.max())
+    # mapping is idempotent
+    again, _ = soil.return_map(model, mapped)
+    np.testing.assert_allclose(again, mapped, rtol=1e-13, atol=1e-9)
+
+
+# --------------------------------------------------------------------------- (c) hypoplastic targets
+
+def test_hypoplastic_derived_targets_match_physics_md():
+    nu, e_over_p = hypo_initial_triaxial()
+    assert nu == pytest.approx(0.20, abs=0.01) and nu == pytest.approx(0.19993, abs=1e-5)
+    assert e_over_p == pytest.approx(200.0, rel=0.01) and e_over_p == pytest.approx(200.15, abs=0.01)
+    assert hypo_triaxial_limit_angle() == pytest.approx(30.0, abs=0.5)
+    assert hypo_oedometric_k0() == pytest.approx(0.506, abs=0.005)
+
+
+def test_hypoplastic_triaxial_friction_angle_poisson_and_young():
+    path = soil.triaxial(soil.SAND_HYPO, P0, axial_strain=0.3, steps=3000)
+    s = -path.sigma
+    phi = soil.friction_angle(s[:, 2], s[:, 0]).max()
+    assert phi == pytest.approx(30.0, abs=0.5)
+    assert phi == pytest.approx(hypo_triaxial_limit_angle(), abs=0.01)
+    np.testing.assert_allclose(s[:, 0], P0, rtol=1e-7)       # drained: lateral stress held
+    # initial tangent from a first step of 1e-6 axial strain
+    first = soil.triaxial(soil.SAND_HYPO, P0, axial_strain=1e-6, steps=1)
+    nu0 = -first.eps[1, 0] / first.eps[1, 2]
+    e0 = (first.sigma[1, 2] - first.sigma[0, 2]) / first.eps[1, 2] / P0
+    nu_a, e_a = hypo_initial_triaxial()
+    assert nu0 == pytest.approx(0.20, abs=0.01) and nu0 == pytest.approx(nu_a, abs=1e-6)
+    assert e0 == pytest.approx(200.0, rel=0.05) and e0 == pytest.approx(e_a, rel=1e-5)
+
+
+def test_hypoplastic_oedometric_k0():
+    path = soil.oedometer(soil.SAND_HYPO, P0, axial_strain=0.05, steps=2000)
+    k0 = path.sigma[-1, 0] / path.sigma[-1, 2]
+    assert k0 == pytest.approx(0.506, abs=0.005)
+    assert k0 == pytest.approx(hypo_oedometric_k0(), abs=1e-4)
+    assert path.sigma[-1, 0] == path.sigma[-1, 1]
+
+
+# --------------------------------------------------------------------------- (d) objectivity
+
+SIGMA_ANISO = np.array([-100e3, -60e3, -80e3, 10e3, -5e3, 8e3])
+
+
+@pytest.mark.parametrize("model", [soil.SAND_DP, soil.SAND_HYPO], ids=["dp", "hypo"])
+def test_rigid_rotation_rotates_the_stress(model):
+    if isinstance(model, soil.DruckerPrager):
+        assert soil.yield_function(model, SIGMA_ANISO)[0] < -0.1 * P0   # elastic throughout
+    errors, j2_drift = [], []
+    i1_0, j2_0 = soil.invariants(SIGMA_ANISO)
+    for steps in (500, 1000, 2000):
+        path, exact = soil.rigid_rotation(model, SIGMA_ANISO, math.pi / 2, steps, axis=(1.0, 2.0, 3.0))
+        errors.append(np.abs(path.sigma - exact).max() / np.abs(SIGMA_ANISO).max())
+        i1, j2 = soil.invariants(path.sigma)
+        assert np.abs(i1 - i1_0).max() < 1e-12 * abs(i1_0)      # the Jaumann terms are traceless
+        j2_drift.append(np.abs(j2 / j2_0 - 1).max())
+        assert not path.events.any()
+    # explicit Euler on a rotation: first order, the error halves with dt
+    for e in (errors, j2_drift):
+        assert 0.45 < e[1] / e[0] < 0.55 and 0.45 < e[2] / e[1] < 0.55
+    assert errors[-1] < 5e-4
+    # the transposed spin convention would rotate the other way
+    path, exact = soil.rigid_rotation(model, SIGMA_ANISO, math.pi / 2, 2000, axis=(1.0, 2.0, 3.0))
+    _, backwards = soil.rigid_rotation(model, SIGMA_ANISO, -math.pi / 2, 1, axis=(1.0, 2.0, 3.0))
+    assert np.abs(path.sigma[-1] - backwards[-1]).max() > 0.1 * np.abs(SIGMA_ANISO).max()
+
+
+def test_jaumann_terms_are_w_sigma_minus_sigma_w():
+    rng = np.random.default_rng(RNG_SEED)
+    s = rng.normal(size=(50, 6))
+    L = rng.normal(size=(50, 3, 3))
+    w = 0.5 * (L - np.transpose(L, (0, 2, 1)))
+    m = soil.to_matrix(s)
+    np.testing.assert_allclose(soil.jaumann_terms(s, L), soil.to_voigt(w @ m - m @ w), atol=1e-13)
+
+
+# --------------------------------------------------------------------------- (e) simple shear
+
+def test_dp_simple_shear_admissible_and_saturating():
+    model = soil.SAND_DP
+    path = soil.simple_shear(model, P0, shear_strain=0.3, steps=3000)
+    s = path.sigma
+    assert soil.yield_function(model, s).max() <= 1e-9 * P0
+    tau = s[:, 4]
+    assert tau[-1] > 0.4 * P0
+    assert abs(tau[-1] - tau[int(0.8 * len(tau))]) < 1e-4 * tau[-1]
+    assert np.abs(s[:, 2] / P0 + 1).max() < 0.01         # held up to the return maps' share
+
+
+def test_dp_pure_shear_steady_state_matches_the_flow_rule():
+    """Shear without spin (L_xz = L_zx), vertical stress held, no lateral strain:
+    the steady state is plastic flow with epsdot_xx = epsdot_yy = 0, so
+    S/sqrt(J2) = (-2a, -2a, 4a, 0, s_xz, 0), s_xz^2 = 1 - 12 a^2 (a = a_psi), on the cone
+    sqrt(J2) = -alpha I1, and sigma_zz = I1/3 + 4 a sqrt(J2) fixes I1."""
+    for model in (soil.SAND_DP, soil.DruckerPrager(dilatancy="bui"),
+                  soil.DruckerPrager(psi=10.0, dilatancy="bui")):
+        k = model.constants()
+        start = np.array([-0.5 * P0, -0.5 * P0, -P0, 0, 0, 0])
+        lg = np.zeros((3000, 3, 3))
+        lg[:, 0, 2] = lg[:, 2, 0] = 0.15 / 3000
+        path = soil.drive(model, start, lg, control=[0, 0, 1, 0, 0, 0])
+        szz = -path.sigma[-1, 2]
+        i1 = -szz / (1 / 3 - 4 * k.alpha_phi * k.a_psi)
+        tau = math.sqrt(1 - 12 * k.a_psi**2) * k.alpha_phi * -i1
+        assert path.sigma[-1, 4] == pytest.approx(tau, rel=1e-6)
+        assert path.sigma[-1, 0] == pytest.approx(i1 / 3 - 2 * k.a_psi * k.alpha_phi * -i1, rel=1e-6)
+
+
+def test_hypo_simple_shear_finite_and_saturating():
+    path = soil.simple_shear(soil.SAND_HYPO, P0, shear_strain=0.3, steps=3000)
+    s = path.sigma
+    assert np.all(np.isfinite(s))
+    tau = s[:, 4]
+    assert tau[-1] > 0.3 * P0
+    assert abs(tau[-1] - tau[int(0.8 * len(tau))]) < 1e-4 * tau[-1]
+    np.testing.assert_allclose(s[:, 2], -P0, rtol=1e-8)
+    assert not path.events.any()
+
+
+# --------------------------------------------------------------------------- (f) floor
+
+def test_hypo_floor_of_free_and_tensile_points():
+    m = soil.SAND_HYPO
+    rng = np.random.default_rng(RNG_SEED)
+    s = rng.normal(size=(1000, 6)) * P0
+    s[0] = 0.0
+    out, fl = soil.floor(m, s)
+    tr = s[:, :3].sum(axis=1)
+    np.testing.assert_array_equal(fl, tr > -3 * m.p_min)
+    np.testing.assert_array_equal(out[fl], np.tile([-1.0, -1.0, -1.0, 0, 0, 0], (fl.sum(), 1)))
+    np.testing.assert_array_equal(out[~fl], s[~fl])
+    assert fl[0] and fl.sum() > 300 and (~fl).sum() > 300
+
+
+def test_hypo_free_point_survives_flight_and_restiffens():
+    m = soil.SAND_HYPO
+    stretch = np.tile(np.eye(3) * 0.3 / 200, (200, 1, 1))                  # 30 % volumetric
+    shear = np.zeros((400, 3, 3))
+    shear[:, 0, 2] = 2.0 / 400                                            # gamma = 2
+    shear[:, 1, 0] = -1.0 / 400
+    compress = np.zeros((300, 3, 3))
+    compress[:, 2, 2] = -0.03 / 300                                       # oedometric 3 %
+    lg = np.concatenate([stretch, shear, compress])
+    path = soil.drive(m, np.zeros(6), lg)
+    s = path.sigma
+    assert np.all(np.isfinite(s))
+    np.testing.assert_array_equal(s[1], [-1.0, -1.0, -1.0, 0, 0, 0])      # sigma = 0 floored
+    assert path.events[:200].all()                                       # stretched: always reseeded
+    flight = s[:601]
+    assert np.abs(flight).max() < 10 * m.p_min
+    p = -s[1:, :3].sum(axis=1) / 3
+    assert np.all(p >= m.p_min * (1 - 1e-12))
+    # compression from the seed: the stiffness follows the stress, so the stress
+    # grows exponentially (about exp(320 eps) at the oedometric K0 state), here by
+    # more than three orders of magnitude over 3 %
+    assert p[-1] > 1e3 * p[599]
+    assert np.all(np.diff(p[600:]) > 0)
+    assert not path.events[610:].any()
+
+
+# --------------------------------------------------------------------------- (g) wave speeds
+
+def test_hypo_wave_speed_bounds_the_measured_moduli():
+    m = soil.SAND_HYPO
+    c = soil.wave_speed(m, soil.isotropic(P0))[0]
+    load = soil.oedometer(m, P0, 1e-6, 1)
+    unload = soil.oedometer(m, P0, -1e-6, 1)
+    m_load = (load.sigma[1, 2] - load.sigma[0, 2]) / load.eps[1, 2] / P0
+    m_unload = (unload.sigma[1, 2] - unload.sigma[0, 2]) / unload.eps[1, 2] / P0
+    assert m_load == pytest.approx(347.4, rel=1e-4)
+    assert m_load == pytest.approx(350.0, rel=0.10)           # PHYSICS.md: "about 350 p"
+    assert m_unload == pytest.approx(689.2, rel=1e-4)
+    # the CFL speed must bound the stiffer (unloading) branch; at -p I the bound is attained
+    assert c == pytest.approx(math.sqrt(689.2 * P0 / m.rho0), rel=1e-12)
+    assert c >= math.sqrt(m_unload * P0 / m.rho0) * (1 - 1e-9)
+    assert soil.wave_speed(m, soil.isotropic(4 * P0))[0] == pytest.approx(2 * c, rel=1e-12)
+
+
+@pytest.mark.parametrize("model", [soil.SAND_DP, soil.SAND_HYPO], ids=["dp", "hypo"])
+def test_wave_speed_bounds_every_plane_wave(model):
+    """rho c^2 >= m.(dsigma/dt n) for grad v = +-m n^T, random unit m, n and random
+    states (for Drucker-Prager on the cone, where the plastic part acts)."""
+    rng = np.random.default_rng(RNG_SEED)
+    n = 20000
+    s = random_compressive_stresses(rng, n)
+    if isinstance(model, soil.DruckerPrager):
+        s, _ = soil.return_map(model, s * [1, 1, 1, 5, 5, 5])
+    mm, nn = unit_vectors(rng, n), unit_vectors(rng, n)
+    L = mm[:, :, None] * nn[:, None, :]
+    c = soil.wave_speed(model, s)
+    worst = 0.0
+    for sign in (1.0, -1.0):
+        r = soil.to_matrix(soil.stress_rate(model, s, sign * L))
+        stiff = sign * np.einsum("ia,iab,ib->i", mm, r, nn)
+        worst = max(worst, (stiff / (model.rho0 * c**2)).max())
+    assert worst <= 1.0
+    assert worst > 0.9                  # and it is not a loose bound
+
+
+def test_dp_wave_speed_is_the_p_wave_speed():
+    m = soil.SAND_DP
+    k = m.constants()
+    c = soil.wave_speed(m, soil.isotropic(P0))[0]
+    path = soil.oedometer(m, P0, 1e-5, 1)
+    modulus = (path.sigma[1, 2] - path.sigma[0, 2]) / path.eps[1, 2]
+    assert modulus == pytest.approx(k.bulk + 4 * k.shear / 3, rel=1e-9)
+    assert modulus == pytest.approx(24e6, rel=1e-9)
+    assert c == pytest.approx(math.sqrt(24e6 / m.rho0), rel=1e-12)
+    assert c / math.sqrt(m.E / m.rho0) == pytest.approx(math.sqrt(1.2), rel=1e-12)   # paper: sqrt(E/rho)
+
+
+# --------------------------------------------------------------------------- (h) rate form
+
+def test_hypo_rate_matches_eq_38_and_is_homogeneous_of_degree_one():
+    rng = np.random.default_rng(RNG_SEED)
+    m = soil.SAND_HYPO
+    n = 500
+    s = random_compressive_stresses(rng, n)
+    L = rng.normal(size=(n, 3, 3)) * 1e-2
+    rate = soil.stress_rate(m, s, L)
+    ref = np.array([hypo_rate_numpy(s[i], L[i]) for i in range(n)])
+    np.testing.assert_allclose(rate, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    for k in (1e-6, 0.3, 7.0, 1e4):
+        np.testing.assert_allclose(soil.stress_rate(m, s, k * L), k * rate, rtol=0,
+                                   atol=1e-13 * k * np.abs(rate).max())
+    # the only odd-violating part is the norm term: rate(L) + rate(-L) = 2 c4 (s + s*) ||epsdot||
+    eps = 0.5 * (L + np.transpose(L, (0, 2, 1)))
+    norm = np.sqrt(np.einsum("iab,iab->i", eps, eps))
+    star = s.copy()
+    star[:, :3] -= s[:, :3].sum(axis=1)[:, None] / 3
+    even = soil.stress_rate(m, s, L) + soil.stress_rate(m, s, -L)
+    np.testing.assert_allclose(even, 2 * m.c4 * (s + star) * norm[:, None], rtol=0,
+                               atol=1e-12 * np.abs(rate).max())
+    # Euler's theorem by central differences: d/dk rate(k L) at k = 1 is rate(L)
+    h = 1e-4
+    dfd = (soil.stress_rate(m, s, (1 + h) * L) - soil.stress_rate(m, s, (1 - h) * L)) / (2 * h)
+    np.testing.assert_allclose(dfd, rate, rtol=0, atol=1e-9 * np.abs(rate).max())
+
+
+def test_dp_rate_is_homogeneous_of_degree_one():
+    rng = np.random.default_rng(RNG_SEED)
+    m = soil.SAND_DP
+    s, _ = soil.return_map(m, random_compressive_stresses(rng, 500) * [1, 1, 1, 3, 3, 3])
+    L = rng.normal(size=(500, 3, 3)) * 1e-3
+    rate = soil.stress_rate(m, s, L)
+    for k in (1e-6, 0.3, 1e4):
+        np.testing.assert_allclose(soil.stress_rate(m, s, k * L), k * rate, rtol=0,
+                                   atol=1e-12 * k * np.abs(rate).max())

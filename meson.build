@@ -31,6 +31,8 @@ core_sources = files(
   'fortran/sph_materials.f90',
   'fortran/sph_particles.f90',
   'fortran/sph_rates.f90',
+  'fortran/sph_soil.f90',
+  'fortran/sph_walls.f90',
   'fortran/sph_integrate.f90',
   'fortran/sph_deck.f90',
   'fortran/sph_scene.f90',
@@ -87,5 +89,6 @@ py.install_sources(
   'pysph_f/cases.py',
   'pysph_f/jwl.py',
   'pysph_f/soil.py',
+  'pysph_f/sand.py',
   subdir: 'pysph_f',
 )

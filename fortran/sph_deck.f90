@@ -9,7 +9,8 @@
 module sph_deck
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   use sph_kinds, only: dp
-  use sph_materials, only: material_t, model_id, model_jwl
+  use sph_materials, only: material_t, model_id, model_jwl, model_drucker_prager, model_hypoplastic, is_soil
+  use sph_drucker_prager, only: dp_parameters
   use sph_eos, only: jwl_cj_density
   use sph_strings, only: itoa, rtoa
   implicit none
@@ -20,6 +21,7 @@ module sph_deck
   integer, parameter :: max_groups = 256
   real(dp), parameter :: unset_real = -huge(1.0_dp)
   integer, parameter :: unset_int = -huge(0)
+  character(len=*), parameter :: models_known = "'ideal_gas', 'jwl', 'drucker_prager' or 'hypoplastic'"
 
   !> One box (later: cylinder, ...) of lattice particles.
   type :: region_spec
@@ -32,7 +34,17 @@ module sph_deck
     real(dp) :: v(3) = 0.0_dp
     real(dp) :: h_factor = 1.5_dp
     real(dp) :: jitter = 0.0_dp
+    ! walls: a region of dummy particles (Sec. 2.5)
+    integer :: wall = 0                     !< 0 real particles, wall_no_slip or wall_free_slip
+    real(dp) :: wall_normal(3) = 0.0_dp     !< unit normal into the material (free slip)
+    real(dp) :: wall_velocity(3) = 0.0_dp   !< velocity of a moving wall from t = 0 on
+    real(dp) :: wall_remove_time = huge(1.0_dp)   !< the wall is taken away at this time
+    ! initial soil stress
+    logical :: geostatic = .false.
+    real(dp) :: surface = 0.0_dp            !< level of the free surface of the geostatic stress
   end type region_spec
+
+  integer, parameter, public :: wall_no_slip = 1, wall_free_slip = 2
 
   !> Everything a run needs from its deck, validated.
   type :: deck_t
@@ -48,6 +60,10 @@ module sph_deck
     logical :: periodic(3) = .false.
     real(dp) :: domain_lo(3) = 0.0_dp, domain_hi(3) = 0.0_dp
     logical :: has_domain = .false.
+    real(dp) :: gravity = 0.0_dp       !< acts downwards on the last axis
+    real(dp) :: settle_time = 0.0_dp   !< length of the settle phase before t = 0
+    real(dp) :: settle_damping = 0.0_dp   !< velocity damping rate in the settle phase, 1/s
+    logical :: has_soil = .false., has_walls = .false.
     ! output
     character(len=512) :: output_path = 'run.h5'
     real(dp) :: output_interval = 0.0_dp
@@ -107,6 +123,10 @@ contains
     call k('run', 'periodic', 'logical(3)', '-', 'F F F', 'periodic axes; a periodic axis needs domain_lo and domain_hi')
     call k('run', 'domain_lo', 'real(3)', 'm', 'unset', 'lower corner of the domain box (needed on periodic axes)')
     call k('run', 'domain_hi', 'real(3)', 'm', 'unset', 'upper corner of the domain box')
+    call k('run', 'gravity', 'real', 'm/s2', '0', 'gravity, acting downwards along the last axis (z; 9.81)')
+    call k('run', 'settle_time', 'real', 's', '0', 'settle phase before t = 0: gravity on, walls fixed, '// &
+           'velocities damped; frames carry t < 0')
+    call k('run', 'settle_damping', 'real', '1/s', '0', 'damping rate of the settle phase: dv/dt -= rate * v')
     call k('run', 'title', 'string', '-', "''", 'free text stored with the output')
     call k('output', 'path', 'string', '-', "'run.h5'", 'HDF5 output file (an XDMF sidecar .xmf is written beside it)')
     call k('output', 'interval', 'real', 's', 't_end/10', 'simulated time between frames; frames at t = 0 and t_end always')
@@ -127,8 +147,10 @@ contains
     call k('numerics', 'initial_density', 'string', '-', "'deck'", &
            "'deck': rho as given; 'summation': rho = sum m W at t = 0 (smooths initial jumps; no free surfaces)")
     call k('material', 'name', 'string', '-', 'required', 'unique name that regions refer to')
-    call k('material', 'model', 'string', '-', 'required', "'ideal_gas' or 'jwl' (explosive products, eq. 9)")
-    call k('material', 'preset', 'string', '-', 'name', "built-in constants to start from: 'C4' (Table 1); keys override")
+    call k('material', 'model', 'string', '-', 'required', "'ideal_gas', 'jwl' (explosive products, eq. 9), "// &
+           "'drucker_prager' or 'hypoplastic' (sand, Sec. 3)")
+    call k('material', 'preset', 'string', '-', 'name', "built-in constants to start from: 'C4' (Table 1), "// &
+           "'sand' (Table 2); keys override")
     call k('material', 'rho0', 'real', 'kg/m3', 'preset', 'reference density; the default density of its regions')
     call k('material', 'gamma', 'real', '-', 'required*', 'ratio of specific heats, > 1 (*ideal_gas)')
     call k('material', 'a', 'real', 'Pa', 'preset', 'JWL A')
@@ -138,6 +160,20 @@ contains
     call k('material', 'w', 'real', '-', 'preset', 'JWL omega')
     call k('material', 'e0', 'real', 'J/kg', 'preset', 'chemical energy added to e when a particle lights')
     call k('material', 'd', 'real', 'm/s', 'preset', 'detonation velocity of the programmed burn')
+    call k('material', 'young', 'real', 'Pa', 'preset', "Young's modulus E (drucker_prager)")
+    call k('material', 'poisson', 'real', '-', 'preset', "Poisson's ratio nu, 0 <= nu < 0.5 (drucker_prager)")
+    call k('material', 'friction_angle', 'real', 'deg', 'preset', 'friction angle phi (drucker_prager; '// &
+           'both soils: the default K0 = 1 - sin phi)')
+    call k('material', 'dilatancy_angle', 'real', 'deg', 'preset', 'dilatancy angle psi (drucker_prager)')
+    call k('material', 'cohesion', 'real', 'Pa', 'preset', 'cohesion c (drucker_prager)')
+    call k('material', 'dilatancy', 'string', '-', "'paper'", "plastic potential: 'paper' (a_psi = 3 sin psi, "// &
+           "eq. 27) or 'bui' (tan psi/sqrt(9 + 12 tan^2 psi))")
+    call k('material', 'c1', 'real', '-', 'preset', 'hypoplastic c1 (eq. 36, tension-positive stress)')
+    call k('material', 'c2', 'real', '-', 'preset', 'hypoplastic c2')
+    call k('material', 'c3', 'real', '-', 'preset', 'hypoplastic c3')
+    call k('material', 'c4', 'real', '-', 'preset', 'hypoplastic c4')
+    call k('material', 'p_min', 'real', 'Pa', '1', 'hypoplastic floor: a stress with tr > -3 p_min becomes -p_min I')
+    call k('material', 'k0', 'real', '-', '1 - sin phi', 'lateral stress ratio of the geostatic initial stress')
     call k('region', 'shape', 'string', '-', "'box'", "'box': the axis-aligned box lo..hi")
     call k('region', 'lo', 'real(dim)', 'm', 'required', 'lower corner (x; x z; or x y z)')
     call k('region', 'hi', 'real(dim)', 'm', 'required', 'upper corner, hi > lo on every axis')
@@ -149,6 +185,16 @@ contains
     call k('region', 'v', 'real(dim)', 'm/s', '0', 'initial velocity')
     call k('region', 'h_factor', 'real', '-', '1.5', 'initial smoothing length h = h_factor * spacing')
     call k('region', 'jitter', 'real', '-', '0', 'random displacement of each particle, as a fraction of spacing, < 0.5')
+    call k('region', 'wall', 'string', '-', "'none'", "dummy particles of a wall: 'no_slip' or 'free_slip'; "// &
+           "'none': real particles")
+    call k('region', 'wall_normal', 'real(dim)', '-', 'required*', 'normal of a plane wall into the material '// &
+           '(*free_slip)')
+    call k('region', 'wall_velocity', 'real(dim)', 'm/s', '0', 'velocity of a moving wall from t = 0 on')
+    call k('region', 'wall_remove_time', 'real', 's', 'never', 'time at which the wall is taken away '// &
+           '(0: at the end of the settle phase)')
+    call k('region', 'stress', 'string', '-', "'none'", "initial soil stress: 'none' or 'geostatic' "// &
+           "(sigma_zz = -rho g (surface - z), sigma_xx = sigma_yy = K0 sigma_zz)")
+    call k('region', 'surface', 'real', 'm', 'region top', 'level of the free surface of the geostatic stress')
     call k('detonation', 'shape', 'string', '-', "'point'", "'point' (one or several points) or 'plane'")
     call k('detonation', 'points', 'real(dim,16)', 'm', 'required', &
            'initiation points, dim values each (plane: a point on the plane)')
@@ -428,7 +474,12 @@ contains
       logical :: periodic(3)
       character(len=128) :: title
       character(len=256) :: iom
-      namelist /run/ dim, t_end, dt, cfl, threads, seed, max_steps, periodic, domain_lo, domain_hi, title
+      real(dp) :: gravity, settle_time, settle_damping
+      namelist /run/ dim, t_end, dt, cfl, threads, seed, max_steps, periodic, domain_lo, domain_hi, title, &
+        gravity, settle_time, settle_damping
+      gravity = 0.0_dp
+      settle_time = 0.0_dp
+      settle_damping = 0.0_dp
       dim = unset_int
       t_end = unset_real
       dt = 0.0_dp
@@ -464,6 +515,12 @@ contains
         call fail('&run: max_steps = '//itoa(max_steps)//' is out of range; expected >= 0 (0: no limit)')
       else if (dim < 3 .and. any(periodic(dim + 1:3))) then
         call fail('&run: periodic: an axis beyond dim is periodic; expected '//itoa(dim)//' values')
+      else if (.not. (ieee_is_finite(gravity) .and. abs(gravity) <= 1.0e4_dp)) then
+        call fail('&run: gravity = '//rtoa(gravity)//' is out of range; expected |g| <= 1e4 in m/s2 (9.81)')
+      else if (.not. (ieee_is_finite(settle_time) .and. settle_time >= 0.0_dp)) then
+        call fail('&run: settle_time = '//rtoa(settle_time)//' is out of range; expected a time >= 0 in s')
+      else if (.not. (ieee_is_finite(settle_damping) .and. settle_damping >= 0.0_dp)) then
+        call fail('&run: settle_damping = '//rtoa(settle_damping)//' is out of range; expected a rate >= 0 in 1/s')
       end if
       if (status /= 0) return
       deck%dim = dim
@@ -473,6 +530,9 @@ contains
       deck%threads = threads
       deck%seed = seed
       deck%max_steps = max_steps
+      deck%gravity = gravity
+      deck%settle_time = settle_time
+      deck%settle_damping = settle_damping
       deck%periodic = periodic
       deck%title = title
       deck%has_domain = any(domain_lo(1:dim) /= unset_real) .or. any(domain_hi(1:dim) /= unset_real)
@@ -595,12 +655,16 @@ contains
       integer, intent(in) :: u
       character(len=32) :: name, model, preset
       real(dp) :: rho0, gamma, a, b, r1, r2, w, e0, d
+      real(dp) :: young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0
+      character(len=16) :: dilatancy
+      real(dp), parameter :: deg = acos(-1.0_dp) / 180.0_dp
       integer :: ios, m, j
       character(len=256) :: iom
       character(len=48) :: tag
       type(material_t) :: base
       logical :: known
-      namelist /material/ name, model, preset, rho0, gamma, a, b, r1, r2, w, e0, d
+      namelist /material/ name, model, preset, rho0, gamma, a, b, r1, r2, w, e0, d, young, poisson, &
+        friction_angle, dilatancy_angle, cohesion, dilatancy, c1, c2, c3, c4, p_min, k0
       allocate (deck%materials(deck%nmat))
       rewind (u)
       do m = 1, deck%nmat
@@ -617,6 +681,18 @@ contains
         w = unset_real
         e0 = unset_real
         d = unset_real
+        young = unset_real
+        poisson = unset_real
+        friction_angle = unset_real
+        dilatancy_angle = unset_real
+        cohesion = unset_real
+        dilatancy = 'paper'
+        c1 = unset_real
+        c2 = unset_real
+        c3 = unset_real
+        c4 = unset_real
+        p_min = unset_real
+        k0 = unset_real
         read (u, nml=material, iostat=ios, iomsg=iom)
         if (ios /= 0) then
           call nml_fail('material', m, ios, iom)
@@ -634,22 +710,23 @@ contains
           end if
         end do
         if (len_trim(model) == 0) then
-          call fail('&material'//trim(tag)//': model: missing required value; expected ''ideal_gas'' or ''jwl''')
+          call fail('&material'//trim(tag)//': model: missing required value; expected '//models_known)
           return
         end if
         if (model_id(lower(model)) == 0) then
           call fail('&material'//trim(tag)//': model = '''//trim(model)// &
-                    ''' is not known; expected ''ideal_gas'' or ''jwl''')
+                    ''' is not known; expected '//models_known)
           return
         end if
         ! start from a preset: the one named, or the material's own name when it is one
         base = material_t()
         if (len_trim(preset) > 0) then
           if (.not. preset_constants(lower(preset), base)) then
-            call fail('&material'//trim(tag)//': preset = '''//trim(preset)//''' is not known; expected ''C4''')
+            call fail('&material'//trim(tag)//': preset = '''//trim(preset)//''' is not known; '// &
+                      'expected ''C4'' or ''sand''')
             return
           end if
-        else if (lower(model) == 'jwl') then
+        else if (lower(model) /= 'ideal_gas') then
           known = preset_constants(lower(name), base)
         end if
         base%name = name
@@ -700,6 +777,71 @@ contains
           end if
           if (status /= 0) return
           base%rho_cj = jwl_cj_density(base%rho0, base%a, base%b, base%r1, base%r2, base%w, base%e0)
+        case ('drucker_prager', 'hypoplastic')
+          call take(young, base%young)
+          call take(poisson, base%poisson)
+          if (friction_angle /= unset_real) base%phi = friction_angle * deg
+          if (dilatancy_angle /= unset_real) base%psi = dilatancy_angle * deg
+          call take(cohesion, base%cohesion)
+          if (c1 /= unset_real) base%hypo(1) = c1
+          if (c2 /= unset_real) base%hypo(2) = c2
+          if (c3 /= unset_real) base%hypo(3) = c3
+          if (c4 /= unset_real) base%hypo(4) = c4
+          call take(p_min, base%p_min)
+          base%k0 = 1.0_dp - sin(base%phi)
+          call take(k0, base%k0)
+          select case (lower(dilatancy))
+          case ('paper')
+            base%dilatancy_form = 0
+          case ('bui')
+            base%dilatancy_form = 1
+          case default
+            call fail('&material'//trim(tag)//': dilatancy = '''//trim(dilatancy)//''' is not known; '// &
+                      'expected ''paper'' or ''bui''')
+            return
+          end select
+          if (.not. (base%rho0 > 0.0_dp .and. base%rho0 < huge(1.0_dp))) then
+            call fail('&material'//trim(tag)//': rho0: missing; expected the soil''s density > 0 in kg/m3 (or a preset)')
+          else if (.not. (ieee_is_finite(base%phi) .and. base%phi >= 0.0_dp .and. base%phi < 89.0_dp * deg)) then
+            call fail('&material'//trim(tag)//': friction_angle = '//rtoa(base%phi / deg)//' is out of range; '// &
+                      'expected 0 <= phi < 89 deg')
+          else if (.not. (ieee_is_finite(base%k0) .and. base%k0 > 0.0_dp .and. base%k0 <= 5.0_dp)) then
+            call fail('&material'//trim(tag)//': k0 = '//rtoa(base%k0)//' is out of range; expected 0 < K0 <= 5')
+          end if
+          if (status /= 0) return
+          if (lower(model) == 'drucker_prager') then
+            if (.not. positive(base%young)) then
+              call fail('&material'//trim(tag)//': young = '//rtoa(base%young)//' is out of range; '// &
+                        'expected E > 0 in Pa (or a preset)')
+            else if (.not. (ieee_is_finite(base%poisson) .and. base%poisson >= 0.0_dp .and. &
+                            base%poisson < 0.5_dp)) then
+              call fail('&material'//trim(tag)//': poisson = '//rtoa(base%poisson)//' is out of range; '// &
+                        'expected 0 <= nu < 0.5')
+            else if (.not. (ieee_is_finite(base%psi) .and. base%psi >= 0.0_dp .and. base%psi <= base%phi)) then
+              call fail('&material'//trim(tag)//': dilatancy_angle = '//rtoa(base%psi / deg)//' is out of range; '// &
+                        'expected 0 <= psi <= phi')
+            else if (.not. (ieee_is_finite(base%cohesion) .and. base%cohesion >= 0.0_dp)) then
+              call fail('&material'//trim(tag)//': cohesion = '//rtoa(base%cohesion)//' is out of range; '// &
+                        'expected c >= 0 in Pa')
+            else if (base%phi <= 0.0_dp .and. base%cohesion <= 0.0_dp) then
+              call fail('&material'//trim(tag)//': cohesion: with friction_angle = 0 the soil has no strength; '// &
+                        'expected c > 0 or phi > 0')
+            end if
+            if (status /= 0) return
+            call dp_parameters(base%young, base%poisson, base%phi, base%psi, base%cohesion, base%dilatancy_form, &
+                               base%bulk, base%shear, base%alpha_phi, base%k_c, base%a_psi)
+          else
+            if (.not. all(ieee_is_finite(base%hypo) .and. base%hypo < 0.0_dp)) then
+              call fail('&material'//trim(tag)//': c1..c4 = '//rtoa(base%hypo(1))//' '//rtoa(base%hypo(2))//' '// &
+                        rtoa(base%hypo(3))//' '//rtoa(base%hypo(4))//' are out of range; expected four finite '// &
+                        'constants < 0 (or a preset)')
+            else if (.not. positive(base%p_min)) then
+              call fail('&material'//trim(tag)//': p_min = '//rtoa(base%p_min)//' is out of range; '// &
+                        'expected a floor pressure > 0 in Pa')
+            end if
+            if (status /= 0) return
+          end if
+          deck%has_soil = .true.
         end select
         deck%materials(m) = base
       end do
@@ -828,10 +970,13 @@ contains
       character(len=16) :: shape
       character(len=32) :: material
       real(dp) :: lo(3), hi(3), spacing, rho, p, e, v(3), h_factor, jitter, nper
+      character(len=16) :: wall, stress
+      real(dp) :: wall_normal(3), wall_velocity(3), wall_remove_time, surface, norm
       integer :: ios, r, m, a, dim
       character(len=256) :: iom
       character(len=8) :: tag
-      namelist /region/ shape, lo, hi, material, spacing, rho, p, e, v, h_factor, jitter
+      namelist /region/ shape, lo, hi, material, spacing, rho, p, e, v, h_factor, jitter, wall, wall_normal, &
+        wall_velocity, wall_remove_time, stress, surface
       dim = deck%dim
       allocate (deck%regions(deck%nregion))
       rewind (u)
@@ -848,6 +993,12 @@ contains
         v = 0.0_dp
         h_factor = 1.5_dp
         jitter = 0.0_dp
+        wall = 'none'
+        wall_normal = 0.0_dp
+        wall_velocity = 0.0_dp
+        wall_remove_time = huge(1.0_dp)
+        stress = 'none'
+        surface = unset_real
         read (u, nml=region, iostat=ios, iomsg=iom)
         if (ios /= 0) then
           call nml_fail('region', r, ios, iom)
@@ -916,6 +1067,15 @@ contains
           call fail('&region'//trim(tag)//': p and e are both given; expected one of them')
           return
         end if
+        if (is_soil(deck%materials(m)) .or. lower(wall) /= 'none') then
+          ! soil and walls carry stress, not a gas state; e is the mechanical work stored
+          if (p /= unset_real) then
+            call fail('&region'//trim(tag)//': p: a soil or wall region has no gas pressure; expected '// &
+                      'stress = ''geostatic'' or none')
+            return
+          end if
+          if (e == unset_real) e = 0.0_dp
+        end if
         if (deck%materials(m)%model == model_jwl) then
           if (p /= unset_real) then
             call fail('&region'//trim(tag)//': p: an explosive region starts unreacted; expected e (default 0) '// &
@@ -950,6 +1110,69 @@ contains
           call fail('&region'//trim(tag)//': jitter = '//rtoa(jitter)//' is out of range; expected 0 <= jitter < 0.5')
           return
         end if
+        select case (lower(wall))
+        case ('none')
+          deck%regions(r)%wall = 0
+        case ('no_slip')
+          deck%regions(r)%wall = wall_no_slip
+        case ('free_slip')
+          deck%regions(r)%wall = wall_free_slip
+        case default
+          call fail('&region'//trim(tag)//': wall = '''//trim(wall)//''' is not known; expected ''none'', '// &
+                    '''no_slip'' or ''free_slip''')
+          return
+        end select
+        if (.not. all(ieee_is_finite(wall_normal(1:dim)))) then
+          call fail('&region'//trim(tag)//': wall_normal: expected finite components')
+          return
+        end if
+        norm = sqrt(sum(wall_normal(1:dim)**2))
+        if (deck%regions(r)%wall == wall_free_slip .and. .not. (norm > 0.0_dp)) then
+          call fail('&region'//trim(tag)//': wall_normal: missing; a free-slip wall needs its normal '// &
+                    '(into the material, '//itoa(dim)//' components)')
+          return
+        end if
+        if (.not. all(ieee_is_finite(wall_velocity(1:dim)))) then
+          call fail('&region'//trim(tag)//': wall_velocity: expected finite velocities in m/s')
+          return
+        end if
+        if (.not. (wall_remove_time >= 0.0_dp)) then
+          call fail('&region'//trim(tag)//': wall_remove_time = '//rtoa(wall_remove_time)//' is out of range; '// &
+                    'expected a time >= 0 in s')
+          return
+        end if
+        if (deck%regions(r)%wall == 0 .and. (any(wall_velocity /= 0.0_dp) .or. wall_remove_time < huge(1.0_dp))) then
+          call fail('&region'//trim(tag)//': wall_velocity/wall_remove_time: only for a wall; expected '// &
+                    'wall = ''no_slip'' or ''free_slip''')
+          return
+        end if
+        deck%regions(r)%wall_normal = 0.0_dp
+        if (norm > 0.0_dp) deck%regions(r)%wall_normal(1:dim) = wall_normal(1:dim) / norm
+        deck%regions(r)%wall_velocity = 0.0_dp
+        deck%regions(r)%wall_velocity(1:dim) = wall_velocity(1:dim)
+        deck%regions(r)%wall_remove_time = wall_remove_time
+        if (deck%regions(r)%wall /= 0) deck%has_walls = .true.
+        select case (lower(stress))
+        case ('none')
+          deck%regions(r)%geostatic = .false.
+        case ('geostatic')
+          if (.not. is_soil(deck%materials(m)) .or. deck%regions(r)%wall /= 0) then
+            call fail('&region'//trim(tag)//': stress = ''geostatic'': only for a soil region; expected '// &
+                      'a drucker_prager or hypoplastic material')
+            return
+          end if
+          deck%regions(r)%geostatic = .true.
+        case default
+          call fail('&region'//trim(tag)//': stress = '''//trim(stress)//''' is not known; expected '// &
+                    '''none'' or ''geostatic''')
+          return
+        end select
+        if (surface == unset_real) surface = hi(dim)
+        if (.not. ieee_is_finite(surface)) then
+          call fail('&region'//trim(tag)//': surface: expected a finite level in m')
+          return
+        end if
+        deck%regions(r)%surface = surface
         deck%regions(r)%shape = lower(shape)
         deck%regions(r)%lo = 0.0_dp
         deck%regions(r)%hi = 0.0_dp
@@ -997,6 +1220,13 @@ contains
           end do
         end if
       end do
+      do r = 1, deck%nregion
+        if (deck%regions(r)%geostatic .and. .not. (deck%gravity > 0.0_dp)) then
+          call fail('&region #'//itoa(r)//': stress = ''geostatic'': needs gravity; expected &run gravity > 0 '// &
+                    '(9.81)')
+          return
+        end if
+      end do
       if (deck%dt > 0.0_dp .and. deck%dt > deck%t_end) then
         call fail('&run: dt = '//rtoa(deck%dt)//' is out of range; expected dt <= t_end = '//rtoa(deck%t_end))
       end if
@@ -1021,6 +1251,15 @@ contains
       mat%w = 0.25_dp
       mat%e0 = 5.621e6_dp
       mat%d = 8193.0_dp
+    case ('sand')
+      ! Chen, Peng & Lien (2019), Table 2 (psi as printed)
+      mat%rho0 = 2100.0_dp
+      mat%young = 20.0e6_dp
+      mat%poisson = 0.25_dp
+      mat%phi = 30.0_dp * acos(-1.0_dp) / 180.0_dp
+      mat%psi = 1.0_dp * acos(-1.0_dp) / 180.0_dp
+      mat%cohesion = 0.0_dp
+      mat%hypo = [-55.6_dp, -171.2_dp, -540.9_dp, -170.9_dp]
     case default
       preset_constants = .false.
     end select

@@ -5,13 +5,13 @@ module sph_diagnostics
   implicit none
   private
   public :: energy_sums, phase_timers, timer_start, timer_stop, phase_names, nphase
-  public :: ph_neighbours, ph_eos, ph_continuity, ph_momentum, ph_integrate, ph_output, ph_other
+  public :: ph_neighbours, ph_eos, ph_continuity, ph_stress, ph_momentum, ph_integrate, ph_output, ph_other
 
-  integer, parameter :: nphase = 7
+  integer, parameter :: nphase = 8
   integer, parameter :: ph_neighbours = 1, ph_eos = 2, ph_continuity = 3, ph_momentum = 4, &
-                        ph_integrate = 5, ph_output = 6, ph_other = 7
+                        ph_integrate = 5, ph_output = 6, ph_other = 7, ph_stress = 8
   character(len=12), parameter :: phase_names(nphase) = [character(len=12) :: &
-    'neighbours', 'eos', 'continuity', 'momentum', 'integrate', 'output', 'other']
+    'neighbours', 'eos', 'continuity', 'momentum', 'integrate', 'output', 'other', 'stress']
 
   type :: phase_timers
     real(dp) :: seconds(nphase) = 0.0_dp
@@ -21,10 +21,12 @@ module sph_diagnostics
 contains
 
   !> Kinetic, internal and gravitational potential energy, linear momentum and
-  !> the largest pressure (g_vertical acts on the last coordinate).
-  subroutine energy_sums(dim, n, mass, v, e, x, p, g_vertical, kinetic, internal, potential, momentum, pmax)
+  !> the largest pressure of the real particles (wall = 0; dummies are the
+  !> boundary, not material). g_vertical acts on the last coordinate.
+  subroutine energy_sums(dim, n, mass, v, e, x, p, wall, g_vertical, kinetic, internal, potential, momentum, pmax)
     integer, intent(in) :: dim, n
     real(dp), intent(in) :: mass(n), v(dim, n), e(n), x(dim, n), p(n), g_vertical
+    integer(ip), intent(in) :: wall(n)
     real(dp), intent(out) :: kinetic, internal, potential, momentum(3), pmax
     integer :: i
     kinetic = 0.0_dp
@@ -33,6 +35,7 @@ contains
     momentum = 0.0_dp
     pmax = -huge(1.0_dp)
     do i = 1, n
+      if (wall(i) /= 0) cycle
       kinetic = kinetic + 0.5_dp * mass(i) * sum(v(:, i)**2)
       internal = internal + mass(i) * e(i)
       potential = potential + mass(i) * g_vertical * x(dim, i)

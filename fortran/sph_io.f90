@@ -14,11 +14,12 @@ module sph_io
   public :: io_file, io_create, io_write_frame, io_add_diagnostics, io_flush_diagnostics, io_close
   public :: io_set_attribute, io_set_real, diag_columns, ndiag
 
-  integer, parameter :: ndiag = 19
+  integer, parameter :: ndiag = 23
   character(len=16), parameter :: diag_columns(ndiag) = [character(len=16) :: &
     'step', 't', 'dt', 'kinetic', 'internal', 'potential', 'chemical', 'wall_work', 'total', &
     'energy_error', 'max_pressure', 'momentum_x', 'momentum_y', 'momentum_z', 'pressure_floor', &
-    'sound_floor', 'lit', 'kgc_fallback', 'wall_time']
+    'sound_floor', 'lit', 'kgc_fallback', 'wall_time', 'damping_work', 'wall_crossed', 'return_mapped', &
+    'stress_floored']
   integer, parameter :: diag_chunk = 512
 
   type :: io_file
@@ -26,6 +27,7 @@ module sph_io
     integer(hid_t) :: frames = -1, diag = -1
     character(len=512) :: path = '', xdmf_path = ''
     logical :: xdmf = .true.
+    logical :: has_stress = .false.
     integer :: dim = 0, n = 0
     integer :: nframes = 0
     real(dp), allocatable :: frame_t(:)
@@ -142,6 +144,16 @@ contains
       io%ibuf(ps%id(i)) = ps%lit(i)
     end do
     call write_int_1d(g, 'lit', io%ibuf)
+    io%has_stress = ps%has_stress
+    if (ps%has_stress) then
+      call write_stress()
+    end if
+    if (any(ps%wall /= 0)) then
+      do i = 1, ps%n
+        io%ibuf(ps%id(i)) = ps%wall(i)
+      end do
+      call write_int_1d(g, 'wall', io%ibuf)
+    end if
     io%ibuf = [(i, i = 1, ps%n)]
     call write_int_1d(g, 'id', io%ibuf)
     call h5gclose_f(g, err)
@@ -174,6 +186,17 @@ contains
       end do
       call write_real_2d(g, dname, buf)
     end subroutine write_vector
+
+    !> sigma in DESIGN.md's output order xx yy zz xy yz zx (held as xx yy zz xy xz yz).
+    subroutine write_stress()
+      real(dp), allocatable :: buf(:, :)
+      integer :: j
+      allocate (buf(6, ps%n))
+      do j = 1, ps%n
+        buf(:, ps%id(j)) = ps%sigma([1, 2, 3, 4, 6, 5], j)
+      end do
+      call write_real_2d(g, 'sigma', buf)
+    end subroutine write_stress
 
     subroutine write_padded(dname, q)
       character(len=*), intent(in) :: dname
@@ -401,6 +424,8 @@ contains
       call attribute('p', 'Scalar', '', 'p')
       call attribute('e', 'Scalar', '', 'e')
       call attribute('h', 'Scalar', '', 'h')
+      ! components in the output's Voigt order (xx yy zz xy yz zx), not XDMF's Tensor6 order
+      if (io%has_stress) call attribute('sigma', 'Matrix', ' 6', 'sigma')
       write (u, '(a)') '        <Attribute Name="mat" AttributeType="Scalar" Center="Node">'
       write (u, '(a)') '          <DataItem Dimensions="'//trim(nstr)//'" NumberType="Int" Format="HDF">'// &
         trim(h5name)//':/frames/'//trim(name)//'/mat</DataItem>'

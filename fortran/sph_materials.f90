@@ -2,11 +2,13 @@
 module sph_materials
   use sph_kinds, only: dp, ip
   use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed, jwl_pressure, jwl_sound_speed_squared
+  use sph_hypoplastic, only: hypo_wave_speed
   implicit none
   private
-  public :: material_t, model_ideal_gas, model_jwl, model_name, model_id, materials_eos, is_explosive
+  public :: material_t, model_ideal_gas, model_jwl, model_drucker_prager, model_hypoplastic
+  public :: model_name, model_id, materials_eos, is_explosive, is_soil, soil_sound_speed
 
-  integer, parameter :: model_ideal_gas = 1, model_jwl = 2
+  integer, parameter :: model_ideal_gas = 1, model_jwl = 2, model_drucker_prager = 3, model_hypoplastic = 4
 
   type :: material_t
     character(len=32) :: name = ''
@@ -19,6 +21,16 @@ module sph_materials
     real(dp) :: e0 = 0.0_dp              !< chemical energy released on lighting, J/kg
     real(dp) :: d = 0.0_dp               !< detonation velocity, m/s
     real(dp) :: rho_cj = 0.0_dp          !< Chapman-Jouguet density of the JWL set (computed)
+    ! soil (Sec. 3, Table 2): Drucker-Prager constants, hypoplastic c1..c4
+    real(dp) :: young = 0.0_dp, poisson = 0.0_dp     !< Pa, -
+    real(dp) :: phi = 0.0_dp, psi = 0.0_dp           !< friction and dilatancy angles, rad
+    real(dp) :: cohesion = 0.0_dp                    !< Pa
+    integer :: dilatancy_form = 0                    !< 0 the paper's a_psi = 3 sin psi, 1 Bui et al.'s
+    real(dp) :: hypo(4) = 0.0_dp                     !< c1..c4 (tension-positive stress)
+    real(dp) :: p_min = 1.0_dp                       !< hypoplastic isotropic floor, Pa
+    real(dp) :: k0 = 0.0_dp                          !< lateral earth pressure at rest of geostatic stress
+    real(dp) :: bulk = 0.0_dp, shear = 0.0_dp        !< derived: K, G
+    real(dp) :: alpha_phi = 0.0_dp, k_c = 0.0_dp, a_psi = 0.0_dp   !< derived Drucker-Prager fit
   end type material_t
 
 contains
@@ -31,6 +43,10 @@ contains
       name = 'ideal_gas'
     case (model_jwl)
       name = 'jwl'
+    case (model_drucker_prager)
+      name = 'drucker_prager'
+    case (model_hypoplastic)
+      name = 'hypoplastic'
     case default
       name = 'unknown'
     end select
@@ -45,6 +61,10 @@ contains
       model = model_ideal_gas
     case ('jwl')
       model = model_jwl
+    case ('drucker_prager')
+      model = model_drucker_prager
+    case ('hypoplastic')
+      model = model_hypoplastic
     case default
       model = 0
     end select
@@ -55,16 +75,37 @@ contains
     is_explosive = mat%model == model_jwl
   end function is_explosive
 
+  elemental logical function is_soil(mat)
+    type(material_t), intent(in) :: mat
+    is_soil = mat%model == model_drucker_prager .or. mat%model == model_hypoplastic
+  end function is_soil
+
+  !> Longitudinal wave speed of soil for the time step and the viscosity:
+  !> elastoplastic, the P-wave modulus K + 4G/3 (sqrt(E/rho), the paper's, is
+  !> 9% slower at nu = 0.25 and would not bound the fastest wave); hypoplastic,
+  !> the current tangent stiffness, which follows the stress.
+  pure function soil_sound_speed(mat, rho, sigma) result(c)
+    type(material_t), intent(in) :: mat
+    real(dp), intent(in) :: rho, sigma(6)
+    real(dp) :: c
+    if (mat%model == model_drucker_prager) then
+      c = sqrt((mat%bulk + 4.0_dp * mat%shear / 3.0_dp) / rho)
+    else
+      c = hypo_wave_speed(sigma, rho, mat%hypo(1), mat%hypo(2), mat%hypo(3), mat%hypo(4))
+    end if
+  end function soil_sound_speed
+
   !> Pressure and sound speed of every particle from its material's EOS.
   !> burn(i) scales the pressure of explosive products (0 unlit, 1 fully burnt).
   !> n_floor counts the particles whose pressure is not positive where it should
   !> be (gas, burnt products; floored to 0 for products, which carry no tension),
   !> n_c_floor those whose c^2 came out negative (floored to 0).
-  subroutine materials_eos(nmat, mats, n, mat, rho, e, burn, p, c, n_floor, n_c_floor, nthreads)
+  !> Soil: p = -tr(sigma)/3 and its wave speed.
+  subroutine materials_eos(nmat, mats, n, mat, rho, e, burn, sigma, p, c, n_floor, n_c_floor, nthreads)
     integer, intent(in) :: nmat, n, nthreads
     type(material_t), intent(in) :: mats(nmat)
     integer(ip), intent(in) :: mat(n)
-    real(dp), intent(in) :: rho(n), e(n), burn(n)
+    real(dp), intent(in) :: rho(n), e(n), burn(n), sigma(6, n)
     real(dp), intent(out) :: p(n), c(n)
     integer, intent(out) :: n_floor, n_c_floor
     integer :: i, k
@@ -100,6 +141,9 @@ contains
           p(i) = 0.0_dp          ! unreacted explosive carries no JWL pressure
           c(i) = 0.0_dp
         end if
+      case (model_drucker_prager, model_hypoplastic)
+        p(i) = -(sigma(1, i) + sigma(2, i) + sigma(3, i)) / 3.0_dp
+        c(i) = soil_sound_speed(mats(k), rho(i), sigma(:, i))
       case default
         p(i) = 0.0_dp
         c(i) = 0.0_dp

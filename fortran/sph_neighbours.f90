@@ -62,7 +62,10 @@ contains
   !> of small-h particles close to their true neighbours when h varies.
   !> grow: the h later passed to neighbours_build may exceed this h by that factor.
   !> status: 0 ok, 1 support too long for a periodic box, 2 non-finite position or h.
-  subroutine neighbours_sort(nl, dim, n, x, h, periodic, box_lo, box_hi, grow, nthreads, status)
+  !> park: particles taken out of the computation (a removed wall): they sort
+  !> into a cell past the grid, which no search visits, so they have no
+  !> neighbours and are nobody's neighbour.
+  subroutine neighbours_sort(nl, dim, n, x, h, periodic, box_lo, box_hi, grow, nthreads, status, park)
     type(neighbour_list), intent(inout) :: nl
     integer, intent(in) :: dim, n
     real(dp), intent(in) :: x(dim, n), h(n)
@@ -70,16 +73,22 @@ contains
     real(dp), intent(in) :: box_lo(3), box_hi(3), grow
     integer, intent(in) :: nthreads
     integer, intent(out) :: status
+    logical, intent(in), optional :: park(n)
     real(dp) :: csize, hmin, hmax, xmin(3), span(3), ncell_total
     integer :: a, i, c, idx(3)
     integer(ip), allocatable :: counts(:)
     integer(ip), allocatable :: old_cell(:)
+    logical, allocatable :: live(:)
 
     status = 0
     nl%dim = dim
     nl%grow = grow
-    hmax = maxval(h)
-    hmin = minval(h)
+    allocate (live(n))
+    live = .true.
+    if (present(park)) live = .not. park
+    if (.not. any(live)) live = .true.
+    hmax = maxval(h, mask=live)
+    hmin = minval(h, mask=live)
     if (.not. (hmin > 0.0_dp) .or. .not. (hmax < huge(1.0_dp))) then
       status = 2
       return
@@ -97,8 +106,8 @@ contains
         end if
         nl%lper(a) = span(a)
       else
-        xmin(a) = minval(x(a, :))
-        span(a) = maxval(x(a, :)) - xmin(a)
+        xmin(a) = minval(x(a, :), mask=live)
+        span(a) = maxval(x(a, :), mask=live) - xmin(a)
         if (.not. (span(a) >= 0.0_dp .and. span(a) < huge(1.0_dp))) then
           status = 2
           return
@@ -134,10 +143,10 @@ contains
     end if
     if (.not. allocated(nl%cell_of)) allocate (nl%cell_of(n), nl%perm(n))
     if (allocated(nl%cell_start)) then
-      if (size(nl%cell_start) /= nl%ncells + 1) deallocate (nl%cell_start, nl%cell_hmax)
+      if (size(nl%cell_start) /= nl%ncells + 2) deallocate (nl%cell_start, nl%cell_hmax)
     end if
-    if (.not. allocated(nl%cell_start)) allocate (nl%cell_start(nl%ncells + 1), nl%cell_hmax(nl%ncells))
-    allocate (old_cell(n), counts(nl%ncells + 1))
+    if (.not. allocated(nl%cell_start)) allocate (nl%cell_start(nl%ncells + 2), nl%cell_hmax(nl%ncells))
+    allocate (old_cell(n), counts(nl%ncells + 2))
 
     !$omp parallel do num_threads(nthreads) schedule(static) private(a, idx)
     do i = 1, n
@@ -151,6 +160,7 @@ contains
         end if
       end do
       old_cell(i) = 1 + idx(1) + nl%ncell(1) * (idx(2) + nl%ncell(2) * idx(3))
+      if (.not. live(i)) old_cell(i) = nl%ncells + 1
     end do
     !$omp end parallel do
 
@@ -160,7 +170,7 @@ contains
       counts(old_cell(i) + 1) = counts(old_cell(i) + 1) + 1
     end do
     counts(1) = 1
-    do c = 2, nl%ncells + 1
+    do c = 2, nl%ncells + 2
       counts(c) = counts(c) + counts(c - 1)
     end do
     nl%cell_start = counts
@@ -205,7 +215,7 @@ contains
     !$omp do schedule(static, 512)
     do i = 1, n
       local(i) = used + 1
-      call scan_particle(i, buf, used)
+      if (nl%cell_of(i) <= nl%ncells) call scan_particle(i, buf, used)
       counts(i) = int(used + 1 - local(i), ip)
     end do
     !$omp end do

@@ -11,6 +11,7 @@ module sph_particles
   type :: particle_set
     integer :: dim = 0
     integer :: n = 0
+    logical :: has_stress = .false.                  !< any soil: sigma is carried (else it stays 0)
     real(dp), allocatable :: x(:, :), v(:, :)
     real(dp), allocatable :: rho(:), e(:), h(:), mass(:)
     real(dp), allocatable :: p(:), c(:)              !< from the EOS at time n
@@ -23,6 +24,12 @@ module sph_particles
     real(dp), allocatable :: t_light(:)              !< programmed-burn lighting time (huge: never)
     real(dp), allocatable :: burn(:)                 !< burn fraction scaling the products' pressure
     integer(ip), allocatable :: lit(:)               !< 1 once the explosive particle has lit
+    real(dp), allocatable :: sigma(:, :)             !< soil stress, Voigt (xx yy zz xy xz yz) on 3D axes; 0 else
+    real(dp), allocatable :: dsigma(:, :), sigma_half(:, :)
+    integer(ip), allocatable :: wall(:)              !< region index of a dummy (wall) particle, 0 for a real one,
+                                                     !< negative once its wall is removed
+    integer(ip), allocatable :: crossed(:)           !< 1 once a real particle has been found inside a wall
+    real(dp), allocatable :: wall_power(:)           !< power of the wall forces on each particle (scratch)
     real(dp), allocatable :: work(:)                 !< scratch for permutations
     integer(ip), allocatable :: iwork(:)
   end type particle_set
@@ -45,6 +52,9 @@ contains
     allocate (ps%lmat(dim, dim, n), source=0.0_dp)
     allocate (ps%burn(n), source=1.0_dp)
     allocate (ps%lit(n), source=0_ip)
+    allocate (ps%sigma(6, n), ps%dsigma(6, n), ps%sigma_half(6, n), source=0.0_dp)
+    allocate (ps%wall(n), ps%crossed(n), source=0_ip)
+    allocate (ps%wall_power(n), source=0.0_dp)
     allocate (ps%iwork(n), source=0_ip)
   end subroutine particles_allocate
 
@@ -59,6 +69,12 @@ contains
       call permute_real(ps%v(a, :))
       call permute_real(ps%dv(a, :))
     end do
+    if (ps%has_stress) then
+      do a = 1, 6
+        call permute_real(ps%sigma(a, :))
+        call permute_real(ps%dsigma(a, :))
+      end do
+    end if
     call permute_real(ps%rho)
     call permute_real(ps%e)
     call permute_real(ps%h)
@@ -70,6 +86,8 @@ contains
     call permute_int(ps%mat)
     call permute_int(ps%id)
     call permute_int(ps%lit)
+    call permute_int(ps%wall)
+    call permute_int(ps%crossed)
   contains
     subroutine permute_real(a)
       real(dp), intent(inout) :: a(:)

@@ -10,8 +10,8 @@ module sph_rates
   use sph_neighbours, only: min_image
   implicit none
   private
-  public :: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, summation_density
-  public :: density_ratio_log, kgc_matrices
+  public :: continuity_rate, momentum_energy_rate, smoothing_length_rate, summation_density
+  public :: density_ratio_log, kgc_matrices, body_forces
 
 contains
 
@@ -126,22 +126,29 @@ contains
   !>   f_ij = (rho_i ln k_i + rho_j) / ((1 + ln k_i) rho_j),
   !> which is exactly 1 (the standard form) where ln k_i = 0 and tends to
   !> rho_i/rho_j (logarithmically) for a large density ratio. With kgc the
-  !> gradient is the corrected L_i grad_i W_ij.
-  subroutine continuity_rate(dim, n, x, v, mass, rho, h, log_k, modified, lper, start, list, kgc, lmat, drho, &
-                             nthreads)
-    integer, intent(in) :: dim, n, nthreads
+  !> gradient is the corrected L_i grad_i W_ij. Dummies (wall > 0) are not
+  !> integrated (rate 0); as neighbours they move with their wall and take
+  !> rho_j = rho_i, and a free-slip one passes on only the normal velocity.
+  subroutine continuity_rate(dim, n, x, v, mass, rho, h, log_k, modified, lper, start, list, kgc, lmat, &
+                             wall, nreg, free_slip, normal, drho, nthreads)
+    integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), h(n), log_k(n), lper(3)
     logical, intent(in) :: modified, kgc
     integer(i8), intent(in) :: start(n + 1)
-    integer(ip), intent(in) :: list(*)
-    real(dp), intent(in) :: lmat(dim, dim, *)
+    integer(ip), intent(in) :: list(*), wall(n)
+    real(dp), intent(in) :: lmat(dim, dim, *), normal(dim, nreg)
+    logical, intent(in) :: free_slip(nreg)
     real(dp), intent(out) :: drho(n)
     integer :: i, j
     integer(i8) :: k
-    real(dp) :: d(dim), r, hij, fac, f, sum_i
-    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, r, hij, fac, f, sum_i)
+    real(dp) :: d(dim), vij(dim), r, hij, fac, f, sum_i, rho_j
+    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, vij, r, hij, fac, f, sum_i, rho_j)
     do i = 1, n
       sum_i = 0.0_dp
+      if (wall(i) /= 0) then
+        drho(i) = 0.0_dp
+        cycle
+      end if
       do k = start(i), start(i + 1) - 1
         j = list(k)
         d = x(:, i) - x(:, j)
@@ -150,39 +157,76 @@ contains
         hij = 0.5_dp * (h(i) + h(j))
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
         fac = kernel_dwdr(dim, r, hij) / r
+        vij = v(:, i) - v(:, j)
+        rho_j = rho(j)
+        if (wall(j) > 0) then
+          rho_j = rho(i)
+          if (free_slip(wall(j))) vij = sum(vij * normal(:, wall(j))) * normal(:, wall(j))
+        end if
         f = 1.0_dp
-        if (modified) f = (rho(i) * log_k(i) + rho(j)) / ((1.0_dp + log_k(i)) * rho(j))
+        if (modified) f = (rho(i) * log_k(i) + rho_j) / ((1.0_dp + log_k(i)) * rho_j)
         if (kgc) d = matmul(lmat(:, :, i), d)
-        sum_i = sum_i + mass(j) * f * fac * sum((v(:, i) - v(:, j)) * d)
+        sum_i = sum_i + mass(j) * f * fac * sum(vij * d)
       end do
       drho(i) = sum_i
     end do
     !$omp end parallel do
   end subroutine continuity_rate
 
-  !> With kgc the gradient is the symmetrised corrected (L_i + L_j)/2 grad_i W_ij,
+  !> Momentum (eq. 8b, 15 with the dissipative sign of PHYSICS.md) and energy
+  !> (eq. 8c in the one form that the momentum conserves):
+  !>   dv_i/dt = sum_j m_j [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij I] . grad_i W_ij,
+  !>   de_i/dt = -1/2 sum_j v_ij . (pair term of dv_i/dt),
+  !> with sigma = -p I + S: p from the EOS (soil: -tr sigma/3) and, with
+  !> has_stress, the deviator S of the soil stress (0 for gas). With kgc the
+  !> gradient is the symmetrised corrected (L_i + L_j)/2 grad_i W_ij,
   !> antisymmetric in i, j, so momentum and energy stay exactly conserved.
-  subroutine gas_momentum_energy_rate(dim, n, x, v, mass, rho, p, c, h, lper, alpha, beta, &
-                                      eps_phi, start, list, kgc, lmat, dv, de, phimax, nthreads)
-    integer, intent(in) :: dim, n, nthreads
+  !> A dummy j mirrors i (sigma_j = sigma_i, rho_j = rho_i, c_j = c_i); the
+  !> power of those pairs on i goes to wall_power(i), so the balance can book it.
+  subroutine momentum_energy_rate(dim, n, x, v, mass, rho, p, c, h, lper, alpha, beta, eps_phi, start, list, &
+                                  kgc, lmat, has_stress, sigma, wall, nreg, free_slip, normal, &
+                                  dv, de, phimax, wall_power, nthreads)
+    integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), p(n), c(n), h(n), lper(3)
     real(dp), intent(in) :: alpha, beta, eps_phi
-    logical, intent(in) :: kgc
-    real(dp), intent(in) :: lmat(dim, dim, *)
+    logical, intent(in) :: kgc, has_stress
+    real(dp), intent(in) :: lmat(dim, dim, *), sigma(6, *), normal(dim, nreg)
     integer(i8), intent(in) :: start(n + 1)
-    integer(ip), intent(in) :: list(*)
-    real(dp), intent(out) :: dv(dim, n), de(n), phimax(n)
-    integer :: i, j
+    integer(ip), intent(in) :: list(*), wall(n)
+    logical, intent(in) :: free_slip(nreg)
+    real(dp), intent(out) :: dv(dim, n), de(n), phimax(n), wall_power(n)
+    integer :: i, j, a, b, ax(dim)
     integer(i8) :: k
-    real(dp) :: d(dim), vij(dim), gradw(dim), acc(dim), r, r2, hij, fac, vdotx, phi, pi_ij
-    real(dp) :: pterm, energy, phim
+    real(dp) :: d(dim), vij(dim), gradw(dim), acc(dim), f(dim), r, r2, hij, fac, vdotx, phi, pi_ij
+    real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair
+    logical :: dummy
 
+    select case (dim)
+    case (1)
+      ax = [3]
+    case (2)
+      ax = [1, 3]
+    case default
+      ax = [1, 2, 3]
+    end select
+    si = 0.0_dp
+    sj = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(static) &
-    !$omp private(j, k, d, vij, gradw, acc, r, r2, hij, fac, vdotx, phi, pi_ij, pterm, energy, phim)
+    !$omp private(j, a, b, k, d, vij, gradw, acc, f, r, r2, hij, fac, vdotx, phi, pi_ij, pterm, energy, phim, &
+    !$omp power, rho_j, p_j, c_j, spair, dummy) firstprivate(si, sj)
     do i = 1, n
       acc = 0.0_dp
       energy = 0.0_dp
       phim = 0.0_dp
+      power = 0.0_dp
+      if (wall(i) /= 0) then
+        dv(:, i) = 0.0_dp
+        de(i) = 0.0_dp
+        phimax(i) = 0.0_dp
+        wall_power(i) = 0.0_dp
+        cycle
+      end if
+      if (has_stress) call deviator33(sigma(:, i), si)
       do k = start(i), start(i + 1) - 1
         j = list(k)
         d = x(:, i) - x(:, j)
@@ -195,24 +239,65 @@ contains
         gradw = fac * d
         if (kgc) gradw = 0.5_dp * matmul(lmat(:, :, i) + lmat(:, :, j), gradw)
         vij = v(:, i) - v(:, j)
+        dummy = wall(j) > 0
+        if (dummy) then
+          rho_j = rho(i)
+          p_j = p(i)
+          c_j = c(i)
+          if (has_stress) sj = si
+          if (free_slip(wall(j))) vij = sum(vij * normal(:, wall(j))) * normal(:, wall(j))
+        else
+          rho_j = rho(j)
+          p_j = p(j)
+          c_j = c(j)
+          if (has_stress) call deviator33(sigma(:, j), sj)
+        end if
         vdotx = sum(vij * d)
         pi_ij = 0.0_dp
         if (vdotx < 0.0_dp) then
           phi = hij * vdotx / (r2 + (eps_phi * hij)**2)
-          pi_ij = (-alpha * 0.5_dp * (c(i) + c(j)) * phi + beta * phi * phi) &
-                  / (0.5_dp * (rho(i) + rho(j)))
+          pi_ij = (-alpha * 0.5_dp * (c(i) + c_j) * phi + beta * phi * phi) / (0.5_dp * (rho(i) + rho_j))
           phim = max(phim, abs(phi))
         end if
-        pterm = mass(j) * ((p(i) + p(j)) / (rho(i) * rho(j)) + pi_ij)
-        acc = acc - pterm * gradw
-        energy = energy + pterm * sum(vij * gradw)
+        pterm = mass(j) * ((p(i) + p_j) / (rho(i) * rho_j) + pi_ij)
+        f = -pterm * gradw
+        if (has_stress) then
+          spair = mass(j) / (rho(i) * rho_j)
+          do a = 1, dim
+            do b = 1, dim
+              f(a) = f(a) + spair * (si(ax(a), ax(b)) + sj(ax(a), ax(b))) * gradw(b)
+            end do
+          end do
+        end if
+        acc = acc + f
+        energy = energy - 0.5_dp * sum(vij * f)
+        ! the total-energy rate of this pair, m_i (v_i . f + de), is work done by the wall
+        if (dummy) power = power + mass(i) * (sum(v(:, i) * f) - 0.5_dp * sum(vij * f))
       end do
       dv(:, i) = acc
-      de(i) = 0.5_dp * energy
+      de(i) = energy
       phimax(i) = phim
+      wall_power(i) = power
     end do
     !$omp end parallel do
-  end subroutine gas_momentum_energy_rate
+  end subroutine momentum_energy_rate
+
+  !> The deviator of a Voigt stress as a full 3x3 matrix.
+  pure subroutine deviator33(s6, s33)
+    real(dp), intent(in) :: s6(6)
+    real(dp), intent(out) :: s33(3, 3)
+    real(dp) :: mean
+    mean = (s6(1) + s6(2) + s6(3)) / 3.0_dp
+    s33(1, 1) = s6(1) - mean
+    s33(2, 2) = s6(2) - mean
+    s33(3, 3) = s6(3) - mean
+    s33(1, 2) = s6(4)
+    s33(2, 1) = s6(4)
+    s33(1, 3) = s6(5)
+    s33(3, 1) = s6(5)
+    s33(2, 3) = s6(6)
+    s33(3, 2) = s6(6)
+  end subroutine deviator33
 
   !> Summation density rho_i = sum_j m_j W_ij (j = i included). Used to start a
   !> run from a density field consistent with the kernel where the deck's field
@@ -240,6 +325,21 @@ contains
     end do
     !$omp end parallel do
   end subroutine summation_density
+
+  !> Gravity on the last axis and, in the settle phase, velocity damping, on
+  !> the real particles (dummies are not integrated).
+  subroutine body_forces(dim, n, wall, g, damping, v, dv)
+    integer, intent(in) :: dim, n
+    integer(ip), intent(in) :: wall(n)
+    real(dp), intent(in) :: g, damping, v(dim, n)
+    real(dp), intent(inout) :: dv(dim, n)
+    integer :: i
+    do i = 1, n
+      if (wall(i) /= 0) cycle
+      dv(dim, i) = dv(dim, i) - g
+      dv(:, i) = dv(:, i) - damping * v(:, i)
+    end do
+  end subroutine body_forces
 
   !> Eq. 4: dh_i/dt = -(1/dim) (h_i / rho_i) drho_i/dt.
   subroutine smoothing_length_rate(dim, n, h, rho, drho, dh)

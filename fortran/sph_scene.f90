@@ -7,6 +7,7 @@ module sph_scene
   use sph_kinds, only: dp, ip, i8
   use sph_deck, only: deck_t, region_spec
   use sph_particles, only: particle_set, particles_allocate
+  use sph_soil, only: geostatic_stress
   implicit none
   private
   public :: scene_count, scene_fill, region_counts
@@ -46,6 +47,7 @@ contains
     dim = deck%dim
     n = int(scene_count(deck))
     call particles_allocate(ps, dim, n)
+    ps%has_stress = deck%has_soil
     rng = int(abs(deck%seed), i8) * 7919_i8 + 12345_i8
     rng = modulo(rng, 2147483646_i8) + 1_i8
     k = 0
@@ -77,6 +79,9 @@ contains
               ps%mass(k) = mass
               ps%mat(k) = reg%material
               ps%id(k) = k
+              if (reg%wall /= 0) ps%wall(k) = int(r, ip)
+              if (reg%geostatic) ps%sigma(:, k) = geostatic_stress(reg%rho, deck%gravity, &
+                                                    deck%materials(reg%material)%k0, reg%surface, pos(dim))
             end do
           end do
         end do

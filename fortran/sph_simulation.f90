@@ -4,17 +4,19 @@ module sph_simulation
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   use omp_lib, only: omp_get_num_procs, omp_get_wtime
   use sph_kinds, only: dp, ip, i8
-  use sph_deck, only: deck_t, max_message
+  use sph_deck, only: deck_t, max_message, wall_free_slip
   use sph_particles, only: particle_set, particles_permute
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
   use sph_materials, only: materials_eos
-  use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, summation_density, &
-                       density_ratio_log, kgc_matrices
+  use sph_rates, only: continuity_rate, momentum_energy_rate, smoothing_length_rate, summation_density, &
+                       density_ratio_log, kgc_matrices, body_forces
+  use sph_soil, only: soil_stress_rate, soil_admissible
+  use sph_walls, only: walls_update, walls_crossing
   use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
   use sph_scene, only: scene_fill, scene_count
   use sph_burn, only: burn_lighting_times, burn_update
   use sph_diagnostics, only: energy_sums, phase_timers, timer_start, timer_stop, phase_names, nphase, &
-                             ph_neighbours, ph_eos, ph_continuity, ph_momentum, ph_integrate, ph_output
+                             ph_neighbours, ph_eos, ph_continuity, ph_stress, ph_momentum, ph_integrate, ph_output
   use sph_io, only: io_file, io_create, io_write_frame, io_add_diagnostics, io_close, io_set_real, ndiag
   use sph_strings, only: itoa, rtoa
   implicit none
@@ -40,7 +42,15 @@ module sph_simulation
     real(dp) :: chemical = 0.0_dp, wall_work = 0.0_dp
     real(dp) :: total0 = 0.0_dp, energy_error = 0.0_dp, max_abs_energy_error = 0.0_dp
     real(dp) :: momentum(3) = 0.0_dp, pmax = 0.0_dp
+    real(dp) :: damping_work = 0.0_dp
+    ! walls, from the deck's regions: free slip and normal of each (unused for real regions)
+    integer :: nreg = 1
+    logical, allocatable :: free_slip(:)
+    real(dp), allocatable :: wall_normal(:, :)
     ! counters
+    integer :: n_crossed = 0               !< real particles ever found inside a wall
+    integer :: n_mapped = 0                !< soil stresses the return mapping changed this step
+    integer :: n_floored = 0               !< hypoplastic stresses floored this step
     integer :: n_pressure_floor = 0        !< particles at the pressure floor this step
     integer :: n_sound_floor = 0           !< particles whose c^2 came out negative this step
     integer :: n_lit = 0                   !< explosive particles lit so far
@@ -75,6 +85,16 @@ contains
       return
     end if
     call scene_fill(deck, sim%ps)
+    sim%nreg = max(deck%nregion, 1)
+    allocate (sim%free_slip(sim%nreg), sim%wall_normal(deck%dim, sim%nreg))
+    sim%free_slip = .false.
+    sim%wall_normal = 0.0_dp
+    do a = 1, deck%nregion
+      sim%free_slip(a) = deck%regions(a)%wall == wall_free_slip
+      sim%wall_normal(:, a) = deck%regions(a)%wall_normal(1:deck%dim)
+    end do
+    if (sim%ps%has_stress) call soil_admissible(sim%ps%n, sim%ps%mat, sim%ps%wall, deck%nmat, deck%materials, &
+                                                sim%ps%sigma, sim%n_mapped, sim%n_floored, sim%nthreads)
     if (deck%has_detonation) then
       call burn_lighting_times(deck%dim, sim%ps%n, sim%ps%x, sim%ps%mat, deck%nmat, deck%materials, deck%det_plane, &
                                deck%det_npoints, deck%det_points(:, 1:deck%det_npoints), deck%det_normal, &
@@ -85,10 +105,10 @@ contains
     do a = 1, deck%dim
       if (deck%periodic(a)) sim%lper(a) = deck%domain_hi(a) - deck%domain_lo(a)
     end do
-    sim%t = 0.0_dp
+    sim%t = -deck%settle_time
     sim%step = 0
     sim%dt_prev = 0.0_dp
-    sim%next_frame = 0.0_dp
+    sim%next_frame = sim%t
     sim%done = .false.
     sim%wall_start = omp_get_wtime()
     if (sim%write_output) then
@@ -133,6 +153,9 @@ contains
     associate (ps => sim%ps, d => sim%deck, nt => sim%nthreads)
       call timer_start(sim%timers)
 
+      ! walls: dummies take their wall's velocity; removed walls leave the computation
+      if (d%has_walls) call walls_update(d, sim%t, ps%dim, ps%n, ps%wall, ps%v)
+
       ! search neighbours (particles reordered by cell)
       call find_neighbours(sim, status, message)
       if (status /= 0) return
@@ -141,11 +164,15 @@ contains
       end if
       call timer_stop(sim%timers, ph_neighbours)
 
-      ! predict v, rho, e, h to time n
+      ! predict v, rho, e, h (and the soil stress, kept admissible) to time n
       call leapfrog_predict(ps%dim * ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, nt)
       call leapfrog_predict(ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, nt)
       call leapfrog_predict(ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, nt)
       call leapfrog_predict(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, nt)
+      if (ps%has_stress) then
+        call leapfrog_predict(6 * ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, nt)
+        call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt)
+      end if
       call timer_stop(sim%timers, ph_integrate)
 
       ! detonation: light the explosive the front has reached (adds E0)
@@ -155,8 +182,8 @@ contains
                          sim%n_lit)
       end if
 
-      ! equation of state
-      call materials_eos(d%nmat, d%materials, ps%n, ps%mat, ps%rho, ps%e, ps%burn, ps%p, ps%c, &
+      ! equation of state (soil: p = -tr sigma/3 and its wave speed)
+      call materials_eos(d%nmat, d%materials, ps%n, ps%mat, ps%rho, ps%e, ps%burn, ps%sigma, ps%p, ps%c, &
                          sim%n_pressure_floor, sim%n_sound_floor, nt)
       call timer_stop(sim%timers, ph_eos)
 
@@ -169,14 +196,26 @@ contains
       if (modified) call density_ratio_log(ps%n, ps%rho, ps%mat, sim%nl%start, sim%nl%list, &
                                            d%continuity == 'auto', d%ratio_threshold, ps%log_k, nt)
       call continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%log_k, modified, sim%lper, &
-                           sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%drho, nt)
+                           sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%wall, sim%nreg, sim%free_slip, &
+                           sim%wall_normal, ps%drho, nt)
       call smoothing_length_rate(ps%dim, ps%n, ps%h, ps%rho, ps%drho, ps%dh)
       call timer_stop(sim%timers, ph_continuity)
 
-      ! momentum and energy with artificial viscosity, eq. 8b, 8c, 14
-      call gas_momentum_energy_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%p, ps%c, ps%h, sim%lper, &
-                                    d%alpha, d%beta, d%eps_phi, sim%nl%start, sim%nl%list, d%kgc, ps%lmat, &
-                                    ps%dv, ps%de, ps%phimax, nt)
+      ! soil: strain rate and spin (eq. 31-32), constitutive stress rate with Jaumann terms
+      if (ps%has_stress) then
+        call soil_stress_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
+                              d%materials, sim%nreg, sim%free_slip, sim%wall_normal, sim%lper, sim%nl%start, &
+                              sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, nt)
+        call timer_stop(sim%timers, ph_stress)
+      end if
+
+      ! momentum and energy with artificial viscosity, eq. 8b, 8c, 14; gravity
+      call momentum_energy_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%p, ps%c, ps%h, sim%lper, &
+                                d%alpha, d%beta, d%eps_phi, sim%nl%start, sim%nl%list, d%kgc, ps%lmat, &
+                                ps%has_stress, ps%sigma, ps%wall, sim%nreg, sim%free_slip, sim%wall_normal, &
+                                ps%dv, ps%de, ps%phimax, ps%wall_power, nt)
+      if (d%gravity /= 0.0_dp .or. sim%t < 0.0_dp) call body_forces(ps%dim, ps%n, ps%wall, d%gravity, &
+                                                                 settle_damping(sim), ps%v, ps%dv)
       call timer_stop(sim%timers, ph_momentum)
 
       ! diagnostics and output at time n
@@ -208,17 +247,24 @@ contains
         sim%dt = sim%dt_cfl
       end if
       call land_on_events(sim)
+      call book_external_work(sim)
 
-      ! leapfrog update to n+1/2 (v, rho, e, h) and n+1 (x)
+      ! leapfrog update to n+1/2 (v, rho, e, h, sigma) and n+1 (x)
       call leapfrog_correct(ps%dim * ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, sim%dt, nt)
       call leapfrog_correct(ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, sim%dt, nt)
       call leapfrog_correct(ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, sim%dt, nt)
       call leapfrog_correct(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, sim%dt, nt)
+      if (ps%has_stress) then
+        call leapfrog_correct(6 * ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, sim%dt, nt)
+        call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt)
+      end if
       if (d%h_max > 0.0_dp) then
         sim%n_h_capped = sim%n_h_capped + count(ps%h > d%h_max)
         ps%h = min(ps%h, d%h_max)
       end if
       call leapfrog_drift(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, nt)
+      if (d%has_walls) call walls_crossing(d, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%wall, ps%crossed, &
+                                           sim%n_crossed)
       call timer_stop(sim%timers, ph_integrate)
 
       sim%t = sim%t + sim%dt
@@ -227,6 +273,38 @@ contains
       sim%particle_steps = sim%particle_steps + ps%n
     end associate
   end subroutine single_step
+
+  !> The damping rate of the settle phase (t < 0), 0 after it.
+  pure real(dp) function settle_damping(sim)
+    type(simulation), intent(in) :: sim
+    settle_damping = 0.0_dp
+    if (sim%t < 0.0_dp) settle_damping = sim%deck%settle_damping
+  end function settle_damping
+
+  !> Work of the walls and of the settle damping over the coming step, from
+  !> their power at time n, summed serially so it does not depend on threads.
+  subroutine book_external_work(sim)
+    type(simulation), intent(inout) :: sim
+    integer :: i
+    real(dp) :: power, rate
+    associate (ps => sim%ps)
+      if (sim%deck%has_walls) then
+        power = 0.0_dp
+        do i = 1, ps%n
+          if (ps%wall(i) == 0) power = power + ps%wall_power(i)
+        end do
+        sim%wall_work = sim%wall_work + sim%dt * power
+      end if
+      rate = settle_damping(sim)
+      if (rate > 0.0_dp) then
+        power = 0.0_dp
+        do i = 1, ps%n
+          if (ps%wall(i) == 0) power = power - rate * ps%mass(i) * sum(ps%v(:, i)**2)
+        end do
+        sim%damping_work = sim%damping_work + sim%dt * power
+      end if
+    end associate
+  end subroutine book_external_work
 
   !> Sort by cell and build the list for the h that the predictor will give.
   subroutine find_neighbours(sim, status, message)
@@ -237,8 +315,13 @@ contains
     associate (ps => sim%ps)
       ! the cell size must cover the predicted h, which may have grown
       grow = max(1.0_dp, maxval(1.0_dp + 0.5_dp * sim%dt_prev * ps%dh / ps%h)) * (1.0_dp + 1.0e-9_dp)
-      call neighbours_sort(sim%nl, ps%dim, ps%n, ps%x, ps%h, sim%deck%periodic, sim%deck%domain_lo, &
-                           sim%deck%domain_hi, grow, sim%nthreads, status)
+      if (sim%deck%has_walls) then
+        call neighbours_sort(sim%nl, ps%dim, ps%n, ps%x, ps%h, sim%deck%periodic, sim%deck%domain_lo, &
+                             sim%deck%domain_hi, grow, sim%nthreads, status, park=ps%wall < 0)
+      else
+        call neighbours_sort(sim%nl, ps%dim, ps%n, ps%x, ps%h, sim%deck%periodic, sim%deck%domain_lo, &
+                             sim%deck%domain_hi, grow, sim%nthreads, status)
+      end if
       if (status == 1) then
         message = 'step '//itoa(sim%step)//': the kernel support 2h reached half the periodic box; '// &
                   'expected a box longer than 4 h_max on every periodic axis (&run domain_lo/domain_hi)'
@@ -289,9 +372,9 @@ contains
     real(dp) :: row(ndiag), total, scale
     logical :: at_end, frame_due
     associate (ps => sim%ps)
-      call energy_sums(ps%dim, ps%n, ps%mass, ps%v, ps%e, ps%x, ps%p, 0.0_dp, sim%kinetic, sim%internal, &
-                       sim%potential, sim%momentum, sim%pmax)
-      total = sim%kinetic + sim%internal + sim%potential - sim%chemical - sim%wall_work
+      call energy_sums(ps%dim, ps%n, ps%mass, ps%v, ps%e, ps%x, ps%p, ps%wall, sim%deck%gravity, sim%kinetic, &
+                       sim%internal, sim%potential, sim%momentum, sim%pmax)
+      total = sim%kinetic + sim%internal + sim%potential - sim%chemical - sim%wall_work - sim%damping_work
       if (sim%step == 0) sim%total0 = total
       scale = max(abs(sim%total0), sim%kinetic + sim%internal, tiny(1.0_dp))
       sim%energy_error = (total - sim%total0) / scale
@@ -303,7 +386,8 @@ contains
         row = [real(sim%step, dp), sim%t, sim%dt_prev, sim%kinetic, sim%internal, sim%potential, sim%chemical, &
                sim%wall_work, total, sim%energy_error, sim%pmax, sim%momentum(1), sim%momentum(2), &
                sim%momentum(3), real(sim%n_pressure_floor, dp), real(sim%n_sound_floor, dp), &
-               real(sim%n_lit, dp), real(sim%n_kgc_fallback, dp), omp_get_wtime() - sim%wall_start]
+               real(sim%n_lit, dp), real(sim%n_kgc_fallback, dp), omp_get_wtime() - sim%wall_start, &
+               sim%damping_work, real(sim%n_crossed, dp), real(sim%n_mapped, dp), real(sim%n_floored, dp)]
         if (sim%write_output) call io_add_diagnostics(sim%out, row)
       end if
       if (frame_due) then

@@ -102,7 +102,8 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
         assert re.search(rf"^\s+{key}\s+{re.escape(kind)}\s+{re.escape(unit)}", help_text, flags=re.M), key
     # a deck that sets every key explicitly is valid
     full = """&run dim = 3, t_end = 0.01, dt = 0, cfl = 0.2, threads = 1, seed = 3, max_steps = 5,
-  periodic = F F F, domain_lo = -1 -1 -1, domain_hi = 2 2 2, title = 'all keys' /
+  periodic = F F F, domain_lo = -1 -1 -1, domain_hi = 2 2 2, title = 'all keys', gravity = 9.81,
+  settle_time = 0, settle_damping = 0 /
 &output path = 'all.h5', interval = 0.005, diag_every = 1, progress = 0, xdmf = T /
 &numerics alpha = 1, beta = 2, eps_phi = 0.1, h_max = 1, continuity = 'standard', ratio_threshold = 10,
   kgc = F, kgc_det_min = 0.1, initial_density = 'deck' /
@@ -115,10 +116,16 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
 &region lo = 0.4 0 0, hi = 0.5 0.1 0.1, material = 'hx', spacing = 0.02, e = 0 /
 &detonation shape = 'point', points = 0.45 0.05 0.05, normal = 1 0 0, time = 0, velocity = 0, ramp = 0,
   beta_burn = F /
+&material name = 'soil', model = 'drucker_prager', preset = 'sand', young = 2e7, poisson = 0.25,
+  friction_angle = 30, dilatancy_angle = 1, cohesion = 0, dilatancy = 'paper', c1 = -55.6, c2 = -171.2,
+  c3 = -540.9, c4 = -170.9, p_min = 1, k0 = 0.5 /
+&region lo = 0.6 0 0, hi = 0.7 0.1 0.1, material = 'soil', spacing = 0.02, stress = 'geostatic', surface = 0.1 /
+&region lo = 0.6 0 -0.06, hi = 0.7 0.1 0, material = 'soil', spacing = 0.02, wall = 'free_slip',
+  wall_normal = 0 0 1, wall_velocity = 0 0 0, wall_remove_time = 1 /
 """
     (workdir / "all.nml").write_text(full)
     n = Deck.load(workdir / "all.nml").check()
-    assert n == 375
+    assert n == 575
     groups = re.findall(r"^&(\w+)", full, flags=re.M)
     set_keys = {(g, k) for g, body in re.findall(r"^&(\w+)(.*?)/\s*$", full, flags=re.M | re.S)
                 for k in re.findall(r"(\w+)\s*=", body)}

@@ -213,7 +213,7 @@ contains
   subroutine gas_rates(dim, n, x, v, rho, e, h, m, gamma, alpha, beta, eps_phi, kgc, threads, &
                        drho, dv, de, dh, p, status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
-    use sph_rates, only: continuity_rate, gas_momentum_energy_rate, smoothing_length_rate, kgc_matrices
+    use sph_rates, only: continuity_rate, momentum_energy_rate, smoothing_length_rate, kgc_matrices
     use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed
     integer(c_int), intent(in) :: dim, n, threads, kgc
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), e(n), h(n), m(n)
@@ -222,8 +222,9 @@ contains
     integer(c_int), intent(out) :: status
     type(neighbour_list) :: nl
     real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), es(:), hs(:), ms(:), ps(:), cs(:)
-    real(c_double), allocatable :: drs(:), dvs(:, :), des(:), dhs(:), phim(:), lmat(:, :, :)
-    real(c_double) :: lper(3)
+    real(c_double), allocatable :: drs(:), dvs(:, :), des(:), dhs(:), phim(:), lmat(:, :, :), power(:)
+    real(c_double) :: lper(3), no_normal(dim, 1), no_sigma(6, 1)
+    integer(c_int), allocatable :: no_wall(:)
     integer :: i, k, st, nfall
     !f2py threadsafe
     call neighbours_sort(nl, int(dim), int(n), x, h, [.false., .false., .false.], [0d0, 0d0, 0d0], &
@@ -249,11 +250,16 @@ contains
     if (kgc /= 0) call kgc_matrices(int(dim), int(n), xs, ms, rs, hs, lper, nl%start, nl%list, 0.1d0, lmat, &
                                     nfall, int(threads))
     des = 0    ! no density ratios here: the standard form; des is overwritten by the momentum pass
+    allocate (no_wall(n), power(n))
+    no_wall = 0
+    no_normal = 0
+    no_sigma = 0
     call continuity_rate(int(dim), int(n), xs, vs, ms, rs, hs, des, .false., lper, nl%start, nl%list, &
-                         kgc /= 0, lmat, drs, int(threads))
+                         kgc /= 0, lmat, no_wall, 1, [.false.], no_normal, drs, int(threads))
     call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
-    call gas_momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
-                                  nl%start, nl%list, kgc /= 0, lmat, dvs, des, phim, int(threads))
+    call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
+                              nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, 1, [.false.], &
+                              no_normal, dvs, des, phim, power, int(threads))
     do i = 1, n
       k = nl%perm(i)
       drho(k) = drs(i)
@@ -276,8 +282,8 @@ contains
     integer(c_int), intent(out) :: status
     type(neighbour_list) :: nl
     real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), hs(:), ms(:), drs(:), lks(:), lmat(:, :, :)
-    integer(c_int), allocatable :: mats(:)
-    real(c_double) :: lper(3)
+    integer(c_int), allocatable :: mats(:), no_wall(:)
+    real(c_double) :: lper(3), no_normal(dim, 1)
     integer :: i, k, st
     !f2py threadsafe
     call neighbours_sort(nl, int(dim), int(n), x, h, [.false., .false., .false.], [0d0, 0d0, 0d0], &
@@ -300,8 +306,11 @@ contains
     allocate (lmat(dim, dim, 1))
     if (mode /= 0) call density_ratio_log(int(n), rs, mats, nl%start, nl%list, mode == 2, ratio_threshold, lks, &
                                           int(threads))
+    allocate (no_wall(n))
+    no_wall = 0
+    no_normal = 0
     call continuity_rate(int(dim), int(n), xs, vs, ms, rs, hs, lks, mode /= 0, lper, nl%start, nl%list, .false., &
-                         lmat, drs, int(threads))
+                         lmat, no_wall, 1, [.false.], no_normal, drs, int(threads))
     do i = 1, n
       drho(nl%perm(i)) = drs(i)
       log_k(nl%perm(i)) = lks(i)

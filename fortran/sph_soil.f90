@@ -1,0 +1,151 @@
+!> Soil over the particle set: the stress rate from the SPH velocity gradient
+!> (eq. 31-32) through each particle's constitutive model, the admissibility
+!> step after each stress update (return mapping, hypoplastic floor) and the
+!> geostatic initial stress.
+!>
+!> Stress is a 3D tensor in every dim (Voigt xx yy zz xy xz yz): in 2D the plane
+!> is (x, z) and plane strain keeps sigma_yy; in 1D the axis is z.
+module sph_soil
+  use sph_kinds, only: dp, ip, i8
+  use sph_kernel, only: kernel_dwdr
+  use sph_neighbours, only: min_image
+  use sph_materials, only: material_t, model_drucker_prager, model_hypoplastic
+  use sph_drucker_prager, only: dp_stress_rate, dp_return_map
+  use sph_hypoplastic, only: hypo_stress_rate, hypo_floor
+  implicit none
+  private
+  public :: soil_stress_rate, soil_admissible, geostatic_stress, axes_of_dim, pair_velocity
+
+contains
+
+  !> The 3D axes that the dim coordinates stand for.
+  pure function axes_of_dim(dim) result(ax)
+    integer, intent(in) :: dim
+    integer :: ax(dim)
+    select case (dim)
+    case (1)
+      ax = [3]
+    case (2)
+      ax = [1, 3]
+    case default
+      ax = [1, 2, 3]
+    end select
+  end function axes_of_dim
+
+  !> v_i - v_j as the pair sees it: a free-slip dummy j keeps only the normal
+  !> part of the relative velocity (the wall exerts no tangential friction).
+  pure function pair_velocity(dim, vi, vj, free_slip, normal) result(vij)
+    integer, intent(in) :: dim
+    real(dp), intent(in) :: vi(dim), vj(dim), normal(dim)
+    logical, intent(in) :: free_slip
+    real(dp) :: vij(dim)
+    vij = vi - vj
+    if (free_slip) vij = sum(vij * normal) * normal
+  end function pair_velocity
+
+  !> dsigma_i/dt of every real soil particle (0 elsewhere): the velocity
+  !> gradient (grad v)_ab = sum_j V_j (v_j - v_i)_a (grad_i W_ij)_b, with the
+  !> corrected gradient under kgc, then the particle's model with its Jaumann
+  !> terms. A dummy j (wall(j) > 0) moves with its wall and, in the pair, takes
+  !> rho_j = rho_i (PHYSICS.md, walls).
+  subroutine soil_stress_rate(dim, n, x, v, mass, rho, h, mat, wall, nmat, mats, nreg, free_slip, normal, lper, &
+                              start, list, kgc, lmat, sigma, dsigma, nthreads)
+    integer, intent(in) :: dim, n, nmat, nreg, nthreads
+    real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), h(n), lper(3)
+    integer(ip), intent(in) :: mat(n), wall(n)
+    type(material_t), intent(in) :: mats(nmat)
+    logical, intent(in) :: free_slip(nreg), kgc
+    real(dp), intent(in) :: normal(dim, nreg)
+    integer(i8), intent(in) :: start(n + 1)
+    integer(ip), intent(in) :: list(*)
+    real(dp), intent(in) :: lmat(dim, dim, *), sigma(6, n)
+    real(dp), intent(out) :: dsigma(6, n)
+    integer :: i, j, a, b, ax(dim), model
+    integer(i8) :: k
+    real(dp) :: d(dim), gradw(dim), vji(dim), r, hij, vol, lg(3, 3)
+    logical :: slip
+    ax = axes_of_dim(dim)
+    !$omp parallel do num_threads(nthreads) schedule(static) &
+    !$omp private(j, a, b, model, k, d, gradw, vji, r, hij, vol, lg, slip)
+    do i = 1, n
+      dsigma(:, i) = 0.0_dp
+      if (wall(i) /= 0) cycle
+      model = mats(mat(i))%model
+      if (model /= model_drucker_prager .and. model /= model_hypoplastic) cycle
+      lg = 0.0_dp
+      do k = start(i), start(i + 1) - 1
+        j = list(k)
+        d = x(:, i) - x(:, j)
+        call min_image(dim, lper, d)
+        r = sqrt(sum(d * d))
+        hij = 0.5_dp * (h(i) + h(j))
+        if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
+        gradw = kernel_dwdr(dim, r, hij) / r * d
+        if (kgc) gradw = matmul(lmat(:, :, i), gradw)
+        if (wall(j) > 0) then
+          slip = free_slip(wall(j))
+          vol = mass(j) / rho(i)
+          vji = -pair_velocity(dim, v(:, i), v(:, j), slip, normal(:, wall(j)))
+        else
+          vol = mass(j) / rho(j)
+          vji = v(:, j) - v(:, i)
+        end if
+        do b = 1, dim
+          do a = 1, dim
+            lg(ax(a), ax(b)) = lg(ax(a), ax(b)) + vol * vji(a) * gradw(b)
+          end do
+        end do
+      end do
+      associate (m => mats(mat(i)))
+        if (model == model_drucker_prager) then
+          call dp_stress_rate(sigma(:, i), lg, m%bulk, m%shear, m%alpha_phi, m%k_c, m%a_psi, dsigma(:, i))
+        else
+          call hypo_stress_rate(sigma(:, i), lg, m%hypo(1), m%hypo(2), m%hypo(3), m%hypo(4), dsigma(:, i))
+        end if
+      end associate
+    end do
+    !$omp end parallel do
+  end subroutine soil_stress_rate
+
+  !> After a stress update: Drucker-Prager return mapping (eq. 33-34) and the
+  !> hypoplastic isotropic floor. Counts the particles each one touched.
+  subroutine soil_admissible(n, mat, wall, nmat, mats, sigma, n_mapped, n_floored, nthreads)
+    integer, intent(in) :: n, nmat, nthreads
+    integer(ip), intent(in) :: mat(n), wall(n)
+    type(material_t), intent(in) :: mats(nmat)
+    real(dp), intent(inout) :: sigma(6, n)
+    integer, intent(out) :: n_mapped, n_floored
+    integer :: i, mapped
+    logical :: floored
+    n_mapped = 0
+    n_floored = 0
+    !$omp parallel do num_threads(nthreads) schedule(static) private(mapped, floored) &
+    !$omp reduction(+:n_mapped, n_floored)
+    do i = 1, n
+      if (wall(i) /= 0) cycle
+      associate (m => mats(mat(i)))
+        select case (m%model)
+        case (model_drucker_prager)
+          call dp_return_map(sigma(:, i), m%alpha_phi, m%k_c, mapped)
+          if (mapped /= 0) n_mapped = n_mapped + 1
+        case (model_hypoplastic)
+          call hypo_floor(sigma(:, i), m%p_min, floored)
+          if (floored) n_floored = n_floored + 1
+        end select
+      end associate
+    end do
+    !$omp end parallel do
+  end subroutine soil_admissible
+
+  !> Geostatic stress at height z under a free surface at z_surface:
+  !> sigma_zz = -rho g (z_surface - z), sigma_xx = sigma_yy = K0 sigma_zz, no shear.
+  pure function geostatic_stress(rho, g, k0, z_surface, z) result(s)
+    real(dp), intent(in) :: rho, g, k0, z_surface, z
+    real(dp) :: s(6)
+    s = 0.0_dp
+    s(3) = -rho * g * max(z_surface - z, 0.0_dp)
+    s(1) = k0 * s(3)
+    s(2) = k0 * s(3)
+  end function geostatic_stress
+
+end module sph_soil

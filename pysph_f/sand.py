@@ -1,0 +1,149 @@
+"""The sand-collapse case (the paper's Sec. 4.2) and its measures.
+
+A plane-strain column of dry sand (Table 2), 0.4 m wide and 0.1 m high, centred
+on x = 0 on a no-slip floor 1.0 m long, held between two vertical plates. The
+deck starts it from the geostatic stress, lets it settle between the plates
+(t < 0, damped), removes both plates at t = 0 and runs the collapse to rest.
+The case script and the tests measure it with the functions below, so a test
+asserts exactly what the case reports.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .deck import Deck
+from .results import Results
+
+G = 9.81
+RHO_SAND = 2100.0
+COLUMN_WIDTH = 0.4
+COLUMN_HEIGHT = 0.1
+FLOOR_HALF_LENGTH = 0.5      # 0.3 m of floor beyond each side of the column
+WALL_LAYERS = 3
+MODELS = ("drucker_prager", "hypoplastic")
+K0_JAKY = 1.0 - np.sin(np.radians(30.0))
+
+
+def sand_collapse_deck(model: str, dx: float, output: str = "sand_collapse.h5", t_end: float = 0.4,
+                       settle_time: float = 0.05, settle_damping: float = 100.0, frames: int = 8,
+                       threads: int = 0, width: float = COLUMN_WIDTH, height: float = COLUMN_HEIGHT,
+                       remove_plates: bool = True, alpha: float = 1.0, beta: float = 0.0) -> Deck:
+    """The collapse deck for one soil model at spacing dx (m).
+
+    Frames fall on t = -settle_time, on t = 0 (the settled, confined column) and
+    every t_end/frames after. ``remove_plates=False`` keeps the plates (the
+    confined column only)."""
+    if model not in MODELS:
+        raise ValueError(f"model = {model!r}: expected one of {MODELS}")
+    if not dx > 0 or width / dx < 4 or height / dx < 4:
+        raise ValueError(f"dx = {dx}: expected a spacing > 0 with at least 4 particles across the column")
+    wall = WALL_LAYERS * dx
+    half = width / 2
+    floor = max(FLOOR_HALF_LENGTH, half + 0.3)
+    plate_top = height + 4 * dx
+    interval = t_end / frames
+    groups = {
+        "run": {"dim": 2, "t_end": t_end, "gravity": G, "settle_time": settle_time,
+                "settle_damping": settle_damping, "threads": threads,
+                "title": f"sand collapse, {model}, dx = {dx * 1e3:g} mm"},
+        "output": {"path": output, "interval": min(interval, settle_time) if settle_time > 0 else interval,
+                   "progress": 0.0},
+        "numerics": {"alpha": alpha, "beta": beta},
+        "material": {"name": "sand", "model": model, "preset": "sand"},
+    }
+    if settle_time > 0:
+        # frames must land on t = 0: an interval that divides the settle phase
+        n_settle = max(1, int(np.ceil(settle_time / interval)))
+        groups["output"]["interval"] = settle_time / n_settle
+    deck = Deck.from_dict(groups)
+    deck.add("region", lo=[-half, 0.0], hi=[half, height], material="sand", spacing=dx, stress="geostatic")
+    deck.add("region", lo=[-floor - wall, -wall], hi=[floor + wall, 0.0], material="sand", spacing=dx,
+             wall="no_slip")
+    plate = {"wall": "no_slip"}
+    if remove_plates:
+        plate["wall_remove_time"] = 0.0
+    deck.add("region", lo=[-half - wall, 0.0], hi=[-half, plate_top], material="sand", spacing=dx, **plate)
+    deck.add("region", lo=[half, 0.0], hi=[half + wall, plate_top], material="sand", spacing=dx, **plate)
+    return deck
+
+
+def _sand(fr: dict) -> np.ndarray:
+    wall = fr.get("wall")
+    return np.ones(len(fr["m"]), bool) if wall is None else wall == 0
+
+
+def settled_stress(res: Results, t: float = 0.0, skip_rows: int = 2) -> dict[str, float]:
+    """The confined column at time t (default: the end of the settle phase).
+
+    Depths are measured from the column's top surface (top particle row + dx/2).
+    For each particle row below the top ``skip_rows`` the row means of sigma_zz
+    and sigma_xx/sigma_zz are compared with rho0 g depth and K0; returns the
+    largest relative errors over those rows, and the 95th percentile of the
+    particle-wise sigma_zz error."""
+    k = int(np.argmin(np.abs(res.times - t)))
+    fr = res.frame(k)
+    sand = _sand(fr)
+    x, z = fr["x"][sand, 0], fr["x"][sand, 1]
+    s = fr["sigma"][sand]
+    dx = float(np.sqrt(np.median(fr["m"][sand] / fr["rho"][sand])))
+    top = z.max() + dx / 2
+    rows = np.round((top - z) / dx - 0.5).astype(int)
+    k0 = float(res.attrs.get("k0", K0_JAKY))
+    err_zz, err_k0 = [], []
+    for r in range(skip_rows, rows.max() + 1):
+        sel = rows == r
+        if not sel.any():
+            continue
+        depth = top - z[sel].mean()
+        szz = s[sel, 2].mean()
+        sxx = s[sel, 0].mean()
+        err_zz.append(abs(-szz - RHO_SAND * G * depth) / (RHO_SAND * G * depth))
+        err_k0.append(abs(sxx / szz - k0) / k0)
+    deep = rows >= skip_rows
+    depth_p = top - z[deep]
+    pointwise = np.abs(-s[deep, 2] - RHO_SAND * G * depth_p) / (RHO_SAND * G * depth_p)
+    return {"t": float(fr["t"]), "sigma_zz_row_error": float(max(err_zz)), "k0_row_error": float(max(err_k0)),
+            "sigma_zz_p95_error": float(np.percentile(pointwise, 95)), "rows": int(rows.max() + 1),
+            "dx": dx, "x_span": float(x.max() - x.min())}
+
+
+@dataclass
+class Collapse:
+    """Measures of a collapse at one frame (PHYSICS.md, validation case 2)."""
+    t: float
+    runout_left: float      #: initial left edge to the left toe, m
+    runout_right: float     #: initial right edge to the right toe, m
+    central_height: float   #: top of the sand above the floor at x = 0, m
+    surface_x: np.ndarray   #: bin centres of the surface profile, m
+    surface_z: np.ndarray   #: top of the sand in each bin (nan where empty), m
+
+
+def collapse_measures(res: Results, frame: int = -1, half_width: float = COLUMN_WIDTH / 2) -> Collapse:
+    """Run-out per side: from the initial edge (x = -+half_width) to the toe, the
+    farthest sand particle within 2 dx of the floor. Central height: the highest
+    sand particle with |x| < dx, plus dx/2 (the top of its row). Surface profile:
+    the same top, in bins of width dx."""
+    fr = res.frame(frame)
+    sand = _sand(fr)
+    x, z = fr["x"][sand, 0], fr["x"][sand, 1]
+    dx = float(np.sqrt(np.median(fr["m"][sand] / fr["rho"][sand])))
+    low = z < 2 * dx
+    right = float(x[low].max() - half_width) if low.any() else 0.0
+    left = float(-half_width - x[low].min()) if low.any() else 0.0
+    centre = np.abs(x) < dx
+    height = float(z[centre].max() + dx / 2) if centre.any() else 0.0
+    edges = np.arange(x.min() - dx / 2, x.max() + dx, dx)
+    idx = np.digitize(x, edges) - 1
+    top = np.full(len(edges) - 1, np.nan)
+    np.fmax.at(top, idx, z + dx / 2)
+    return Collapse(float(fr["t"]), left, right, height, 0.5 * (edges[1:] + edges[:-1]), top)
+
+
+def kinetic_energy_ratio(res: Results) -> float:
+    """Kinetic energy at the end over its peak after the plates were removed (t >= 0)."""
+    d = res.diagnostics
+    after = d["t"] >= 0
+    ke = d["kinetic"][after]
+    return float(ke[-1] / ke.max()) if ke.max() > 0 else 0.0

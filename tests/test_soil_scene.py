@@ -1,0 +1,89 @@
+"""Soil in the solver: stress-carrying particles, dummy walls, gravity and the
+geostatic start, tested on small scenes that a broken piece would fail."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pysph_f
+from pysph_f.results import Results
+from pysph_f.sand import (G, RHO_SAND, collapse_measures, kinetic_energy_ratio, sand_collapse_deck,
+                          settled_stress)
+
+MODELS = ("drucker_prager", "hypoplastic")
+
+
+def _box_deck(model: str, dx: float = 0.01, width: float = 0.1, height: float = 0.1, t_end: float = 0.1,
+              free_slip: bool = False, output: str = "box.h5", extra: int = 2) -> pysph_f.Deck:
+    """Sand at rest in a closed box (floor and two side walls) under gravity."""
+    w = 3 * dx
+    deck = pysph_f.Deck.from_dict({
+        "run": {"dim": 2, "t_end": t_end, "gravity": G, "threads": 1},
+        "output": {"path": output, "interval": t_end / 4, "progress": 0.0},
+        "numerics": {"alpha": 1.0, "beta": 0.0},
+        "material": {"name": "sand", "model": model, "preset": "sand"},
+    })
+    deck.add("region", lo=[0.0, 0.0], hi=[width, height], material="sand", spacing=dx, stress="geostatic")
+    kind = "free_slip" if free_slip else "no_slip"
+    deck.add("region", lo=[-w, -w], hi=[width + w, 0.0], material="sand", spacing=dx, wall=kind,
+             wall_normal=[0.0, 1.0])
+    deck.add("region", lo=[-w, 0.0], hi=[0.0, height + extra * dx], material="sand", spacing=dx, wall=kind,
+             wall_normal=[1.0, 0.0])
+    deck.add("region", lo=[width, 0.0], hi=[width + w, height + extra * dx], material="sand", spacing=dx, wall=kind,
+             wall_normal=[-1.0, 0.0])
+    return deck
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_sand_at_rest_in_a_box_stays_at_rest(model, workdir):
+    """Geostatic sand in a box: it must not move (free fall would reach 1 m/s
+    and 5 cm in 0.1 s), keep its stress, and never enter a wall."""
+    res = pysph_f.run(_box_deck(model), progress=False)
+    fr = res.frame(-1)
+    sand = fr["wall"] == 0
+    vmax = np.abs(fr["v"][sand]).max()
+    assert vmax < 0.01 * G * 0.1, vmax
+    moved = np.abs(fr["x"][sand] - res.frame(0)["x"][sand]).max()
+    assert moved < 0.1 * 0.01, moved
+    d = res.diagnostics
+    assert d["wall_crossed"].max() == 0
+    # the stress at the bottom row still carries the column's weight
+    z = fr["x"][sand, 1]
+    bottom = z < z.min() + 1e-9
+    szz = fr["sigma"][sand][bottom, 2].mean()
+    depth = 0.1 - z[bottom].mean()
+    assert -szz == pytest.approx(RHO_SAND * G * depth, rel=0.05)
+    assert np.isfinite(fr["sigma"]).all()
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_settled_confined_column_is_geostatic(model, workdir):
+    """Issue 4 acceptance, coarse: sigma_zz within 5% of rho g depth and
+    sigma_xx/sigma_zz within 10% of K0 (row means below the top two rows)."""
+    deck = sand_collapse_deck(model, 0.008, t_end=0.004, settle_time=0.02, remove_plates=False, threads=1)
+    res = pysph_f.run(deck, progress=False)
+    st = settled_stress(res, t=0.0)
+    assert st["t"] == pytest.approx(0.0, abs=1e-12)
+    assert st["sigma_zz_row_error"] < 0.05, st
+    assert st["k0_row_error"] < 0.10, st
+    assert res.diagnostics["wall_crossed"].max() == 0
+
+
+def test_momentum_conserved_with_stress(workdir):
+    """Two soil blocks of unequal size collide, no gravity, no walls: stress and
+    viscous forces are pairwise antisymmetric, so momentum is conserved to round-off."""
+    deck = pysph_f.Deck.from_dict({
+        "run": {"dim": 2, "t_end": 2e-3, "threads": 1, "max_steps": 60},
+        "output": {"path": "blocks.h5", "interval": 1e-3, "progress": 0.0},
+        "numerics": {"alpha": 1.0, "beta": 1.0},
+        "material": {"name": "sand", "model": "drucker_prager", "preset": "sand"},
+    })
+    deck.add("region", lo=[0.0, 0.0], hi=[0.1, 0.05], material="sand", spacing=0.01, v=[2.0, 0.0], jitter=0.2)
+    deck.add("region", lo=[0.1, 0.0], hi=[0.15, 0.05], material="sand", spacing=0.01, v=[-2.0, 0.5], jitter=0.2)
+    res = pysph_f.run(deck, progress=False)
+    d = res.diagnostics
+    fr = res.frame(-1)
+    assert np.abs(fr["sigma"]).max() > 1e3          # the collision did load the stress
+    for name in ("momentum_x", "momentum_y"):        # in 2D the second column is the z component
+        p = d[name]
+        assert np.abs(p - p[0]).max() <= 1e-12 * np.abs(d["momentum_x"][0]), name

@@ -78,6 +78,7 @@ module sph_deck
     logical :: kgc = .false.
     real(dp) :: kgc_det_min = 0.1_dp
     character(len=16) :: initial_density = 'deck'
+    character(len=16) :: wall_stress = 'extrapolate'
     ! detonation (programmed burn)
     logical :: has_detonation = .false.
     logical :: det_plane = .false.
@@ -144,6 +145,9 @@ contains
     call k('numerics', 'kgc', 'logical', '-', 'F', 'kernel gradient correction (eq. 21-22) in every rate pass')
     call k('numerics', 'kgc_det_min', 'real', '-', '0.1', 'below this det of the KGC moment the gradient is left '// &
            'uncorrected (counted)')
+    call k('numerics', 'wall_stress', 'string', '-', "'extrapolate'", "stress of a dummy: 'extrapolate' "// &
+           "(Shepard average of the material beside it with its weight gradient) or 'mirror' (the paper's "// &
+           "sigma_j = sigma_i per pair)")
     call k('numerics', 'initial_density', 'string', '-', "'deck'", &
            "'deck': rho as given; 'summation': rho = sum m W at t = 0 (smooths initial jumps; no free surfaces)")
     call k('material', 'name', 'string', '-', 'required', 'unique name that regions refer to')
@@ -595,13 +599,13 @@ contains
     subroutine read_numerics_group(u)
       integer, intent(in) :: u
       real(dp) :: alpha, beta, eps_phi, h_max
-      character(len=16) :: continuity, initial_density
+      character(len=16) :: continuity, initial_density, wall_stress
       real(dp) :: ratio_threshold, kgc_det_min
       logical :: kgc
       integer :: ios
       character(len=256) :: iom
       namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, &
-        initial_density
+        initial_density, wall_stress
       alpha = 1.0_dp
       beta = 2.0_dp
       eps_phi = 0.1_dp
@@ -611,6 +615,7 @@ contains
       kgc = .false.
       kgc_det_min = 0.1_dp
       initial_density = 'deck'
+      wall_stress = 'extrapolate'
       if (count(groups(1:ngroups) == 'numerics') == 1) then
         rewind (u)
         read (u, nml=numerics, iostat=ios, iomsg=iom)
@@ -638,6 +643,11 @@ contains
                   "expected 'deck' or 'summation'")
       end if
       deck%initial_density = lower(initial_density)
+      deck%wall_stress = lower(wall_stress)
+      if (deck%wall_stress /= 'extrapolate' .and. deck%wall_stress /= 'mirror') then
+        call fail("&numerics: wall_stress = '"//trim(wall_stress)//"' is not known; expected 'extrapolate' "// &
+                  "or 'mirror'")
+      end if
       deck%alpha = alpha
       deck%beta = beta
       deck%eps_phi = eps_phi

@@ -181,15 +181,16 @@ contains
   !> has_stress, the deviator S of the soil stress (0 for gas). With kgc the
   !> gradient is the symmetrised corrected (L_i + L_j)/2 grad_i W_ij,
   !> antisymmetric in i, j, so momentum and energy stay exactly conserved.
-  !> A dummy j mirrors i (sigma_j = sigma_i, rho_j = rho_i, c_j = c_i); the
-  !> power of those pairs on i goes to wall_power(i), so the balance can book it.
+  !> A dummy j takes rho_j = rho_i, c_j = c_i and, with mirror, sigma_j = sigma_i
+  !> (the paper's rule), else its own (extrapolated) stress; the power of those
+  !> pairs on i goes to wall_power(i), so the balance can book it.
   subroutine momentum_energy_rate(dim, n, x, v, mass, rho, p, c, h, lper, alpha, beta, eps_phi, start, list, &
-                                  kgc, lmat, has_stress, sigma, wall, nreg, free_slip, normal, &
+                                  kgc, lmat, has_stress, sigma, wall, mirror, nreg, free_slip, normal, &
                                   dv, de, phimax, wall_power, nthreads)
     integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), p(n), c(n), h(n), lper(3)
     real(dp), intent(in) :: alpha, beta, eps_phi
-    logical, intent(in) :: kgc, has_stress
+    logical, intent(in) :: kgc, has_stress, mirror
     real(dp), intent(in) :: lmat(dim, dim, *), sigma(6, *), normal(dim, nreg)
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*), wall(n)
@@ -242,9 +243,14 @@ contains
         dummy = wall(j) > 0
         if (dummy) then
           rho_j = rho(i)
-          p_j = p(i)
           c_j = c(i)
-          if (has_stress) sj = si
+          if (mirror) then
+            p_j = p(i)
+            if (has_stress) sj = si
+          else
+            p_j = p(j)
+            if (has_stress) call deviator33(sigma(:, j), sj)
+          end if
           if (free_slip(wall(j))) vij = sum(vij * normal(:, wall(j))) * normal(:, wall(j))
         else
           rho_j = rho(j)

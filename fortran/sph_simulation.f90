@@ -11,7 +11,7 @@ module sph_simulation
   use sph_rates, only: continuity_rate, momentum_energy_rate, smoothing_length_rate, summation_density, &
                        density_ratio_log, kgc_matrices, body_forces
   use sph_soil, only: soil_stress_rate, soil_admissible
-  use sph_walls, only: walls_update, walls_crossing
+  use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate
   use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
   use sph_scene, only: scene_fill, scene_count
   use sph_burn, only: burn_lighting_times, burn_update
@@ -187,6 +187,13 @@ contains
                          sim%n_pressure_floor, sim%n_sound_floor, nt)
       call timer_stop(sim%timers, ph_eos)
 
+      ! walls: the stress of the dummies, extrapolated from the material beside them
+      if (d%has_walls .and. d%wall_stress == 'extrapolate') then
+        call wall_stress_extrapolate(ps%dim, ps%n, ps%x, ps%h, ps%rho, ps%wall, sim%nreg, sim%free_slip, &
+                                     sim%wall_normal, d%gravity, sim%lper, sim%nl%start, sim%nl%list, &
+                                     ps%has_stress, ps%p, ps%sigma, nt)
+      end if
+
       ! kernel gradient correction (eq. 21-22), where the deck asks for it
       if (d%kgc) call kgc_matrices(ps%dim, ps%n, ps%x, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
                                    sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt)
@@ -212,7 +219,8 @@ contains
       ! momentum and energy with artificial viscosity, eq. 8b, 8c, 14; gravity
       call momentum_energy_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%p, ps%c, ps%h, sim%lper, &
                                 d%alpha, d%beta, d%eps_phi, sim%nl%start, sim%nl%list, d%kgc, ps%lmat, &
-                                ps%has_stress, ps%sigma, ps%wall, sim%nreg, sim%free_slip, sim%wall_normal, &
+                                ps%has_stress, ps%sigma, ps%wall, d%wall_stress == 'mirror', sim%nreg, &
+                                sim%free_slip, sim%wall_normal, &
                                 ps%dv, ps%de, ps%phimax, ps%wall_power, nt)
       if (d%gravity /= 0.0_dp .or. sim%t < 0.0_dp) call body_forces(ps%dim, ps%n, ps%wall, d%gravity, &
                                                                  settle_damping(sim), ps%v, ps%dv)

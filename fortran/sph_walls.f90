@@ -6,11 +6,13 @@
 !> Dummies are not integrated: they move with their wall's velocity, which is
 !> 0 in the settle phase (t < 0) and the deck's wall_velocity from t = 0 on.
 module sph_walls
-  use sph_kinds, only: dp, ip
+  use sph_kinds, only: dp, ip, i8
   use sph_deck, only: deck_t
+  use sph_kernel, only: kernel_w
+  use sph_neighbours, only: min_image
   implicit none
   private
-  public :: walls_update, walls_crossing
+  public :: walls_update, walls_crossing, wall_stress_extrapolate
 
 contains
 
@@ -60,5 +62,80 @@ contains
     end do
     n_crossed = count(crossed /= 0)
   end subroutine walls_crossing
+
+  !> The stress a dummy carries when walls 'extrapolate' (after Adami, Hu &
+  !> Adams 2012, for a stress tensor): the Shepard average over its real
+  !> neighbours f of sigma_f shifted to the dummy's height by the weight,
+  !>   sigma_w = sum_f W_wf [sigma_f + rho_f g (z_w - z_f) I] / sum_f W_wf,
+  !> and p_w likewise, so that the stress keeps its gravity gradient across the
+  !> wall. (The paper's per-pair mirror sigma_j = sigma_i has no gradient there,
+  !> so beside a vertical wall it sees half the weight's stress gradient.) A
+  !> free-slip wall reflects the shear of its normal, S_nt -> -S_nt, so the
+  !> pair sum carries no tangential traction. A dummy without real neighbours
+  !> carries no stress.
+  subroutine wall_stress_extrapolate(dim, n, x, h, rho, wall, nreg, free_slip, normal, g, lper, start, list, &
+                                     has_stress, p, sigma, nthreads)
+    integer, intent(in) :: dim, n, nreg, nthreads
+    real(dp), intent(in) :: x(dim, n), h(n), rho(n), normal(dim, nreg), g, lper(3)
+    integer(ip), intent(in) :: wall(n)
+    logical, intent(in) :: free_slip(nreg), has_stress
+    integer(i8), intent(in) :: start(n + 1)
+    integer(ip), intent(in) :: list(*)
+    real(dp), intent(inout) :: p(n), sigma(6, *)
+    integer :: i, j, ax(dim)
+    integer(i8) :: k
+    real(dp) :: d(dim), w, wsum, psum, ssum(6), shift, nn(3), s33(3, 3), rr(3, 3)
+    select case (dim)
+    case (1)
+      ax = [3]
+    case (2)
+      ax = [1, 3]
+    case default
+      ax = [1, 2, 3]
+    end select
+    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, w, wsum, psum, ssum, shift, nn, s33, rr)
+    do i = 1, n
+      if (wall(i) <= 0) cycle
+      wsum = 0.0_dp
+      psum = 0.0_dp
+      ssum = 0.0_dp
+      do k = start(i), start(i + 1) - 1
+        j = list(k)
+        if (wall(j) /= 0) cycle
+        d = x(:, i) - x(:, j)
+        call min_image(dim, lper, d)
+        w = kernel_w(dim, sqrt(sum(d * d)), 0.5_dp * (h(i) + h(j)))
+        ! tension-positive: the stress is more compressive below, by rho g per metre
+        shift = rho(j) * g * d(dim)
+        wsum = wsum + w
+        psum = psum + w * (p(j) - shift)
+        if (has_stress) then
+          ssum = ssum + w * sigma(:, j)
+          ssum(1:3) = ssum(1:3) + w * shift
+        end if
+      end do
+      if (wsum > 0.0_dp) then
+        p(i) = psum / wsum
+        if (has_stress) sigma(:, i) = ssum / wsum
+      else
+        p(i) = 0.0_dp
+        if (has_stress) sigma(:, i) = 0.0_dp
+      end if
+      if (has_stress .and. free_slip(wall(i))) then
+        ! reflection across the wall plane: R = I - 2 n n^T, sigma -> R sigma R
+        nn = 0.0_dp
+        nn(ax) = normal(:, wall(i))
+        s33 = reshape([sigma(1, i), sigma(4, i), sigma(5, i), sigma(4, i), sigma(2, i), sigma(6, i), &
+                       sigma(5, i), sigma(6, i), sigma(3, i)], [3, 3])
+        rr = -2.0_dp * spread(nn, 2, 3) * spread(nn, 1, 3)
+        rr(1, 1) = rr(1, 1) + 1.0_dp
+        rr(2, 2) = rr(2, 2) + 1.0_dp
+        rr(3, 3) = rr(3, 3) + 1.0_dp
+        s33 = matmul(rr, matmul(s33, rr))
+        sigma(:, i) = [s33(1, 1), s33(2, 2), s33(3, 3), s33(1, 2), s33(1, 3), s33(2, 3)]
+      end if
+    end do
+    !$omp end parallel do
+  end subroutine wall_stress_extrapolate
 
 end module sph_walls

@@ -258,7 +258,7 @@ contains
                          kgc /= 0, lmat, no_wall, 1, [.false.], no_normal, drs, int(threads))
     call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
     call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
-                              nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, 1, [.false.], &
+                              nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, .true., 1, [.false.], &
                               no_normal, dvs, des, phim, power, int(threads))
     do i = 1, n
       k = nl%perm(i)

@@ -48,7 +48,8 @@ module sph_simulation
     logical, allocatable :: free_slip(:)
     real(dp), allocatable :: wall_normal(:, :)
     ! counters
-    integer :: n_crossed = 0               !< real particles ever found inside a wall
+    integer :: n_crossed = 0               !< real particles that ever crossed into a wall
+    real(dp) :: wall_depth = 0.0_dp        !< deepest reach of a real particle into a wall this step, in dx
     integer :: n_mapped = 0                !< soil stresses the return mapping changed this step
     integer :: n_floored = 0               !< hypoplastic stresses floored this step
     integer :: n_pressure_floor = 0        !< particles at the pressure floor this step
@@ -272,7 +273,7 @@ contains
       end if
       call leapfrog_drift(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, nt)
       if (d%has_walls) call walls_crossing(d, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%wall, ps%crossed, &
-                                           sim%n_crossed)
+                                           sim%n_crossed, sim%wall_depth)
       call timer_stop(sim%timers, ph_integrate)
 
       sim%t = sim%t + sim%dt
@@ -395,7 +396,8 @@ contains
                sim%wall_work, total, sim%energy_error, sim%pmax, sim%momentum(1), sim%momentum(2), &
                sim%momentum(3), real(sim%n_pressure_floor, dp), real(sim%n_sound_floor, dp), &
                real(sim%n_lit, dp), real(sim%n_kgc_fallback, dp), omp_get_wtime() - sim%wall_start, &
-               sim%damping_work, real(sim%n_crossed, dp), real(sim%n_mapped, dp), real(sim%n_floored, dp)]
+               sim%damping_work, real(sim%n_crossed, dp), sim%wall_depth, real(sim%n_mapped, dp), &
+               real(sim%n_floored, dp)]
         if (sim%write_output) call io_add_diagnostics(sim%out, row)
       end if
       if (frame_due) then

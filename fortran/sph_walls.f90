@@ -37,9 +37,14 @@ contains
     end do
   end subroutine walls_update
 
-  !> Flag (for good) every real particle inside a standing wall's box, which
-  !> moves with the wall, and return how many have ever been flagged.
-  subroutine walls_crossing(deck, t, dim, n, x, wall, crossed, n_crossed)
+  !> Flag (for good) every real particle that has crossed into a standing wall:
+  !> its centre deeper inside the wall's box (which moves with the wall) than
+  !> half a spacing, i.e. at or past the centres of the first dummy layer. A
+  !> particle that merely overlaps the face (an isolated grain resting on the
+  !> floor sits a fraction of dx into it) is not counted, but the deepest
+  !> penetration of any, in spacings, is returned for the diagnostics.
+  !> Returns how many particles have ever been flagged.
+  subroutine walls_crossing(deck, t, dim, n, x, wall, crossed, n_crossed, depth_max)
     type(deck_t), intent(in) :: deck
     real(dp), intent(in) :: t
     integer, intent(in) :: dim, n
@@ -47,16 +52,20 @@ contains
     integer(ip), intent(in) :: wall(n)
     integer(ip), intent(inout) :: crossed(n)
     integer, intent(out) :: n_crossed
+    real(dp), intent(out) :: depth_max
     integer :: i, r
-    real(dp) :: shift(dim), tol
+    real(dp) :: shift(dim), depth
+    depth_max = 0.0_dp
     do r = 1, deck%nregion
       associate (reg => deck%regions(r))
         if (reg%wall == 0 .or. t >= reg%wall_remove_time) cycle
         shift = max(t, 0.0_dp) * reg%wall_velocity(1:dim)
-        tol = 1.0e-9_dp * reg%spacing
         do i = 1, n
-          if (wall(i) /= 0 .or. crossed(i) /= 0) cycle
-          if (all(x(:, i) > reg%lo(1:dim) + shift + tol .and. x(:, i) < reg%hi(1:dim) + shift - tol)) crossed(i) = 1
+          if (wall(i) /= 0) cycle
+          depth = minval(min(x(:, i) - reg%lo(1:dim) - shift, reg%hi(1:dim) + shift - x(:, i)))
+          if (depth <= 0.0_dp) cycle
+          depth_max = max(depth_max, depth / reg%spacing)
+          if (depth > 0.5_dp * reg%spacing) crossed(i) = 1
         end do
       end associate
     end do

@@ -29,7 +29,7 @@ K0_JAKY = 1.0 - np.sin(np.radians(30.0))
 def sand_collapse_deck(model: str, dx: float, output: str = "sand_collapse.h5", t_end: float = 0.4,
                        settle_time: float = 0.05, settle_damping: float = 100.0, frames: int = 8,
                        threads: int = 0, width: float = COLUMN_WIDTH, height: float = COLUMN_HEIGHT,
-                       remove_plates: bool = True, alpha: float = 1.0, beta: float = 0.0) -> Deck:
+                       remove_plates: bool = True, alpha: float = 0.1, beta: float = 1.0) -> Deck:
     """The collapse deck for one soil model at spacing dx (m).
 
     Frames fall on t = -settle_time, on t = 0 (the settled, confined column) and

@@ -56,16 +56,11 @@ def test_sand_at_rest_in_a_box_stays_at_rest(model, workdir):
     assert np.isfinite(fr["sigma"]).all()
 
 
-HYPO_SURFACE_MODE = pytest.mark.xfail(
-    strict=True, reason="hypoplastic: an odd-even row mode under the free surface leaves the third row "
-                        "6% below rho g depth at every resolution tried (8, 5 mm); deeper rows are within 3%")
-
-
-@pytest.mark.parametrize("model", ["drucker_prager", pytest.param("hypoplastic", marks=HYPO_SURFACE_MODE)])
+@pytest.mark.parametrize("model", MODELS)
 def test_settled_confined_column_is_geostatic(model, workdir):
     """Issue 4 acceptance, coarse: sigma_zz within 5% of rho g depth and
     sigma_xx/sigma_zz within 10% of K0 (row means below the top two rows)."""
-    deck = sand_collapse_deck(model, 0.008, t_end=0.004, settle_time=0.02, remove_plates=False, threads=1)
+    deck = sand_collapse_deck(model, 0.005, t_end=0.004, settle_time=0.02, remove_plates=False, threads=1)
     res = pysph_f.run(deck, progress=False)
     st = settled_stress(res, t=0.0)
     assert st["t"] == pytest.approx(0.0, abs=1e-12)
@@ -93,11 +88,3 @@ def test_momentum_conserved_with_stress(workdir):
         p = d[name]
         assert np.abs(p - p[0]).max() <= 1e-12 * np.abs(d["momentum_x"][0]), name
 
-
-def test_hypoplastic_settled_column_below_the_surface_layer(workdir):
-    """What does hold for the hypoplastic column: below the top three rows
-    sigma_zz is within 5% of rho g depth, and K0 within 10% below the top two."""
-    deck = sand_collapse_deck("hypoplastic", 0.008, t_end=0.004, settle_time=0.02, remove_plates=False, threads=1)
-    res = pysph_f.run(deck, progress=False)
-    assert settled_stress(res, t=0.0, skip_rows=3)["sigma_zz_row_error"] < 0.05
-    assert settled_stress(res, t=0.0, skip_rows=2)["k0_row_error"] < 0.10

@@ -1,0 +1,186 @@
+#!/usr/bin/env python3
+"""The paper's sand collapse (Sec. 4.2, Figs. 7-8): a plane-strain column of
+Table 2 sand, 0.4 m wide and 0.1 m high, on a no-slip floor between two plates.
+It settles between the plates (t < 0, damped), the plates are removed at t = 0
+and the sand runs out on both sides until it comes to rest. Both soil models,
+at dx = 8, 4 and 2 mm (the 2 mm run is the paper's 10,000 particles and the
+reference of the speed-against-error table).
+
+    python cases/sand_collapse/run_sand_collapse.py                 # every run, then the report
+    python cases/sand_collapse/run_sand_collapse.py --only hypoplastic:4
+    python cases/sand_collapse/run_sand_collapse.py --report        # tables and PNGs from results/
+
+Each run leaves work/<name>.h5 and results/<name>.json; the report writes
+results/sand_collapse.md, results/profiles_<model>.csv and the PNGs.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+import pysph_f  # noqa: E402
+from pysph_f.results import Results  # noqa: E402
+from pysph_f.sand import (MODELS, collapse_measures, kinetic_energy_ratio, sand_collapse_deck,  # noqa: E402
+                          settled_stress)
+
+HERE = Path(__file__).resolve().parent
+SPACINGS_MM = [8, 4, 2]
+T_END = 0.8
+
+
+def run_name(model: str, dx_mm: float) -> str:
+    return f"{model}_{dx_mm:g}mm"
+
+
+def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path) -> dict:
+    name = run_name(model, dx_mm)
+    deck = sand_collapse_deck(model, dx_mm * 1e-3, output=str(work / f"{name}.h5"), t_end=T_END, frames=16,
+                              threads=threads)
+    deck.save(work / f"{name}.nml")
+    t0 = time.perf_counter()
+    res = pysph_f.run(deck, progress=False)
+    wall = time.perf_counter() - t0
+    end = collapse_measures(res, -1)
+    settled = settled_stress(res, t=0.0)
+    d = res.diagnostics
+    row = {"model": model, "dx_mm": dx_mm, "particles": res.n,
+           "sand_particles": int((res.frame(0)["wall"] == 0).sum()),
+           "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]), "wall_s": wall,
+           "runout_left_m": end.runout_left, "runout_right_m": end.runout_right,
+           "central_height_m": end.central_height, "ke_end_over_peak": kinetic_energy_ratio(res),
+           "wall_crossed": int(d["wall_crossed"].max()), "wall_depth_dx": float(d["wall_depth"].max()),
+           "max_energy_error": float(np.abs(d["energy_error"]).max()),
+           "nan": bool(not np.isfinite(res.frame(-1)["sigma"]).all()),
+           "settled_sigma_zz_row_error": settled["sigma_zz_row_error"],
+           "settled_k0_row_error": settled["k0_row_error"]}
+    (out / f"{name}.json").write_text(json.dumps(row, indent=1))
+    print(f"{name}: {row['particles']} particles, {row['steps']} steps, {wall:.0f} s, run-out "
+          f"{end.runout_left:.4f}/{end.runout_right:.4f} m, height {end.central_height:.4f} m", flush=True)
+    return row
+
+
+def report(work: Path, out: Path) -> None:
+    rows = [json.loads(p.read_text()) for p in sorted(out.glob("*mm.json"))]
+    if not rows:
+        raise SystemExit(f"no results in {out}; run the cases first")
+    lines = ["# Sand collapse (Sec. 4.2): both soil models, three spacings", "",
+             f"Produced by `python cases/sand_collapse/run_sand_collapse.py` (t_end = {T_END} s after the "
+             "plates are removed; settle 0.05 s before). Run-out: initial edge to the toe (farthest sand "
+             "particle within 2 dx of the floor); height: top of the sand at x = 0; error: against the "
+             "2 mm run of the same model. Settled: the confined column at t = 0, largest row-mean error of "
+             "sigma_zz against rho g depth and of sigma_xx/sigma_zz against K0 = 0.5, below the top two rows.",
+             "", "| model | dx mm | particles | steps | threads | wall s | run-out L m | run-out R m | "
+             "run-out err | height m | height err | KE end/peak | crossed | max depth dx | energy err | "
+             "settled szz err | settled K0 err |",
+             "|" + "---|" * 17]
+    for model in MODELS:
+        mine = sorted((r for r in rows if r["model"] == model), key=lambda r: -r["dx_mm"])
+        ref = next((r for r in mine if r["dx_mm"] == min(SPACINGS_MM)), None)
+        for r in mine:
+            run_err = height_err = "-"
+            if ref is not None:
+                run_ref = 0.5 * (ref["runout_left_m"] + ref["runout_right_m"])
+                run_err = f"{0.5 * (r['runout_left_m'] + r['runout_right_m']) / run_ref - 1:+.1%}"
+                height_err = f"{r['central_height_m'] / ref['central_height_m'] - 1:+.1%}"
+            lines.append(f"| {model} | {r['dx_mm']:g} | {r['particles']} | {r['steps']} | {r['threads']} | "
+                         f"{r['wall_s']:.0f} | {r['runout_left_m']:.4f} | {r['runout_right_m']:.4f} | {run_err} | "
+                         f"{r['central_height_m']:.4f} | {height_err} | {r['ke_end_over_peak']:.1e} | "
+                         f"{r['wall_crossed']} | {r['wall_depth_dx']:.2f} | {r['max_energy_error']:.1e} | "
+                         f"{r['settled_sigma_zz_row_error']:.1%} | {r['settled_k0_row_error']:.1%} |")
+    (out / "sand_collapse.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    for model in MODELS:
+        done = sorted((r["dx_mm"] for r in rows if r["model"] == model))
+        if not done:
+            continue
+        finest = run_name(model, done[0])
+        res = Results(work / f"{finest}.h5")
+        snapshots(res, model, out / f"snapshots_{model}.png")
+        stresses(res, model, out / f"stress_{model}.png")
+        profiles = {}
+        for dx in done:
+            c = collapse_measures(Results(work / f"{run_name(model, dx)}.h5"), -1)
+            profiles[dx] = c
+        with open(out / f"profiles_{model}.csv", "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["dx_mm", "x_m", "surface_z_m"])
+            for dx, c in profiles.items():
+                for x, z in zip(c.surface_x, c.surface_z):
+                    if np.isfinite(z):
+                        w.writerow([dx, f"{x:.5f}", f"{z:.5f}"])
+        fig, ax = plt.subplots(figsize=(8, 3))
+        for dx, c in profiles.items():
+            ax.plot(c.surface_x, c.surface_z, label=f"dx = {dx:g} mm")
+        ax.set(xlabel="x (m)", ylabel="surface z (m)", title=f"final surface, {model}")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(out / f"profile_{model}.png", dpi=120)
+        plt.close(fig)
+
+
+def snapshots(res: Results, model: str, path: Path) -> None:
+    """Fig. 7: the particles at four times, coloured by speed."""
+    times = [0.0, 0.1, 0.3, res.times[-1]]
+    fig, axes = plt.subplots(len(times), 1, figsize=(8, 1.6 * len(times)), sharex=True)
+    for ax, t in zip(axes, times):
+        fr = res.frame(res.frame_at(t))
+        sand = fr["wall"] == 0
+        speed = np.linalg.norm(fr["v"][sand], axis=1)
+        ax.scatter(fr["x"][sand, 0], fr["x"][sand, 1], c=speed, s=1, cmap="viridis", vmin=0, vmax=0.5)
+        ax.scatter(fr["x"][~sand, 0], fr["x"][~sand, 1], c="0.6", s=1)
+        ax.set_aspect("equal")
+        ax.set_ylim(-0.01, 0.13)
+        ax.set_title(f"{model}, t = {fr['t']:.2f} s", fontsize=9)
+    axes[-1].set_xlabel("x (m)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def stresses(res: Results, model: str, path: Path) -> None:
+    """Fig. 8: sigma_xx, sigma_zz and sigma_xz of the settled, confined column
+    (t = 0) and after the collapse (output order xx yy zz xy yz zx: zx is index 5)."""
+    fig, axes = plt.subplots(3, 2, figsize=(12, 6))
+    for col, t in enumerate([0.0, res.times[-1]]):
+        fr = res.frame(res.frame_at(t))
+        sand = fr["wall"] == 0
+        for row, (k, label) in enumerate([(0, "sigma_xx"), (2, "sigma_zz"), (5, "sigma_xz")]):
+            ax = axes[row, col]
+            sc = ax.scatter(fr["x"][sand, 0], fr["x"][sand, 1], c=fr["sigma"][sand, k] / 1e3, s=2, cmap="coolwarm")
+            fig.colorbar(sc, ax=ax, label=f"{label} (kPa)")
+            ax.set_aspect("equal")
+            ax.set_title(f"{model}, t = {fr['t']:.2f} s", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--only", action="append", default=[], help="model:dx_mm, e.g. hypoplastic:4 (repeatable)")
+    ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
+    args = ap.parse_args()
+    work, out = HERE / "work", HERE / "results"
+    work.mkdir(exist_ok=True)
+    out.mkdir(exist_ok=True)
+    if not args.report:
+        todo = [(m, dx) for dx in SPACINGS_MM for m in MODELS]
+        if args.only:
+            todo = [(s.split(":")[0], float(s.split(":")[1])) for s in args.only]
+        for model, dx in todo:
+            run_one(model, dx, args.threads, work, out)
+    report(work, out)
+
+
+if __name__ == "__main__":
+    main()

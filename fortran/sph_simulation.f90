@@ -43,6 +43,7 @@ module sph_simulation
     real(dp) :: total0 = 0.0_dp, energy_error = 0.0_dp, max_abs_energy_error = 0.0_dp
     real(dp) :: momentum(3) = 0.0_dp, pmax = 0.0_dp
     real(dp) :: damping_work = 0.0_dp
+    real(dp) :: stress_rate_max = 0.0_dp   !< largest |dsigma|/|sigma| of a hypoplastic particle, 1/s
     ! walls, from the deck's regions: free slip and normal of each (unused for real regions)
     integer :: nreg = 1
     logical, allocatable :: free_slip(:)
@@ -213,7 +214,7 @@ contains
       if (ps%has_stress) then
         call soil_stress_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
                               d%materials, sim%nreg, sim%free_slip, sim%wall_normal, sim%lper, sim%nl%start, &
-                              sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, nt)
+                              sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, nt)
         call timer_stop(sim%timers, ph_stress)
       end if
 
@@ -239,6 +240,8 @@ contains
 
       ! time step: CFL (eq. 20) or fixed, landing exactly on frames and t_end
       call cfl_time_step(ps%dim, ps%n, ps%h, ps%c, ps%v, ps%phimax, d%alpha, d%beta, d%cfl, sim%dt_cfl, imin)
+      ! a hypoplastic stress may change by at most a fraction C of itself a step
+      if (ps%has_stress .and. sim%stress_rate_max > 0.0_dp) sim%dt_cfl = min(sim%dt_cfl, d%cfl / sim%stress_rate_max)
       ! the detonation front is a signal too: it may not skip particles
       if (d%has_detonation) call limit_by_front(sim)
       if (d%dt > 0.0_dp) then

@@ -48,8 +48,12 @@ contains
   !> corrected gradient under kgc, then the particle's model with its Jaumann
   !> terms. A dummy j (wall(j) > 0) moves with its wall and, in the pair, takes
   !> rho_j = rho_i (PHYSICS.md, walls).
+  !> rate_max: the largest relative stress rate |dsigma|/|sigma| of a hypoplastic
+  !> particle. Its stiffness is proportional to its stress, so a step longer than
+  !> a fraction of 1/rate_max lets a floored particle that hits the floor (or a
+  !> wall, or other sand) compress far past the stress that would stop it.
   subroutine soil_stress_rate(dim, n, x, v, mass, rho, h, mat, wall, nmat, mats, nreg, free_slip, normal, lper, &
-                              start, list, kgc, lmat, sigma, dsigma, nthreads)
+                              start, list, kgc, lmat, sigma, dsigma, rate_max, nthreads)
     integer, intent(in) :: dim, n, nmat, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), h(n), lper(3)
     integer(ip), intent(in) :: mat(n), wall(n)
@@ -59,14 +63,15 @@ contains
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*)
     real(dp), intent(in) :: lmat(dim, dim, *), sigma(6, n)
-    real(dp), intent(out) :: dsigma(6, n)
+    real(dp), intent(out) :: dsigma(6, n), rate_max
     integer :: i, j, a, b, ax(dim), model
     integer(i8) :: k
     real(dp) :: d(dim), gradw(dim), vji(dim), r, hij, vol, lg(3, 3)
     logical :: slip
     ax = axes_of_dim(dim)
+    rate_max = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(static) &
-    !$omp private(j, a, b, model, k, d, gradw, vji, r, hij, vol, lg, slip)
+    !$omp private(j, a, b, model, k, d, gradw, vji, r, hij, vol, lg, slip) reduction(max:rate_max)
     do i = 1, n
       dsigma(:, i) = 0.0_dp
       if (wall(i) /= 0) cycle
@@ -101,11 +106,17 @@ contains
           call dp_stress_rate(sigma(:, i), lg, m%bulk, m%shear, m%alpha_phi, m%k_c, m%a_psi, dsigma(:, i))
         else
           call hypo_stress_rate(sigma(:, i), lg, m%hypo(1), m%hypo(2), m%hypo(3), m%hypo(4), dsigma(:, i))
+          rate_max = max(rate_max, voigt_norm(dsigma(:, i)) / max(voigt_norm(sigma(:, i)), tiny(1.0_dp)))
         end if
       end associate
     end do
     !$omp end parallel do
   end subroutine soil_stress_rate
+
+  pure real(dp) function voigt_norm(s)
+    real(dp), intent(in) :: s(6)
+    voigt_norm = sqrt(s(1)**2 + s(2)**2 + s(3)**2 + 2.0_dp * (s(4)**2 + s(5)**2 + s(6)**2))
+  end function voigt_norm
 
   !> After a stress update: Drucker-Prager return mapping (eq. 33-34) and the
   !> hypoplastic isotropic floor. Counts the particles each one touched.

@@ -88,3 +88,82 @@ def test_momentum_conserved_with_stress(workdir):
         p = d[name]
         assert np.abs(p - p[0]).max() <= 1e-12 * np.abs(d["momentum_x"][0]), name
 
+
+
+def _floor_deck(model: str, dx: float, t_end: float, lo, hi, floor_half: float, output: str, **region) -> pysph_f.Deck:
+    w = 3 * dx
+    deck = pysph_f.Deck.from_dict({
+        "run": {"dim": 2, "t_end": t_end, "gravity": G, "threads": 1},
+        "output": {"path": output, "interval": t_end / 8, "progress": 0.0},
+        "numerics": {"alpha": 0.1, "beta": 1.0},
+        "material": {"name": "sand", "model": model, "preset": "sand"},
+    })
+    deck.add("region", lo=lo, hi=hi, material="sand", spacing=dx, **region)
+    deck.add("region", lo=[-floor_half - w, -w], hi=[floor_half + w, 0.0], material="sand", spacing=dx,
+             wall="no_slip")
+    return deck
+
+
+def _bounded(res: Results) -> None:
+    d = res.diagnostics
+    fr = res.frame(-1)
+    assert all(np.isfinite(fr[k]).all() for k in ("x", "v", "rho", "sigma"))
+    assert d["wall_crossed"].max() == 0
+    # total energy (kinetic + internal + potential - wall and damping work) stays within
+    # 2% of the potential energy released: the run neither blew up nor lost energy silently
+    released = d["potential"][0] - d["potential"].min()
+    assert np.abs(d["total"] - d["total"][0]).max() <= 0.02 * max(released, 1e-12)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_hard_case_tall_column_collapses_to_rest(model, workdir):
+    """A column of aspect ratio 2 (0.05 m wide, 0.1 m high) released at once:
+    it falls over and spreads, with no NaN, no wall crossing, energy booked."""
+    deck = sand_collapse_deck(model, 0.005, output="tall.h5", t_end=0.5, settle_time=0.02, width=0.05,
+                              height=0.1, threads=1)
+    res = pysph_f.run(deck, progress=False)
+    _bounded(res)
+    c = collapse_measures(res, -1, half_width=0.025)
+    assert c.central_height < 0.09                      # the column did collapse
+    assert c.runout_left > 0.02 and c.runout_right > 0.02
+    assert abs(c.runout_left - c.runout_right) < 0.1 * max(c.runout_left, c.runout_right)
+
+
+def test_hard_case_hypoplastic_sand_thrown_and_landing(workdir):
+    """Stress-free hypoplastic sand thrown up at 1.5 m/s: in flight it sits at
+    the isotropic floor (finite, no NaN); after landing it carries its weight again."""
+    deck = _floor_deck("hypoplastic", 0.01, 0.8, lo=[-0.05, 0.05], hi=[0.05, 0.1], floor_half=0.3,
+                       output="thrown.h5", v=[0.0, 1.5])
+    res = pysph_f.run(deck, progress=False)
+    _bounded(res)
+    d = res.diagnostics
+    assert d["stress_floored"].max() > 0                # it did fly stress-free
+    flight = res.frame(res.frame_at(0.1))
+    assert np.abs(flight["sigma"][flight["wall"] == 0]).max() < 50.0
+    fr = res.frame(-1)
+    sand = fr["wall"] == 0
+    z = fr["x"][sand, 1]
+    assert z.min() < 0.01                               # landed
+    bottom = z < z.min() + 0.005
+    # the bottom row holds (most of) the weight above it: about rho g (height of the heap)
+    weight = RHO_SAND * G * 0.03
+    assert -fr["sigma"][sand][bottom, 2].mean() > 0.3 * weight
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_hard_case_fast_moving_wall(model, workdir):
+    """A plate driven at 3 m/s through a sand layer (faster than the hypoplastic
+    wave speed near the surface): no particle enters the plate or the floor, no NaN,
+    and the energy balance holds with the plate's work booked."""
+    dx = 0.01
+    deck = _floor_deck(model, dx, 0.05, lo=[-0.2, 0.0], hi=[0.2, 0.05], floor_half=0.3, output="plough.h5",
+                       stress="geostatic")
+    deck.add("region", lo=[-0.2 - 3 * dx - 0.01, 0.01], hi=[-0.2 - 0.01, 0.1], material="sand", spacing=dx,
+             wall="no_slip", wall_velocity=[3.0, 0.0])
+    res = pysph_f.run(deck, progress=False)
+    d = res.diagnostics
+    fr = res.frame(-1)
+    assert all(np.isfinite(fr[k]).all() for k in ("x", "v", "rho", "sigma"))
+    assert d["wall_crossed"].max() == 0
+    assert d["wall_work"][-1] > 0                       # the plate did work on the sand
+    assert np.abs(d["total"] - d["total"][0]).max() <= 0.05 * d["wall_work"][-1]

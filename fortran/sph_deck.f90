@@ -8,16 +8,18 @@
 !> status /= 0 and one message naming the file, group, key and what was expected.
 module sph_deck
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
-  use sph_kinds, only: dp
+  use sph_kinds, only: dp, i8
   use sph_materials, only: material_t, model_id, model_jwl
   use sph_eos, only: jwl_cj_density
   use sph_strings, only: itoa, rtoa
+  use sph_memory, only: bytes_per_particle, available_memory
   implicit none
   private
-  public :: deck_t, region_spec, read_deck, deck_help, unset_real, max_message
+  public :: deck_t, region_spec, read_deck, deck_help, unset_real, max_message, bytes_text, count_text
 
   integer, parameter :: max_message = 2048
   integer, parameter :: max_groups = 256
+  integer, parameter :: max_keys = 4096
   real(dp), parameter :: unset_real = -huge(1.0_dp)
   integer, parameter :: unset_int = -huge(0)
 
@@ -48,6 +50,7 @@ module sph_deck
     logical :: periodic(3) = .false.
     real(dp) :: domain_lo(3) = 0.0_dp, domain_hi(3) = 0.0_dp
     logical :: has_domain = .false.
+    real(dp) :: memory_limit = 0.0_dp  !< bytes the run may take; 0 = the machine's MemAvailable
     ! output
     character(len=512) :: output_path = 'run.h5'
     real(dp) :: output_interval = 0.0_dp
@@ -77,6 +80,10 @@ module sph_deck
     type(material_t), allocatable :: materials(:)
     type(region_spec), allocatable :: regions(:)
     character(len=:), allocatable :: text  !< the deck file itself, stored with the output
+    ! the size of the run, estimated before it starts
+    real(dp) :: nparticles = 0.0_dp        !< particles of all regions
+    real(dp) :: memory_bytes = 0.0_dp      !< estimated peak memory of the particle data, bytes
+    real(dp) :: memory_available = -1.0_dp !< the limit it was checked against; -1: none known
   end type deck_t
 
   type :: key_doc
@@ -89,6 +96,11 @@ module sph_deck
   end type key_doc
 
   type(key_doc), allocatable, save :: keys(:)
+
+  !> The records of an internal file: one group (or one key of it) to read.
+  type :: records_t
+    character(len=:), allocatable :: line(:)
+  end type records_t
 
 contains
 
@@ -108,6 +120,8 @@ contains
     call k('run', 'domain_lo', 'real(3)', 'm', 'unset', 'lower corner of the domain box (needed on periodic axes)')
     call k('run', 'domain_hi', 'real(3)', 'm', 'unset', 'upper corner of the domain box')
     call k('run', 'title', 'string', '-', "''", 'free text stored with the output')
+    call k('run', 'memory_limit', 'real', 'bytes', '0 (machine)', 'refuse the deck when the estimated peak '// &
+           'memory exceeds this; 0 uses MemAvailable of /proc/meminfo')
     call k('output', 'path', 'string', '-', "'run.h5'", 'HDF5 output file (an XDMF sidecar .xmf is written beside it)')
     call k('output', 'interval', 'real', 's', 't_end/10', 'simulated time between frames; frames at t = 0 and t_end always')
     call k('output', 'diag_every', 'integer', '-', '1', 'steps between rows of /diagnostics')
@@ -226,9 +240,19 @@ contains
     integer, intent(out) :: status
     character(len=max_message), intent(out) :: message
     character(len=12) :: groups(max_groups)
-    integer :: ngroups, u, ios
+    integer :: ngroups, ios
     logical :: exists
-    character(len=256) :: iom
+    ! where the pre-scan found each group occurrence g (its '&', the first and last
+    ! character of its terminator, its line, its first key) and each key k
+    integer :: gfirst(max_groups), gclose(max_groups), gstop(max_groups), gline(max_groups)
+    integer :: gkey1(max_groups), gnkeys(max_groups)
+    integer :: nkeys, kfirst(max_keys), kline(max_keys)
+    character(len=16) :: kname(max_keys)
+    logical :: kwhole(max_keys)
+    ! the records of the group being read, and the search for the key a failed read stumbled on
+    type(records_t) :: rec
+    integer :: jkey, ios_key
+    character(len=256) :: iom_key
 
     call init_keys()
     status = 0
@@ -270,18 +294,14 @@ contains
       return
     end if
 
-    open (newunit=u, file=path, status='old', action='read', iostat=ios, iomsg=iom)
-    if (ios /= 0) then
-      call fail('cannot open the deck: '//trim(iom))
-      return
-    end if
-    call read_run_group(u)
-    if (status == 0) call read_output_group(u)
-    if (status == 0) call read_numerics_group(u)
-    if (status == 0) call read_material_groups(u)
-    if (status == 0) call read_region_groups(u)
-    if (status == 0) call read_detonation_group(u)
-    close (u)
+    ! each group is read from its own text as the pre-scan delimited it, so a
+    ! group name inside a string or comment can never be taken for a group
+    call read_run_group()
+    if (status == 0) call read_output_group()
+    if (status == 0) call read_numerics_group()
+    if (status == 0) call read_material_groups()
+    if (status == 0) call read_region_groups()
+    if (status == 0) call read_detonation_group()
     if (status /= 0) return
     call check_consistency()
 
@@ -299,18 +319,41 @@ contains
       character(len=*), intent(in) :: text
       character(len=12), intent(out) :: groups(max_groups)
       integer, intent(out) :: ngroups
-      integer :: pos, n, start, line, j
+      integer :: pos, n, start, line, j, k, cap, vlen, vline
       character(len=1) :: ch, quote
       character(len=64) :: word, group
-      logical :: in_group
+      logical :: in_group, whole
       n = len(text)
       pos = 1
       line = 1
       ngroups = 0
+      nkeys = 0
       in_group = .false.
       group = ''
+      ! a UTF-8 byte-order mark some editors write
+      if (n >= 3) then
+        if (text(1:3) == achar(239)//achar(187)//achar(191)) pos = 4
+      end if
       do while (pos <= n)
         ch = text(pos:pos)
+        if (.not. in_group .and. index(' &$!'//achar(9)//achar(10)//achar(12)//achar(13), ch) == 0) then
+          ! the namelist read skips text between groups: a key there would be lost silently
+          start = pos
+          do while (pos <= n)
+            if (text(pos:pos) == new_line('a')) exit
+            pos = pos + 1
+          end do
+          if (ngroups > 0) then
+            call fail('&'//trim(groups(ngroups))//' (line '//itoa(line)//'): text after the end of the group: '''// &
+                      printable(text(start:min(pos - 1, start + 39)))//'''; expected keys inside a group '// &
+                      '(&name key = value ... /) and comments after !')
+          else
+            call fail('line '//itoa(line)//': text before the first group: '''// &
+                      printable(text(start:min(pos - 1, start + 39)))//'''; expected &run, &material, ... groups '// &
+                      '(&name key = value ... /) and comments after !')
+          end if
+          return
+        end if
         if (ch == new_line('a')) then
           line = line + 1
           pos = pos + 1
@@ -321,6 +364,7 @@ contains
           end do
         else if (ch == '"' .or. ch == "'") then
           quote = ch
+          start = line
           pos = pos + 1
           do while (pos <= n)
             if (text(pos:pos) == quote) then
@@ -335,6 +379,11 @@ contains
             if (text(pos:pos) == new_line('a')) line = line + 1
             pos = pos + 1
           end do
+          if (pos > n .and. in_group) then
+            call fail('&'//trim(group)//' (line '//itoa(start)//'): a string is not closed; expected a closing '// &
+                      quote//' on the same value')
+            return
+          end if
           pos = pos + 1
         else if (ch == '&' .or. ch == '$') then
           start = pos + 1
@@ -350,6 +399,10 @@ contains
             return
           end if
           if (word == 'end') then
+            if (in_group) then
+              gclose(ngroups) = start - 1
+              gstop(ngroups) = pos - 1
+            end if
             in_group = .false.
             cycle
           end if
@@ -358,15 +411,22 @@ contains
                       '&run, &output, &numerics, &material, &region, &detonation')
             return
           end if
-          ngroups = ngroups + 1
-          if (ngroups > max_groups) then
-            call fail('too many groups; expected at most '//itoa(max_groups))
+          if (ngroups >= max_groups) then
+            call fail('&'//trim(word)//' (line '//itoa(line)//'): too many groups; expected at most '// &
+                      itoa(max_groups)//' groups in a deck')
             return
           end if
+          ngroups = ngroups + 1
           groups(ngroups) = word
+          gfirst(ngroups) = start - 1
+          gline(ngroups) = line
+          gkey1(ngroups) = nkeys + 1
+          gnkeys(ngroups) = 0
           group = word
           in_group = .true.
         else if (ch == '/' .and. in_group) then
+          gclose(ngroups) = pos
+          gstop(ngroups) = pos
           in_group = .false.
           pos = pos + 1
         else if (in_group .and. is_name_start(ch)) then
@@ -382,8 +442,10 @@ contains
             if (text(j:j) /= ' ' .and. text(j:j) /= achar(9)) exit
             j = j + 1
           end do
+          whole = .true.
           if (j <= n) then
             if (text(j:j) == '(' .or. text(j:j) == '%') then
+              whole = .false.
               do while (j <= n)
                 if (text(j:j) == '=' .or. text(j:j) == new_line('a')) exit
                 j = j + 1
@@ -397,6 +459,35 @@ contains
                           '''; expected one of: '//keys_of(trim(group)))
                 return
               end if
+              ! a key given twice in one group: the namelist read would keep the last silently
+              do k = gkey1(ngroups), nkeys
+                if (kname(k) == word .and. (kwhole(k) .or. whole)) then
+                  call fail('&'//trim(group)//' (line '//itoa(line)//'): '//trim(word)//': the key is given '// &
+                            'twice (also on line '//itoa(kline(k))//'); expected each key once per group')
+                  return
+                end if
+              end do
+              if (nkeys >= max_keys) then
+                call fail('&'//trim(group)//' (line '//itoa(line)//'): '//trim(word)//': too many keys; '// &
+                          'expected at most '//itoa(max_keys)//' in a deck')
+                return
+              end if
+              nkeys = nkeys + 1
+              kname(nkeys) = word(1:16)
+              kfirst(nkeys) = start
+              kline(nkeys) = line
+              kwhole(nkeys) = whole
+              gnkeys(ngroups) = gnkeys(ngroups) + 1
+              ! a string longer than the reader's buffer would be cut silently
+              cap = string_capacity(trim(group), trim(word))
+              if (cap > 0) then
+                call value_length(text, j + 1, vlen, vline)
+                if (vlen > cap) then
+                  call fail('&'//trim(group)//' (line '//itoa(line + vline)//'): '//trim(word)//': the string is '// &
+                            itoa(vlen)//' characters long; expected at most '//itoa(cap))
+                  return
+                end if
+              end if
             end if
           end if
         else
@@ -408,27 +499,83 @@ contains
       end if
     end subroutine prescan
 
-    subroutine nml_fail(group, ordinal, ios, iom)
-      character(len=*), intent(in) :: group, iom
-      integer, intent(in) :: ordinal, ios
-      character(len=32) :: which
-      which = ''
-      if (ordinal > 0) which = ' #'//itoa(ordinal)
-      if (is_iostat_end(ios)) then
-        call fail('&'//group//trim(which)//': group not found')
+    !> The occurrence index (in file order) of the ordinal-th group `name`
+    !> (ordinal 0: the first).
+    integer function occurrence(name, ordinal) result(g)
+      character(len=*), intent(in) :: name
+      integer, intent(in) :: ordinal
+      integer :: seen
+      seen = 0
+      do g = 1, ngroups
+        if (groups(g) == name) then
+          seen = seen + 1
+          if (seen >= max(ordinal, 1)) return
+        end if
+      end do
+      g = 0
+    end function occurrence
+
+    !> The records of group occurrence g, '&name' to its terminator, for an internal namelist read.
+    subroutine group_records(g, rec)
+      integer, intent(in) :: g
+      type(records_t), intent(out) :: rec
+      call split_records(deck%text(gfirst(g):gstop(g)), rec)
+    end subroutine group_records
+
+    !> The next assignment (key = values) of group occurrence g alone, as the
+    !> records of a one-key group; .false. after the last one. Used to find which
+    !> key a failed namelist read stumbled on.
+    logical function next_probe(g, j, rec) result(more)
+      integer, intent(in) :: g
+      integer, intent(inout) :: j
+      type(records_t), intent(inout) :: rec
+      integer :: k, last
+      more = j < gnkeys(g)
+      if (.not. more) return
+      j = j + 1
+      k = gkey1(g) + j - 1
+      last = gclose(g) - 1
+      if (j < gnkeys(g)) last = kfirst(k + 1) - 1
+      call split_records('&'//trim(groups(g))//new_line('a')//deck%text(kfirst(k):last)//new_line('a')//'/', rec)
+    end function next_probe
+
+    !> The message of a failed namelist read of group occurrence g: the key of
+    !> assignment j when reading it alone failed too (ios_key, iom_key), else the
+    !> reader's own message iom.
+    subroutine nml_fail(g, iom, j, ios_key, iom_key)
+      integer, intent(in) :: g, j, ios_key
+      character(len=*), intent(in) :: iom, iom_key
+      character(len=64) :: which
+      integer :: k, ordinal, i
+      ordinal = 0
+      do i = 1, g
+        if (groups(i) == groups(g)) ordinal = ordinal + 1
+      end do
+      which = '&'//trim(groups(g))
+      if (groups(g) == 'material' .or. groups(g) == 'region') which = trim(which)//' #'//itoa(ordinal)
+      if (ios_key /= 0 .and. j >= 1) then
+        k = gkey1(g) + j - 1
+        call fail(trim(which)//' (line '//itoa(kline(k))//'): '//trim(kname(k))//': cannot read the value ('// &
+                  trim(iom_key)//'); expected '//kind_of(trim(groups(g)), trim(kname(k))))
+      else if (gnkeys(g) == 0) then
+        call fail(trim(which)//' (line '//itoa(gline(g))//'): '//trim(iom)//'; expected key = value pairs')
+      else if (.not. only_blanks(deck%text(gfirst(g) + len_trim(groups(g)) + 1:kfirst(gkey1(g)) - 1))) then
+        call fail(trim(which)//' (line '//itoa(gline(g))//'): unexpected text before the first key ('// &
+                  trim(iom)//'); expected key = value pairs')
       else
-        call fail('&'//group//trim(which)//': '//trim(iom)//'; expected values of the types listed by sphf --help')
+        call fail(trim(which)//' (line '//itoa(gline(g))//'): '//trim(iom)// &
+                  '; expected values of the types listed by sphf --help')
       end if
     end subroutine nml_fail
 
-    subroutine read_run_group(u)
-      integer, intent(in) :: u
+    subroutine read_run_group()
       integer :: dim, threads, seed, max_steps, ios
-      real(dp) :: t_end, dt, cfl, domain_lo(3), domain_hi(3)
+      real(dp) :: t_end, dt, cfl, domain_lo(3), domain_hi(3), memory_limit
       logical :: periodic(3)
       character(len=128) :: title
       character(len=256) :: iom
-      namelist /run/ dim, t_end, dt, cfl, threads, seed, max_steps, periodic, domain_lo, domain_hi, title
+      namelist /run/ dim, t_end, dt, cfl, threads, seed, max_steps, periodic, domain_lo, domain_hi, title, &
+        memory_limit
       dim = unset_int
       t_end = unset_real
       dt = 0.0_dp
@@ -440,10 +587,18 @@ contains
       domain_lo = unset_real
       domain_hi = unset_real
       title = ''
-      rewind (u)
-      read (u, nml=run, iostat=ios, iomsg=iom)
+      memory_limit = 0.0_dp
+      call group_records(occurrence('run', 0), rec)
+      read (rec%line, nml=run, iostat=ios, iomsg=iom)
       if (ios /= 0) then
-        call nml_fail('run', 0, ios, iom)
+        ! read each key alone to find the one the reader stumbled on
+        jkey = 0
+        ios_key = 0
+        do while (next_probe(occurrence('run', 0), jkey, rec))
+          read (rec%line, nml=run, iostat=ios_key, iomsg=iom_key)
+          if (ios_key /= 0) exit
+        end do
+        call nml_fail(occurrence('run', 0), iom, jkey, ios_key, iom_key)
         return
       end if
       if (dim == unset_int) then
@@ -464,8 +619,14 @@ contains
         call fail('&run: max_steps = '//itoa(max_steps)//' is out of range; expected >= 0 (0: no limit)')
       else if (dim < 3 .and. any(periodic(dim + 1:3))) then
         call fail('&run: periodic: an axis beyond dim is periodic; expected '//itoa(dim)//' values')
+      else if (.not. (ieee_is_finite(memory_limit) .and. memory_limit >= 0.0_dp)) then
+        call fail('&run: memory_limit = '//rtoa(memory_limit)//' is out of range; expected bytes >= 0 '// &
+                  '(0: the machine''s available memory)')
       end if
+      call beyond_dim('&run', 'domain_lo', domain_lo, dim)
+      call beyond_dim('&run', 'domain_hi', domain_hi, dim)
       if (status /= 0) return
+      deck%memory_limit = memory_limit
       deck%dim = dim
       deck%t_end = t_end
       deck%dt = dt
@@ -494,8 +655,7 @@ contains
       end if
     end subroutine read_run_group
 
-    subroutine read_output_group(u)
-      integer, intent(in) :: u
+    subroutine read_output_group()
       character(len=512) :: path
       real(dp) :: interval, progress
       integer :: diag_every, ios
@@ -508,10 +668,17 @@ contains
       progress = 2.0_dp
       xdmf = .true.
       if (count(groups(1:ngroups) == 'output') == 1) then
-        rewind (u)
-        read (u, nml=output, iostat=ios, iomsg=iom)
+        call group_records(occurrence('output', 0), rec)
+        read (rec%line, nml=output, iostat=ios, iomsg=iom)
         if (ios /= 0) then
-          call nml_fail('output', 0, ios, iom)
+          ! read each key alone to find the one the reader stumbled on
+          jkey = 0
+          ios_key = 0
+          do while (next_probe(occurrence('output', 0), jkey, rec))
+            read (rec%line, nml=output, iostat=ios_key, iomsg=iom_key)
+            if (ios_key /= 0) exit
+          end do
+          call nml_fail(occurrence('output', 0), iom, jkey, ios_key, iom_key)
           return
         end if
       end if
@@ -532,8 +699,7 @@ contains
       deck%xdmf = xdmf
     end subroutine read_output_group
 
-    subroutine read_numerics_group(u)
-      integer, intent(in) :: u
+    subroutine read_numerics_group()
       real(dp) :: alpha, beta, eps_phi, h_max
       character(len=16) :: continuity, initial_density
       real(dp) :: ratio_threshold, kgc_det_min
@@ -552,10 +718,17 @@ contains
       kgc_det_min = 0.1_dp
       initial_density = 'deck'
       if (count(groups(1:ngroups) == 'numerics') == 1) then
-        rewind (u)
-        read (u, nml=numerics, iostat=ios, iomsg=iom)
+        call group_records(occurrence('numerics', 0), rec)
+        read (rec%line, nml=numerics, iostat=ios, iomsg=iom)
         if (ios /= 0) then
-          call nml_fail('numerics', 0, ios, iom)
+          ! read each key alone to find the one the reader stumbled on
+          jkey = 0
+          ios_key = 0
+          do while (next_probe(occurrence('numerics', 0), jkey, rec))
+            read (rec%line, nml=numerics, iostat=ios_key, iomsg=iom_key)
+            if (ios_key /= 0) exit
+          end do
+          call nml_fail(occurrence('numerics', 0), iom, jkey, ios_key, iom_key)
           return
         end if
       end if
@@ -591,8 +764,7 @@ contains
       end if
     end subroutine read_numerics_group
 
-    subroutine read_material_groups(u)
-      integer, intent(in) :: u
+    subroutine read_material_groups()
       character(len=32) :: name, model, preset
       real(dp) :: rho0, gamma, a, b, r1, r2, w, e0, d
       integer :: ios, m, j
@@ -602,7 +774,6 @@ contains
       logical :: known
       namelist /material/ name, model, preset, rho0, gamma, a, b, r1, r2, w, e0, d
       allocate (deck%materials(deck%nmat))
-      rewind (u)
       do m = 1, deck%nmat
         tag = ' #'//itoa(m)
         name = ''
@@ -617,9 +788,17 @@ contains
         w = unset_real
         e0 = unset_real
         d = unset_real
-        read (u, nml=material, iostat=ios, iomsg=iom)
+        call group_records(occurrence('material', m), rec)
+        read (rec%line, nml=material, iostat=ios, iomsg=iom)
         if (ios /= 0) then
-          call nml_fail('material', m, ios, iom)
+          ! read each key alone to find the one the reader stumbled on
+          jkey = 0
+          ios_key = 0
+          do while (next_probe(occurrence('material', m), jkey, rec))
+            read (rec%line, nml=material, iostat=ios_key, iomsg=iom_key)
+            if (ios_key /= 0) exit
+          end do
+          call nml_fail(occurrence('material', m), iom, jkey, ios_key, iom_key)
           return
         end if
         if (len_trim(name) == 0) then
@@ -627,6 +806,10 @@ contains
           return
         end if
         tag = trim(tag)//' ('//trim(name)//')'
+        ! every real given must be a number, whatever the model makes of it
+        call finite_or_unset('material', '&material'//trim(tag), [character(len=8) :: 'rho0', 'gamma', 'a', 'b', 'r1', 'r2', &
+                             'w', 'e0', 'd'], [rho0, gamma, a, b, r1, r2, w, e0, d])
+        if (status /= 0) return
         do j = 1, m - 1
           if (lower(deck%materials(j)%name) == lower(name)) then
             call fail('&material'//trim(tag)//': name: '''//trim(name)//''' is used twice; expected unique names')
@@ -661,6 +844,15 @@ contains
         end if
         select case (lower(model))
         case ('ideal_gas')
+          ! a key the model does not use would be ignored silently
+          call not_for_model('&material'//trim(tag), 'ideal_gas', [character(len=8) :: 'a', 'b', 'r1', 'r2', 'w', &
+                             'e0', 'd'], [a, b, r1, r2, w, e0, d])
+          if (status /= 0) return
+          if (len_trim(preset) > 0) then
+            call fail('&material'//trim(tag)//': preset: does not apply to model ''ideal_gas'' (the presets are '// &
+                      'explosives); expected no preset')
+            return
+          end if
           if (gamma == unset_real) then
             call fail('&material'//trim(tag)//': gamma: missing required value; expected a ratio of specific heats > 1')
             return
@@ -672,6 +864,8 @@ contains
           base%gamma = gamma
           if (rho0 == unset_real) base%rho0 = unset_real
         case ('jwl')
+          call not_for_model('&material'//trim(tag), 'jwl', [character(len=8) :: 'gamma'], [gamma])
+          if (status /= 0) return
           call take(a, base%a)
           call take(b, base%b)
           call take(r1, base%r1)
@@ -712,8 +906,52 @@ contains
       if (value /= unset_real) field = value
     end subroutine take
 
-    subroutine read_detonation_group(u)
-      integer, intent(in) :: u
+    !> A vector key (one value per axis) given more values than dim has axes.
+    subroutine beyond_dim(where, key, x, dim)
+      character(len=*), intent(in) :: where, key
+      real(dp), intent(in) :: x(3)
+      integer, intent(in) :: dim
+      integer :: a, given
+      if (status /= 0 .or. dim < 1 .or. dim >= 3) return
+      given = 0
+      do a = 1, 3
+        if (x(a) /= unset_real) given = a
+      end do
+      if (given > dim) call fail(where//': '//key//': '//itoa(given)//' values given; expected '//itoa(dim)// &
+                                 ' (one per axis, dim = '//itoa(dim)//')')
+    end subroutine beyond_dim
+
+    !> Every real a deck gives must be a finite number.
+    subroutine finite_or_unset(group, where, names, values)
+      character(len=*), intent(in) :: group, where
+      character(len=*), intent(in) :: names(:)
+      real(dp), intent(in) :: values(:)
+      integer :: i
+      do i = 1, size(values)
+        if (values(i) /= unset_real .and. .not. ieee_is_finite(values(i))) then
+          call fail(where//': '//trim(names(i))//' = '//rtoa(values(i))//' is not a finite number; expected '// &
+                    kind_of(group, trim(names(i))))
+          return
+        end if
+      end do
+    end subroutine finite_or_unset
+
+    !> Keys a model does not use would be ignored silently: refuse them.
+    subroutine not_for_model(where, model, names, values)
+      character(len=*), intent(in) :: where, model
+      character(len=*), intent(in) :: names(:)
+      real(dp), intent(in) :: values(:)
+      integer :: i
+      do i = 1, size(values)
+        if (values(i) /= unset_real) then
+          call fail(where//': '//trim(names(i))//': does not apply to model '''//model//'''; expected only '// &
+                    'the keys of that model (see sphf --help)')
+          return
+        end if
+      end do
+    end subroutine not_for_model
+
+    subroutine read_detonation_group()
       character(len=16) :: shape
       real(dp) :: points(3, 16), normal(3), time, velocity, ramp
       integer :: ios, k, dim, r, nexpl
@@ -740,10 +978,17 @@ contains
       velocity = 0.0_dp
       ramp = 0.0_dp
       beta_burn = .false.
-      rewind (u)
-      read (u, nml=detonation, iostat=ios, iomsg=iom)
+      call group_records(occurrence('detonation', 0), rec)
+      read (rec%line, nml=detonation, iostat=ios, iomsg=iom)
       if (ios /= 0) then
-        call nml_fail('detonation', 0, ios, iom)
+        ! read each key alone to find the one the reader stumbled on
+        jkey = 0
+        ios_key = 0
+        do while (next_probe(occurrence('detonation', 0), jkey, rec))
+          read (rec%line, nml=detonation, iostat=ios_key, iomsg=iom_key)
+          if (ios_key /= 0) exit
+        end do
+        call nml_fail(occurrence('detonation', 0), iom, jkey, ios_key, iom_key)
         return
       end if
       deck%has_detonation = .true.
@@ -752,6 +997,12 @@ contains
         return
       end if
       deck%det_plane = lower(shape) == 'plane'
+      call beyond_dim('&detonation', 'normal', normal, dim)
+      if (status /= 0) return
+      if (.not. deck%det_plane .and. any(normal /= unset_real)) then
+        call fail('&detonation: normal: does not apply to shape = ''point''; expected it only with shape = ''plane''')
+        return
+      end if
       deck%det_npoints = 0
       call unpack_points(points, dim)
       if (status /= 0) return
@@ -762,7 +1013,8 @@ contains
       end if
       if (deck%det_plane) then
         if (any(normal(1:dim) == unset_real) .or. .not. all(ieee_is_finite(normal(1:dim)))) then
-          call fail('&detonation: normal: missing; expected the plane''s normal ('//itoa(dim)//' values)')
+          call fail('&detonation: normal: missing or not finite; expected the plane''s normal ('//itoa(dim)// &
+                    ' finite values)')
           return
         end if
         if (sum(normal(1:dim)**2) <= 0.0_dp) then
@@ -823,8 +1075,7 @@ contains
       end do
     end subroutine unpack_points
 
-    subroutine read_region_groups(u)
-      integer, intent(in) :: u
+    subroutine read_region_groups()
       character(len=16) :: shape
       character(len=32) :: material
       real(dp) :: lo(3), hi(3), spacing, rho, p, e, v(3), h_factor, jitter, nper
@@ -833,8 +1084,11 @@ contains
       character(len=8) :: tag
       namelist /region/ shape, lo, hi, material, spacing, rho, p, e, v, h_factor, jitter
       dim = deck%dim
+      if (deck%nregion < 1) then
+        call fail('&region: expected at least one &region group')
+        return
+      end if
       allocate (deck%regions(deck%nregion))
-      rewind (u)
       do r = 1, deck%nregion
         tag = ' #'//itoa(r)
         shape = 'box'
@@ -845,18 +1099,31 @@ contains
         rho = unset_real
         p = unset_real
         e = unset_real
-        v = 0.0_dp
+        v = unset_real
         h_factor = 1.5_dp
         jitter = 0.0_dp
-        read (u, nml=region, iostat=ios, iomsg=iom)
+        call group_records(occurrence('region', r), rec)
+        read (rec%line, nml=region, iostat=ios, iomsg=iom)
         if (ios /= 0) then
-          call nml_fail('region', r, ios, iom)
+          ! read each key alone to find the one the reader stumbled on
+          jkey = 0
+          ios_key = 0
+          do while (next_probe(occurrence('region', r), jkey, rec))
+            read (rec%line, nml=region, iostat=ios_key, iomsg=iom_key)
+            if (ios_key /= 0) exit
+          end do
+          call nml_fail(occurrence('region', r), iom, jkey, ios_key, iom_key)
           return
         end if
         if (lower(shape) /= 'box') then
           call fail('&region'//trim(tag)//': shape = '''//trim(shape)//''' is not known; expected ''box''')
           return
         end if
+        call beyond_dim('&region'//trim(tag), 'lo', lo, dim)
+        call beyond_dim('&region'//trim(tag), 'hi', hi, dim)
+        call beyond_dim('&region'//trim(tag), 'v', v, dim)
+        if (status /= 0) return
+        where (v == unset_real) v = 0.0_dp
         if (any(lo(1:dim) == unset_real)) then
           call fail('&region'//trim(tag)//': lo: missing required value; expected '//itoa(dim)//' coordinates in m')
           return
@@ -899,7 +1166,7 @@ contains
           nper = nper * max(1.0_dp, anint((hi(a) - lo(a)) / spacing))
         end do
         if (nper > 2.0e9_dp) then
-          call fail('&region'//trim(tag)//': spacing = '//rtoa(spacing)//' gives '//rtoa(nper)// &
+          call fail('&region'//trim(tag)//': spacing = '//rtoa(spacing)//' gives '//count_text(nper)// &
                     ' particles; expected at most 2e9 per region')
           return
         end if
@@ -913,7 +1180,7 @@ contains
           return
         end if
         if (p /= unset_real .and. e /= unset_real) then
-          call fail('&region'//trim(tag)//': p and e are both given; expected one of them')
+          call fail('&region'//trim(tag)//': p, e: both are given; expected one of them')
           return
         end if
         if (deck%materials(m)%model == model_jwl) then
@@ -934,6 +1201,11 @@ contains
             return
           end if
           e = p / ((deck%materials(m)%gamma - 1.0_dp) * rho)
+          if (.not. ieee_is_finite(e)) then
+            call fail('&region'//trim(tag)//': p = '//rtoa(p)//' gives the energy e = p/((gamma - 1) rho) = '// &
+                      rtoa(e)//'; expected a pressure and density whose energy is a finite number')
+            return
+          end if
         else if (.not. (ieee_is_finite(e) .and. e >= 0.0_dp)) then
           call fail('&region'//trim(tag)//': e = '//rtoa(e)//' is out of range; expected an energy >= 0 in J/kg')
           return
@@ -999,8 +1271,118 @@ contains
       end do
       if (deck%dt > 0.0_dp .and. deck%dt > deck%t_end) then
         call fail('&run: dt = '//rtoa(deck%dt)//' is out of range; expected dt <= t_end = '//rtoa(deck%t_end))
+        return
       end if
+      call check_periodic_support()
+      if (status == 0) call check_fixed_step()
+      if (status == 0) call check_size()
     end subroutine check_consistency
+
+    !> The minimum-image search needs the support 2h shorter than half of a
+    !> periodic box (the run would stop at step 0 otherwise).
+    subroutine check_periodic_support()
+      integer :: a, r
+      real(dp) :: hmax, span
+      character(len=1), parameter :: axis(3) = ['x', 'y', 'z']
+      hmax = 0.0_dp
+      do r = 1, deck%nregion
+        hmax = max(hmax, deck%regions(r)%h_factor * deck%regions(r)%spacing)
+      end do
+      do a = 1, deck%dim
+        if (.not. deck%periodic(a)) cycle
+        span = deck%domain_hi(a) - deck%domain_lo(a)
+        if (2.0_dp * hmax >= 0.5_dp * span) then
+          call fail('&run: domain_hi: the periodic box is '//rtoa(span)//' m long along '//axis(a)// &
+                    ', too short for the kernel support 2h = '//rtoa(2.0_dp * hmax)//' m; expected a box longer '// &
+                    'than 4 h = '//rtoa(4.0_dp * hmax)//' m on every periodic axis')
+          return
+        end if
+      end do
+    end subroutine check_periodic_support
+
+    !> A fixed dt far above the stability limit at t = 0 (CFL number 1 with the
+    !> deck's own sound speeds, velocities and burn front) would blow up at once.
+    subroutine check_fixed_step()
+      integer :: r, worst
+      real(dp) :: h, speed, c, limit, lowest, gamma
+      if (deck%dt <= 0.0_dp) return
+      lowest = huge(1.0_dp)
+      worst = 0
+      do r = 1, deck%nregion
+        associate (reg => deck%regions(r), mat => deck%materials(deck%regions(r)%material))
+          h = reg%h_factor * reg%spacing
+          speed = sqrt(sum(reg%v**2))
+          if (mat%model == model_jwl) then
+            ! unlit explosive carries no sound; the programmed front is the signal
+            c = mat%d
+            if (deck%det_velocity > 0.0_dp) c = deck%det_velocity
+            speed = max(speed, c)
+          else
+            gamma = mat%gamma
+            c = sqrt(max(gamma * (gamma - 1.0_dp) * reg%e, 0.0_dp))
+            speed = speed + c * (1.0_dp + 1.2_dp * deck%alpha)
+          end if
+          if (speed > 0.0_dp) then
+            limit = h / speed
+            if (limit < lowest) then
+              lowest = limit
+              worst = r
+            end if
+          end if
+        end associate
+      end do
+      if (worst > 0 .and. deck%dt > lowest) then
+        call fail('&run: dt = '//rtoa(deck%dt)//' is far above the stability limit '//rtoa(lowest)// &
+                  ' s of &region #'//itoa(worst)//' at t = 0 (CFL number 1); expected dt <= '// &
+                  rtoa(deck%cfl * lowest)//' (cfl times the limit) or dt = 0 for the CFL step')
+      end if
+    end subroutine check_fixed_step
+
+    !> The particle count and the estimated peak memory, against the memory the
+    !> run may take (&run memory_limit, else what the machine has available).
+    subroutine check_size()
+      integer :: r, a, worst
+      real(dp) :: count_r, most
+      character(len=:), allocatable :: source
+      real(dp), parameter :: max_particles = real(huge(1), dp)
+      deck%nparticles = 0.0_dp
+      deck%memory_bytes = 0.0_dp
+      most = 0.0_dp
+      worst = 1
+      do r = 1, deck%nregion
+        associate (reg => deck%regions(r))
+          count_r = 1.0_dp
+          do a = 1, deck%dim
+            count_r = count_r * max(1.0_dp, anint((reg%hi(a) - reg%lo(a)) / reg%spacing))
+          end do
+          deck%nparticles = deck%nparticles + count_r
+          deck%memory_bytes = deck%memory_bytes + count_r * bytes_per_particle(deck%dim, reg%h_factor)
+          if (count_r > most) then
+            most = count_r
+            worst = r
+          end if
+        end associate
+      end do
+      if (deck%nparticles > max_particles) then
+        call fail('&region #'//itoa(worst)//': spacing: the regions hold '//count_text(deck%nparticles)// &
+                  ' particles in all; expected at most '//itoa(huge(1)))
+        return
+      end if
+      if (deck%memory_limit > 0.0_dp) then
+        deck%memory_available = deck%memory_limit
+      else
+        deck%memory_available = available_memory()
+      end if
+      if (deck%memory_available > 0.0_dp .and. deck%memory_bytes > deck%memory_available) then
+        source = 'the machine''s MemAvailable'
+        if (deck%memory_limit > 0.0_dp) source = '&run memory_limit'
+        call fail('&region #'//itoa(worst)//': spacing: the '//count_text(deck%nparticles)//' particles need an '// &
+                  'estimated '//bytes_text(deck%memory_bytes)//' of memory ('// &
+                  itoa(nint(deck%memory_bytes / deck%nparticles))//' bytes per particle), more than the limit of '// &
+                  bytes_text(deck%memory_available)//' ('//source//'); expected a coarser spacing, '// &
+                  'smaller regions or a larger &run memory_limit')
+      end if
+    end subroutine check_size
 
   end subroutine read_deck
 
@@ -1068,5 +1450,173 @@ contains
       if (s(i:i) >= 'A' .and. s(i:i) <= 'Z') t(i:i) = achar(iachar(s(i:i)) + 32)
     end do
   end function lower
+
+  !> A count as text: whole digits while it fits in 64 bits.
+  function count_text(x) result(text)
+    real(dp), intent(in) :: x
+    character(len=:), allocatable :: text
+    character(len=32) :: buf
+    if (ieee_is_finite(x) .and. abs(x) < 9.0e18_dp) then
+      write (buf, '(i0)') nint(x, i8)
+      text = trim(buf)
+    else
+      text = rtoa(x)
+    end if
+  end function count_text
+
+  !> A byte count as text: '123456789 bytes (117.7 MiB)'.
+  function bytes_text(bytes) result(text)
+    real(dp), intent(in) :: bytes
+    character(len=:), allocatable :: text
+    character(len=32) :: buf
+    character(len=3), parameter :: units(5) = ['KiB', 'MiB', 'GiB', 'TiB', 'PiB']
+    integer :: k
+    k = 1
+    do while (k < size(units) .and. bytes >= 1024.0_dp**(k + 1))
+      k = k + 1
+    end do
+    write (buf, '(f0.1)') bytes / 1024.0_dp**k
+    if (buf(1:1) == '.') buf = '0'//buf(1:len(buf) - 1)
+    text = count_text(bytes)//' bytes ('//trim(buf)//' '//units(k)//')'
+  end function bytes_text
+
+  !> The type and unit of a key as the table documents them, for messages.
+  function kind_of(group, key) result(what)
+    character(len=*), intent(in) :: group, key
+    character(len=:), allocatable :: what
+    integer :: i
+    what = 'a value of the type listed by sphf --help'
+    do i = 1, size(keys)
+      if (keys(i)%group == group .and. keys(i)%key == key) then
+        what = 'a value of type '//trim(keys(i)%kind)
+        if (trim(keys(i)%unit) /= '-') what = what//' in '//trim(keys(i)%unit)
+      end if
+    end do
+  end function kind_of
+
+  !> The length of the character buffer the reader reads a string key into
+  !> (0: not a string key). A longer value would be cut silently, so the
+  !> pre-scan refuses it.
+  pure integer function string_capacity(group, key) result(cap)
+    character(len=*), intent(in) :: group, key
+    select case (group//'%'//key)
+    case ('run%title')
+      cap = 128
+    case ('output%path')
+      cap = 512
+    case ('numerics%continuity', 'numerics%initial_density', 'region%shape', 'detonation%shape')
+      cap = 16
+    case ('material%name', 'material%model', 'material%preset', 'region%material')
+      cap = 32
+    case default
+      cap = 0
+    end select
+  end function string_capacity
+
+  !> Length of the value that starts after position from - 1 (a quoted string,
+  !> doubled quotes counting once, or an undelimited word) and the lines skipped
+  !> before it.
+  pure subroutine value_length(text, from, vlen, vline)
+    character(len=*), intent(in) :: text
+    integer, intent(in) :: from
+    integer, intent(out) :: vlen, vline
+    integer :: pos, n
+    character(len=1) :: quote
+    n = len(text)
+    pos = from
+    vlen = 0
+    vline = 0
+    do while (pos <= n)
+      if (index(' '//achar(9)//achar(13), text(pos:pos)) == 0 .and. text(pos:pos) /= new_line('a')) exit
+      if (text(pos:pos) == new_line('a')) vline = vline + 1
+      pos = pos + 1
+    end do
+    if (pos > n) return
+    if (text(pos:pos) == '"' .or. text(pos:pos) == "'") then
+      quote = text(pos:pos)
+      pos = pos + 1
+      do while (pos <= n)
+        if (text(pos:pos) == quote) then
+          if (pos == n) exit
+          if (text(pos + 1:pos + 1) /= quote) exit
+          pos = pos + 1
+        end if
+        vlen = vlen + 1
+        pos = pos + 1
+      end do
+    else
+      do while (pos <= n)
+        if (index(' ,/!'//achar(9)//achar(13), text(pos:pos)) > 0 .or. text(pos:pos) == new_line('a')) exit
+        vlen = vlen + 1
+        pos = pos + 1
+      end do
+    end if
+  end subroutine value_length
+
+  !> s with every byte outside printable ASCII shown as '?', for messages.
+  pure function printable(s) result(t)
+    character(len=*), intent(in) :: s
+    character(len=len(s)) :: t
+    integer :: i
+    t = s
+    do i = 1, len(s)
+      if (iachar(s(i:i)) < 32 .or. iachar(s(i:i)) > 126) t(i:i) = '?'
+    end do
+  end function printable
+
+  !> True when s holds only blanks, line ends, commas and comments.
+  pure logical function only_blanks(s)
+    character(len=*), intent(in) :: s
+    integer :: pos
+    only_blanks = .false.
+    pos = 1
+    do while (pos <= len(s))
+      if (s(pos:pos) == '!') then
+        do while (pos <= len(s))
+          if (s(pos:pos) == new_line('a')) exit
+          pos = pos + 1
+        end do
+      else if (index(' ,'//achar(9)//achar(13), s(pos:pos)) == 0 .and. s(pos:pos) /= new_line('a')) then
+        return
+      end if
+      pos = pos + 1
+    end do
+    only_blanks = .true.
+  end function only_blanks
+
+  !> Split text at line ends (dropping a carriage return before each) into the
+  !> records of an internal file, as wide as the longest line.
+  pure subroutine split_records(text, rec)
+    character(len=*), intent(in) :: text
+    type(records_t), intent(out) :: rec
+    integer :: nrec, width, i, start, k, last
+    nrec = 1
+    width = 1
+    start = 1
+    do i = 1, len(text) + 1
+      if (i > len(text)) then
+        width = max(width, i - start)
+      else if (text(i:i) == new_line('a')) then
+        width = max(width, i - start)
+        nrec = nrec + 1
+        start = i + 1
+      end if
+    end do
+    allocate (character(len=width) :: rec%line(nrec))
+    k = 0
+    start = 1
+    do i = 1, len(text) + 1
+      if (i <= len(text)) then
+        if (text(i:i) /= new_line('a')) cycle
+      end if
+      k = k + 1
+      last = i - 1
+      if (last >= start) then
+        if (text(last:last) == achar(13)) last = last - 1
+      end if
+      rec%line(k) = text(start:last)
+      start = i + 1
+    end do
+  end subroutine split_records
 
 end module sph_deck

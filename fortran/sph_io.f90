@@ -12,7 +12,7 @@ module sph_io
   implicit none
   private
   public :: io_file, io_create, io_write_frame, io_add_diagnostics, io_flush_diagnostics, io_close
-  public :: io_set_attribute, io_set_real, diag_columns, ndiag
+  public :: io_set_attribute, io_set_real, diag_columns, ndiag, io_bytes
 
   integer, parameter :: ndiag = 19
   character(len=16), parameter :: diag_columns(ndiag) = [character(len=16) :: &
@@ -106,6 +106,14 @@ contains
     end do
     call h5fflush_f(io%fid, H5F_SCOPE_GLOBAL_F, err)
   end subroutine io_create
+
+  !> Bytes per particle of the output buffers (keep in step with io_create and
+  !> io_write_frame): rbuf, ibuf, rbuf3, and write_vector's dim-vector buffer.
+  pure real(dp) function io_bytes(dim) result(bytes)
+    integer, intent(in) :: dim
+    integer, parameter :: rb = storage_size(1.0_dp) / 8, ib = storage_size(1) / 8
+    bytes = real(rb * (1 + 3 + dim) + ib, dp)
+  end function io_bytes
 
   !> Write one frame, in input order (particle id), flush, and refresh the sidecar.
   subroutine io_write_frame(io, step, t, ps)

@@ -12,7 +12,7 @@ module sph_neighbours
   implicit none
   private
   public :: neighbour_list, neighbours_sort, neighbours_build, neighbours_free
-  public :: min_image
+  public :: min_image, neighbours_bytes, expected_neighbours
 
   type :: neighbour_list
     integer :: dim = 0
@@ -333,6 +333,37 @@ contains
     end subroutine axis_candidate
 
   end subroutine neighbours_build
+
+  !> Neighbours of a particle inside a lattice of spacing dx with h = h_over_dx dx:
+  !> the lattice points closer than the support 2h, less the particle itself.
+  pure real(dp) function expected_neighbours(dim, h_over_dx) result(nb)
+    integer, intent(in) :: dim
+    real(dp), intent(in) :: h_over_dx
+    real(dp), parameter :: pi = 3.14159265358979323846_dp
+    real(dp) :: r
+    r = 2.0_dp * h_over_dx
+    select case (dim)
+    case (1)
+      nb = 2.0_dp * r
+    case (2)
+      nb = pi * r**2
+    case default
+      nb = 4.0_dp / 3.0_dp * pi * r**3
+    end select
+    nb = max(nb - 1.0_dp, 0.0_dp)
+  end function expected_neighbours
+
+  !> Peak bytes per particle of the neighbour search with `neighbours` per
+  !> particle and `per_cell` particles per cell, from the arrays it allocates
+  !> (keep in step with neighbours_sort and neighbours_build): the list and, while
+  !> it is rebuilt, the thread buffers that hold the new rows (one more list);
+  !> cell_of, perm, start; the build's counts and local and the sort's old_cell;
+  !> per cell cell_start, cell_hmax and the sort's counts.
+  pure real(dp) function neighbours_bytes(neighbours, per_cell) result(bytes)
+    real(dp), intent(in) :: neighbours, per_cell
+    integer, parameter :: ib = storage_size(1_ip) / 8, lb = storage_size(1_i8) / 8, rb = storage_size(1.0_dp) / 8
+    bytes = 2.0_dp * ib * neighbours + real(3 * ib + 2 * lb, dp) + real(2 * ib + rb, dp) / max(per_cell, 1.0_dp)
+  end function neighbours_bytes
 
   subroutine neighbours_free(nl)
     type(neighbour_list), intent(inout) :: nl

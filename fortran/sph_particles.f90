@@ -6,7 +6,7 @@ module sph_particles
   use sph_kinds, only: dp, ip
   implicit none
   private
-  public :: particle_set, particles_allocate, particles_permute
+  public :: particle_set, particles_allocate, particles_permute, particles_bytes
 
   type :: particle_set
     integer :: dim = 0
@@ -47,6 +47,15 @@ contains
     allocate (ps%lit(n), source=0_ip)
     allocate (ps%iwork(n), source=0_ip)
   end subroutine particles_allocate
+
+  !> Bytes per particle of the arrays particles_allocate allocates (keep the two
+  !> in step): 4 dim-vectors, 17 scalars and the dim x dim KGC matrix of reals,
+  !> and 4 integer arrays.
+  pure real(dp) function particles_bytes(dim) result(bytes)
+    integer, intent(in) :: dim
+    integer, parameter :: real_bytes = storage_size(1.0_dp) / 8, int_bytes = storage_size(1_ip) / 8
+    bytes = real(real_bytes * (4 * dim + 17 + dim * dim) + int_bytes * 4, dp)
+  end function particles_bytes
 
   !> Reorder the persistent state by perm (new index -> old index).
   !> p, c, phimax and the half-step scratch are recomputed each step and not moved.

@@ -6,8 +6,9 @@ program sphf
   use, intrinsic :: iso_fortran_env, only: error_unit, output_unit
   use omp_lib, only: omp_get_wtime
   use sph_kinds, only: dp
-  use sph_deck, only: deck_t, read_deck, deck_help, max_message
+  use sph_deck, only: deck_t, read_deck, deck_help, max_message, bytes_text
   use sph_scene, only: scene_count
+  use sph_strings, only: itoa
   use sph_simulation, only: simulation, simulation_init, simulation_advance, simulation_finish
   implicit none
 
@@ -69,9 +70,12 @@ program sphf
   end if
   if (len_trim(output_override) > 0) deck%output_path = output_override
   if (check_only) then
-    write (output_unit, '(a,i0,a)') 'sphf: '//trim(deck_path)//' is valid (', scene_count(deck), ' particles)'
+    write (output_unit, '(a,i0,a)') 'sphf: '//trim(deck_path)//' is valid (', scene_count(deck), ' particles, '// &
+      size_text()//')'
     stop
   end if
+  ! the size of the run, before anything is allocated
+  if (.not. quiet) write (error_unit, '(a,i0,a)') 'sphf: ', scene_count(deck), ' particles, '//size_text()
 
   call simulation_init(sim, deck, threads, status, message)
   if (status /= 0) then
@@ -105,6 +109,22 @@ program sphf
     ' core-us per particle-step), max |energy error| ', sim%max_abs_energy_error
 
 contains
+
+  !> The deck's memory estimate and the limit it passed, for the first lines.
+  function size_text() result(text)
+    character(len=:), allocatable :: text
+    text = 'estimated peak memory '//bytes_text(deck%memory_bytes)
+    if (deck%nparticles > 0.0_dp) text = text//', '//itoa(nint(deck%memory_bytes / deck%nparticles))// &
+      ' bytes per particle'
+    if (deck%memory_available > 0.0_dp) then
+      text = text//', of '//bytes_text(deck%memory_available)
+      if (deck%memory_limit > 0.0_dp) then
+        text = text//' (&run memory_limit)'
+      else
+        text = text//' available'
+      end if
+    end if
+  end function size_text
 
   subroutine print_usage(u)
     integer, intent(in) :: u

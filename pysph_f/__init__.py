@@ -10,13 +10,13 @@ this package builds and edits input decks, runs them in-process or through the
 >>> res = pysph_f.run(deck, output="sod.h5")
 >>> rho = res.frame(-1)["rho"]
 """
-from .deck import Deck, DeckError, deck_help
+from .deck import Deck, DeckError, DeckReport, check_file, deck_help
 from .results import Results, open_results
 from .run import RunError, run, run_sphf, sphf_path
 from .riemann import RiemannState, exact_riemann
 
 __all__ = [
-    "Deck", "DeckError", "deck_help", "Results", "open_results", "RunError", "run", "run_sphf",
+    "Deck", "DeckError", "DeckReport", "check_file", "deck_help", "Results", "open_results", "RunError", "run", "run_sphf",
     "sphf_path", "RiemannState", "exact_riemann",
 ]
 __version__ = "0.1.0"

@@ -5,7 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .deck import Deck, DeckError, deck_help
+from .deck import Deck, DeckError, check_file, deck_help
 from .run import RunError, run
 
 
@@ -51,11 +51,13 @@ def _cmd_plot(args) -> int:
 
 def _cmd_check(args) -> int:
     try:
-        n = Deck.load(args.deck).check()
+        report = check_file(args.deck)     # the file itself, exactly as sphf reads it
     except DeckError as exc:
         print(f"pysph-f: error: {exc}", file=sys.stderr)
         return 2
-    print(f"pysph-f: {args.deck} is valid ({n} particles)")
+    limit = f" of {report.memory_limit / 2**20:.1f} MiB" if report.memory_limit > 0 else ""
+    print(f"pysph-f: {args.deck} is valid ({report.particles} particles, estimated peak memory "
+          f"{report.memory_bytes / 2**20:.1f} MiB{limit})")
     return 0
 
 

@@ -9,6 +9,7 @@ import copy
 import io
 import os
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +23,36 @@ REPEATED_GROUPS = ("material", "region")
 
 class DeckError(ValueError):
     """A deck was rejected; the message names the file, group, key and what was expected."""
+
+
+@dataclass(frozen=True)
+class DeckReport:
+    """What the solver's reader found in a valid deck, before step 0.
+
+    ``memory_bytes`` is the estimated peak memory of the run's particle data
+    (particle set, neighbour list, output buffers; the program itself comes on
+    top), ``memory_limit`` the limit it was checked against: ``&run
+    memory_limit`` or the machine's MemAvailable (-1 when neither is known).
+    """
+
+    particles: int
+    memory_bytes: float
+    memory_limit: float
+
+    @property
+    def bytes_per_particle(self) -> float:
+        return self.memory_bytes / self.particles if self.particles else 0.0
+
+
+def check_file(path: str | os.PathLike) -> DeckReport:
+    """Validate a deck file with the solver's own reader (exactly as ``sphf`` reads it).
+
+    Returns the :class:`DeckReport` or raises :class:`DeckError` with the reader's message.
+    """
+    status, message, nparticles, memory_bytes, memory_limit = _core.core_api.deck_check(str(path))
+    if status != 0:
+        raise DeckError(_text(message))
+    return DeckReport(int(nparticles), float(memory_bytes), float(memory_limit))
 
 
 def _text(raw: Any) -> str:
@@ -115,14 +146,19 @@ class Deck:
 
     def check(self) -> int:
         """Validate with the solver's own reader; return the particle count or raise DeckError."""
+        return self.check_report().particles
+
+    def check_report(self) -> DeckReport:
+        """Validate with the solver's own reader; return the particle count and the
+        memory estimate (:class:`DeckReport`) or raise DeckError."""
         with tempfile.TemporaryDirectory() as tmp:
             tmp_path = Path(tmp) / "deck.nml"
             tmp_path.write_text(self.to_string())
-            status, message, nparticles = _core.core_api.deck_check(str(tmp_path))
-        if status != 0:
-            shown = str(self.path) if self.path else "<deck>"
-            raise DeckError(_text(message).replace(str(tmp_path), shown))
-        return int(nparticles)
+            try:
+                return check_file(tmp_path)
+            except DeckError as exc:
+                shown = str(self.path) if self.path else "<deck>"
+                raise DeckError(str(exc).replace(str(tmp_path), shown)) from None
 
     def __repr__(self) -> str:
         where = f" from {self.path}" if self.path else ""

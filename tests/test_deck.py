@@ -69,7 +69,7 @@ def test_bad_deck_is_rejected_with_a_precise_message(text, words, workdir):
 
 
 def _check_raw(path):
-    status, message, _ = _core.core_api.deck_check(str(path))
+    status, message, *_ = _core.core_api.deck_check(str(path))
     if status != 0:
         raise DeckError(message.decode().strip())
 
@@ -102,7 +102,7 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
         assert re.search(rf"^\s+{key}\s+{re.escape(kind)}\s+{re.escape(unit)}", help_text, flags=re.M), key
     # a deck that sets every key explicitly is valid
     full = """&run dim = 3, t_end = 0.01, dt = 0, cfl = 0.2, threads = 1, seed = 3, max_steps = 5,
-  periodic = F F F, domain_lo = -1 -1 -1, domain_hi = 2 2 2, title = 'all keys' /
+  periodic = F F F, domain_lo = -1 -1 -1, domain_hi = 2 2 2, title = 'all keys', memory_limit = 0 /
 &output path = 'all.h5', interval = 0.005, diag_every = 1, progress = 0, xdmf = T /
 &numerics alpha = 1, beta = 2, eps_phi = 0.1, h_max = 1, continuity = 'standard', ratio_threshold = 10,
   kgc = F, kgc_det_min = 0.1, initial_density = 'deck' /
@@ -113,7 +113,7 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
 &material name = 'hx', model = 'jwl', preset = 'C4', a = 6e11, b = 1.3e10, r1 = 4.5, r2 = 1.4, w = 0.25,
   e0 = 5.6e6, d = 8193 /
 &region lo = 0.4 0 0, hi = 0.5 0.1 0.1, material = 'hx', spacing = 0.02, e = 0 /
-&detonation shape = 'point', points = 0.45 0.05 0.05, normal = 1 0 0, time = 0, velocity = 0, ramp = 0,
+&detonation shape = 'plane', points = 0.45 0.05 0.05, normal = 1 0 0, time = 0, velocity = 0, ramp = 0,
   beta_burn = F /
 """
     (workdir / "all.nml").write_text(full)

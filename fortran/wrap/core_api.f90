@@ -8,14 +8,16 @@ module core_api
 
 contains
 
-  !> Validate a deck: status 0 and the particle count, or status /= 0 and why.
-  subroutine deck_check(path, status, message, nparticles)
+  !> Validate a deck: status 0, the particle count, the estimated peak memory
+  !> of the run (bytes) and the limit it was checked against (bytes, -1: none
+  !> known); or status /= 0 and why (the estimate and limit as far as they got).
+  subroutine deck_check(path, status, message, nparticles, memory_bytes, memory_limit)
     use sph_deck, only: deck_t, read_deck, max_message
     use sph_scene, only: scene_count
     character(len=*), intent(in) :: path
     integer(c_int), intent(out) :: status
     character(len=2048), intent(out) :: message
-    real(c_double), intent(out) :: nparticles
+    real(c_double), intent(out) :: nparticles, memory_bytes, memory_limit
     type(deck_t) :: deck
     character(len=max_message) :: msg
     integer :: st
@@ -24,6 +26,8 @@ contains
     message = msg
     nparticles = 0
     if (st == 0) nparticles = real(scene_count(deck), c_double)
+    memory_bytes = deck%memory_bytes
+    memory_limit = deck%memory_available
   end subroutine deck_check
 
   !> The deck documentation printed by sphf --help.

@@ -20,6 +20,8 @@ module sph_deck
   integer, parameter :: max_message = 2048
   integer, parameter :: max_groups = 256
   integer, parameter :: max_keys = 4096
+  real(dp), parameter :: max_run_steps = 1.0e9_dp   !< longer runs must say so with &run max_steps
+  real(dp), parameter :: max_frames = 1.0e6_dp      !< output frames of a run
   real(dp), parameter :: unset_real = -huge(1.0_dp)
   integer, parameter :: unset_int = -huge(0)
 
@@ -249,6 +251,7 @@ contains
     integer :: nkeys, kfirst(max_keys), kline(max_keys)
     character(len=16) :: kname(max_keys)
     logical :: kwhole(max_keys)
+    character(len=32) :: ksub(max_keys)   !< a key's subscript as written, blanks removed
     ! the records of the group being read, and the search for the key a failed read stumbled on
     type(records_t) :: rec
     integer :: jkey, ios_key
@@ -264,7 +267,10 @@ contains
       return
     end if
     call load_text(path, deck%text, ios)
-    if (ios /= 0) then
+    if (ios == -2) then
+      call fail('the deck file is larger than 16 MiB; expected a namelist deck (a few kB)')
+      return
+    else if (ios /= 0) then
       call fail('cannot read the deck file; expected a readable text file')
       return
     end if
@@ -309,8 +315,13 @@ contains
 
     subroutine fail(what)
       character(len=*), intent(in) :: what
+      integer :: i
       status = 1
       message = trim(path)//': '//what
+      ! a value quoted from the deck may hold control characters (a NUL ends a C string)
+      do i = 1, len_trim(message)
+        if (iachar(message(i:i)) < 32 .or. iachar(message(i:i)) == 127) message(i:i) = '?'
+      end do
     end subroutine fail
 
     !> Lexical scan: every &group and every `key =` inside it, checked
@@ -323,6 +334,7 @@ contains
       character(len=1) :: ch, quote
       character(len=64) :: word, group
       logical :: in_group, whole
+      character(len=32) :: sub
       n = len(text)
       pos = 1
       line = 1
@@ -443,11 +455,13 @@ contains
             j = j + 1
           end do
           whole = .true.
+          sub = ''
           if (j <= n) then
             if (text(j:j) == '(' .or. text(j:j) == '%') then
               whole = .false.
               do while (j <= n)
                 if (text(j:j) == '=' .or. text(j:j) == new_line('a')) exit
+                if (text(j:j) /= ' ' .and. len_trim(sub) < len(sub)) sub = trim(sub)//text(j:j)
                 j = j + 1
               end do
             end if
@@ -461,7 +475,7 @@ contains
               end if
               ! a key given twice in one group: the namelist read would keep the last silently
               do k = gkey1(ngroups), nkeys
-                if (kname(k) == word .and. (kwhole(k) .or. whole)) then
+                if (kname(k) == word .and. (kwhole(k) .or. whole .or. ksub(k) == sub)) then
                   call fail('&'//trim(group)//' (line '//itoa(line)//'): '//trim(word)//': the key is given '// &
                             'twice (also on line '//itoa(kline(k))//'); expected each key once per group')
                   return
@@ -477,6 +491,7 @@ contains
               kfirst(nkeys) = start
               kline(nkeys) = line
               kwhole(nkeys) = whole
+              ksub(nkeys) = sub
               gnkeys(ngroups) = gnkeys(ngroups) + 1
               ! a string longer than the reader's buffer would be cut silently
               cap = string_capacity(trim(group), trim(word))
@@ -530,6 +545,13 @@ contains
       integer, intent(inout) :: j
       type(records_t), intent(inout) :: rec
       integer :: k, last
+      ! the read before this one failed: clear what it left behind
+      if (.not. reset_internal_reads()) then
+        call fail('&'//trim(groups(g))//': the Fortran runtime''s read state could not be reset after a failed '// &
+                  'read; expected a working runtime library')
+        more = .false.
+        return
+      end if
       more = j < gnkeys(g)
       if (.not. more) return
       j = j + 1
@@ -547,6 +569,8 @@ contains
       character(len=*), intent(in) :: iom, iom_key
       character(len=64) :: which
       integer :: k, ordinal, i
+      logical :: clean
+      clean = reset_internal_reads()
       ordinal = 0
       do i = 1, g
         if (groups(i) == groups(g)) ordinal = ordinal + 1
@@ -566,6 +590,7 @@ contains
         call fail(trim(which)//' (line '//itoa(gline(g))//'): '//trim(iom)// &
                   '; expected values of the types listed by sphf --help')
       end if
+      if (.not. clean) message = trim(message)//' (and the Fortran runtime''s read state could not be reset)'
     end subroutine nml_fail
 
     subroutine read_run_group()
@@ -683,7 +708,7 @@ contains
         end if
       end if
       if (len_trim(path) == 0) then
-        call fail('&output: path is empty; expected a file name')
+        call fail('&output: path: is empty; expected a file name')
       else if (.not. (ieee_is_finite(interval) .and. interval >= 0.0_dp)) then
         call fail('&output: interval = '//rtoa(interval)//' is out of range; expected a time >= 0 in s')
       else if (diag_every < 1) then
@@ -1073,6 +1098,13 @@ contains
         deck%det_points(:, k) = 0.0_dp
         deck%det_points(1:dim, k) = flat((k - 1) * dim + 1:k * dim)
       end do
+      ! values after the last point read (a gap, or more than 16 points) would be ignored
+      if (any(flat(deck%det_npoints * dim + 1:) /= unset_real)) then
+        k = findloc(flat(deck%det_npoints * dim + 1:) /= unset_real, .true., dim=1) + deck%det_npoints * dim
+        call fail('&detonation: points: value '//itoa(k)//' lies beyond the '//itoa(deck%det_npoints)// &
+                  ' complete points before it; expected at most 16 points of '//itoa(dim)// &
+                  ' coordinates each, given one after another')
+      end if
     end subroutine unpack_points
 
     subroutine read_region_groups()
@@ -1273,10 +1305,32 @@ contains
         call fail('&run: dt = '//rtoa(deck%dt)//' is out of range; expected dt <= t_end = '//rtoa(deck%t_end))
         return
       end if
-      call check_periodic_support()
-      if (status == 0) call check_fixed_step()
+      call check_smoothing_cap()
+      if (status == 0) call check_periodic_support()
       if (status == 0) call check_size()
+      if (status == 0) call check_time_step()
+      if (status /= 0) return
+      if (deck%t_end / deck%output_interval > max_frames) then
+        call fail('&output: interval = '//rtoa(deck%output_interval)//' gives '// &
+                  count_text(deck%t_end / deck%output_interval)//' frames to t_end = '//rtoa(deck%t_end)// &
+                  '; expected at most '//count_text(max_frames)//' frames')
+      end if
     end subroutine check_consistency
+
+    !> A cap below the initial smoothing length would cut h at the first step.
+    subroutine check_smoothing_cap()
+      integer :: r
+      real(dp) :: h
+      if (deck%h_max <= 0.0_dp) return
+      do r = 1, deck%nregion
+        h = deck%regions(r)%h_factor * deck%regions(r)%spacing
+        if (h > deck%h_max) then
+          call fail('&numerics: h_max = '//rtoa(deck%h_max)//' is below the initial smoothing length h = '// &
+                    rtoa(h)//' m of &region #'//itoa(r)//'; expected h_max >= every initial h, or 0 (no cap)')
+          return
+        end if
+      end do
+    end subroutine check_smoothing_cap
 
     !> The minimum-image search needs the support 2h shorter than half of a
     !> periodic box (the run would stop at step 0 otherwise).
@@ -1300,12 +1354,13 @@ contains
       end do
     end subroutine check_periodic_support
 
-    !> A fixed dt far above the stability limit at t = 0 (CFL number 1 with the
-    !> deck's own sound speeds, velocities and burn front) would blow up at once.
-    subroutine check_fixed_step()
+    !> The stability limit of the step at t = 0 (CFL number 1 with the deck's own
+    !> sound speeds, velocities and burn front): a fixed dt far above it would blow
+    !> up at once, and a run of more than max_run_steps steps to t_end (at that
+    !> step or the fixed one; a run only ever takes more) would never end.
+    subroutine check_time_step()
       integer :: r, worst
-      real(dp) :: h, speed, c, limit, lowest, gamma
-      if (deck%dt <= 0.0_dp) return
+      real(dp) :: h, speed, c, limit, lowest, gamma, steps, step
       lowest = huge(1.0_dp)
       worst = 0
       do r = 1, deck%nregion
@@ -1331,12 +1386,33 @@ contains
           end if
         end associate
       end do
-      if (worst > 0 .and. deck%dt > lowest) then
+      if (deck%dt > 0.0_dp .and. worst > 0 .and. deck%dt > lowest) then
         call fail('&run: dt = '//rtoa(deck%dt)//' is far above the stability limit '//rtoa(lowest)// &
                   ' s of &region #'//itoa(worst)//' at t = 0 (CFL number 1); expected dt <= '// &
                   rtoa(deck%cfl * lowest)//' (cfl times the limit) or dt = 0 for the CFL step')
+        return
       end if
-    end subroutine check_fixed_step
+      if (deck%max_steps > 0) return
+      if (deck%dt > 0.0_dp) then
+        step = deck%dt
+      else if (worst > 0) then
+        step = deck%cfl * lowest
+      else
+        return
+      end if
+      steps = deck%t_end / step
+      if (steps > max_run_steps) then
+        if (deck%dt > 0.0_dp) then
+          call fail('&run: dt = '//rtoa(deck%dt)//' takes '//count_text(steps)//' steps to t_end = '// &
+                    rtoa(deck%t_end)//'; expected at most '//count_text(max_run_steps)//' steps (a larger dt, '// &
+                    'a shorter t_end, or max_steps)')
+        else
+          call fail('&run: t_end = '//rtoa(deck%t_end)//' takes at least '//count_text(steps)//' steps of '// &
+                    rtoa(step)//' s (the CFL step of &region #'//itoa(worst)//' at t = 0); expected at most '// &
+                    count_text(max_run_steps)//' steps (a shorter t_end, or max_steps)')
+        end if
+      end if
+    end subroutine check_time_step
 
     !> The particle count and the estimated peak memory, against the memory the
     !> run may take (&run memory_limit, else what the machine has available).
@@ -1423,6 +1499,7 @@ contains
     inquire (unit=u, size=nbytes)
     if (nbytes < 0 .or. nbytes > 16 * 1024 * 1024) then
       ios = 1
+      if (nbytes > 0) ios = -2
       close (u)
       return
     end if
@@ -1450,6 +1527,29 @@ contains
       if (s(i:i) >= 'A' .and. s(i:i) <= 'Z') t(i:i) = achar(iachar(s(i:i)) + 32)
     end do
   end function lower
+
+  !> gfortran (12 at least) can leave the list-read state of a failed namelist
+  !> read of an internal file behind, and the next internal read of any variable
+  !> anywhere then assigns nothing and reports success (found by the deck
+  !> fuzzer: 'kgc = 2 /'). Every failed read of the reader is followed by this:
+  !> a read that drains the state, then a canary read that must assign its value.
+  logical function reset_internal_reads() result(clean)
+    character(len=1) :: drain
+    character(len=16) :: probe(3)
+    integer :: canary, ios, attempt, idummy
+    namelist /deck_canary/ canary
+    clean = .false.
+    do attempt = 1, 4
+      drain = ' '
+      idummy = 0
+      read (drain, *, iostat=ios) idummy
+      canary = 0
+      probe = [character(len=16) :: '&deck_canary', ' canary = 1', '/']
+      read (probe, nml=deck_canary, iostat=ios)
+      clean = ios == 0 .and. canary == 1
+      if (clean) return
+    end do
+  end function reset_internal_reads
 
   !> A count as text: whole digits while it fits in 64 bits.
   function count_text(x) result(text)

@@ -31,7 +31,7 @@ contains
   !> /proc/meminfo (Linux); -1 where it cannot be read.
   function available_memory() result(bytes)
     real(dp) :: bytes
-    integer :: u, ios
+    integer :: u, ios, i
     character(len=256) :: line
     real(dp) :: kib
     bytes = -1.0_dp
@@ -41,8 +41,16 @@ contains
       read (u, '(a)', iostat=ios) line
       if (ios /= 0) exit
       if (line(1:13) == 'MemAvailable:') then
-        read (line(14:), *, iostat=ios) kib
-        if (ios == 0 .and. kib > 0.0_dp) bytes = 1024.0_dp * kib
+        ! the digits by hand: no internal read that could fail and leave its state behind
+        kib = 0.0_dp
+        do i = 14, len_trim(line)
+          if (line(i:i) >= '0' .and. line(i:i) <= '9') then
+            kib = 10.0_dp * kib + real(iachar(line(i:i)) - iachar('0'), dp)
+          else if (kib > 0.0_dp) then
+            exit
+          end if
+        end do
+        if (kib > 0.0_dp) bytes = 1024.0_dp * kib
         exit
       end if
     end do

@@ -135,7 +135,7 @@ contains
     write (u, '(a)') ''
     write (u, '(a)') '  --threads N   OpenMP threads (default: &run threads, else every core)'
     write (u, '(a)') '  --output FILE HDF5 output file (default: &output path)'
-    write (u, '(a)') '  --check       validate the deck and exit'
+    write (u, '(a)') '  --check       validate the deck, print the particle count and memory estimate, exit'
     write (u, '(a)') '  --quiet       no progress lines'
     write (u, '(a)') '  --version     print the version'
     write (u, '(a)') ''

@@ -69,7 +69,7 @@ def test_bad_deck_is_rejected_with_a_precise_message(text, words, workdir):
 
 
 def _check_raw(path):
-    status, message, _ = _core.core_api.deck_check(str(path))
+    status, message, *_ = _core.core_api.deck_check(str(path))
     if status != 0:
         raise DeckError(message.decode().strip())
 
@@ -102,8 +102,8 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
         assert re.search(rf"^\s+{key}\s+{re.escape(kind)}\s+{re.escape(unit)}", help_text, flags=re.M), key
     # a deck that sets every key explicitly is valid
     full = """&run dim = 3, t_end = 0.01, dt = 0, cfl = 0.2, threads = 1, seed = 3, max_steps = 5,
-  periodic = F F F, domain_lo = -1 -1 -1, domain_hi = 2 2 2, title = 'all keys', gravity = 9.81,
-  settle_time = 0, settle_damping = 0 /
+  periodic = F F F, domain_lo = -1 -1 -1, domain_hi = 2 2 2, title = 'all keys', memory_limit = 0,
+  gravity = 9.81, settle_time = 0, settle_damping = 0 /
 &output path = 'all.h5', interval = 0.005, diag_every = 1, progress = 0, xdmf = T /
 &numerics alpha = 1, beta = 2, eps_phi = 0.1, h_max = 1, continuity = 'standard', ratio_threshold = 10,
   kgc = F, kgc_det_min = 0.1, initial_density = 'deck', wall_stress = 'extrapolate' /
@@ -114,11 +114,12 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
 &material name = 'hx', model = 'jwl', preset = 'C4', a = 6e11, b = 1.3e10, r1 = 4.5, r2 = 1.4, w = 0.25,
   e0 = 5.6e6, d = 8193 /
 &region lo = 0.4 0 0, hi = 0.5 0.1 0.1, material = 'hx', spacing = 0.02, e = 0 /
-&detonation shape = 'point', points = 0.45 0.05 0.05, normal = 1 0 0, time = 0, velocity = 0, ramp = 0,
+&detonation shape = 'plane', points = 0.45 0.05 0.05, normal = 1 0 0, time = 0, velocity = 0, ramp = 0,
   beta_burn = F /
 &material name = 'soil', model = 'drucker_prager', preset = 'sand', young = 2e7, poisson = 0.25,
-  friction_angle = 30, dilatancy_angle = 1, cohesion = 0, dilatancy = 'paper', c1 = -55.6, c2 = -171.2,
-  c3 = -540.9, c4 = -170.9, p_min = 1, k0 = 0.5 /
+  friction_angle = 30, dilatancy_angle = 1, cohesion = 0, dilatancy = 'paper', k0 = 0.5 /
+&material name = 'hsoil', model = 'hypoplastic', preset = 'sand', c1 = -55.6, c2 = -171.2,
+  c3 = -540.9, c4 = -170.9, p_min = 1, friction_angle = 30, k0 = 0.5 /
 &region lo = 0.6 0 0, hi = 0.7 0.1 0.1, material = 'soil', spacing = 0.02, stress = 'geostatic', surface = 0.1 /
 &region lo = 0.6 0 -0.06, hi = 0.7 0.1 0, material = 'soil', spacing = 0.02, wall = 'free_slip',
   wall_normal = 0 0 1, wall_velocity = 0 0 0, wall_remove_time = 1 /

@@ -91,5 +91,7 @@ py.install_sources(
   'pysph_f/jwl.py',
   'pysph_f/soil.py',
   'pysph_f/sand.py',
+  'pysph_f/kernel.py',
+  'pysph_f/landmine.py',
   subdir: 'pysph_f',
 )

@@ -61,8 +61,7 @@ def test_lattice_sums(dim, h_over_dx, tol_w, tol_m):
 @pytest.mark.parametrize("dim", [1, 2, 3])
 def test_numpy_kernel_matches_the_solver(dim):
     """pysph_f.kernel (post-processing) is the solver's kernel."""
-    from pysph_f import _core
     from pysph_f.kernel import kernel_w
     r = np.linspace(0.0, 2.5, 101)
-    w, _ = _core.kernel_values(dim, r, 0.7)
+    w, _ = kernel(dim, r, 0.7)
     np.testing.assert_allclose(kernel_w(dim, r, 0.7), w, rtol=1e-13, atol=1e-15)

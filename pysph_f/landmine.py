@@ -1,0 +1,185 @@
+"""The 3D landmine (the paper's Sec. 5): C4 buried in a sand-filled container,
+and the measurement of the soil ejecta (height and width, Table 3).
+
+Scene: a rigid cylindrical container of 500 mm inner diameter holding 375 mm of
+Table 2 sand (three layers of fixed no-slip dummies on the side and bottom, free
+top surface, geostatic stress). The charge, reconstructed from the experiment
+(78 g of plastic explosive as a 3:1 diameter-to-height cylinder): C4, 57.1 mm
+across and 19.0 mm high, axis vertical on the container's axis, top face 28 mm
+below the sand surface. Initiation at the centre of the top face (default) or at
+the centre of the charge. ``quarter=True`` models x >= 0, y >= 0 with free-slip
+symmetry planes at x = 0 and y = 0.
+
+Measurement (documented in the README): the sand surface z_s(r) is, in each
+radial bin of width dx, the highest point on vertical lines where the
+kernel-interpolated sand volume fraction sum_j V_j W(|p - x_j|, h_j) is at least
+0.5 (so isolated spray does not count); z0(r) is the same surface at t = 0, bin by
+bin. Ejecta height H = z_s(0) - z0(0); width W = 2 r*, r* the largest radius
+where z_s(r) - z0(r) exceeds dx/4 (interpolated between bins). The highest sand
+particle per bin is a second measure of the height.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .deck import Deck
+from .kernel import kernel_w
+from .results import Results
+
+CONTAINER_RADIUS = 0.25
+SAND_DEPTH = 0.375
+CHARGE_DIAMETER = 0.0571
+CHARGE_HEIGHT = 0.019
+CHARGE_COVER = 0.028          # top face of the charge below the sand surface
+TABLE3_TIMES = (0.03e-3, 0.10e-3, 0.14e-3, 0.18e-3)
+WALL_LAYERS = 3
+SOIL_MODELS = ("drucker_prager", "hypoplastic")
+
+
+def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: bool = True,
+                  t_end: float = 0.18e-3, initiation: str = "top", frames: int = 18, threads: int = 0,
+                  dt: float = 0.0) -> Deck:
+    """The landmine deck for one soil model at spacing dx (m).
+
+    The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
+    t_end/frames. ``initiation``: 'top' (centre of the top face) or 'centre'."""
+    if model not in SOIL_MODELS:
+        raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
+    if initiation not in ("top", "centre"):
+        raise ValueError(f"initiation = {initiation!r}: expected 'top' or 'centre'")
+    if not 0 < dx <= CHARGE_HEIGHT / 1.5:
+        raise ValueError(f"dx = {dx}: expected 0 < dx <= {CHARGE_HEIGHT / 1.5:.4f} m (a charge of at least "
+                         "1.5 particles in height)")
+    R, wall = CONTAINER_RADIUS, WALL_LAYERS * dx
+    lo_xy = [0.0, 0.0] if quarter else [-R - wall, -R - wall]
+    top_charge = -CHARGE_COVER
+    bottom_charge = top_charge - CHARGE_HEIGHT
+    z_init = top_charge if initiation == "top" else 0.5 * (top_charge + bottom_charge)
+    groups = {
+        "run": {"dim": 3, "t_end": t_end, "dt": dt, "gravity": 9.81, "threads": threads,
+                "title": f"landmine, {model}, dx = {dx * 1e3:g} mm, {'quarter' if quarter else 'full'}"},
+        "output": {"path": output, "interval": t_end / frames, "progress": 2.0},
+        "numerics": {"alpha": 1.0, "beta": 10.0, "continuity": "auto", "kgc": True},
+        "material": [{"name": "sand", "model": model, "preset": "sand"},
+                     {"name": "c4", "model": "jwl", "preset": "C4"}],
+    }
+    deck = Deck.from_dict(groups)
+    # sand, with the charge cut out of it afterwards
+    deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [-SAND_DEPTH],
+             hi=[R, R, 0.0], material="sand", spacing=dx, stress="geostatic")
+    deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=CHARGE_DIAMETER / 2,
+             lo=lo_xy[:2] + [bottom_charge], hi=[R, R, top_charge], material="c4", spacing=dx, cut=True)
+    # container: side (an annulus) and bottom, fixed no-slip dummies
+    deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R + wall, inner_radius=R,
+             lo=lo_xy + [-SAND_DEPTH], hi=[R + wall, R + wall, 2 * dx], material="sand", spacing=dx,
+             wall="no_slip")
+    deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R + wall, lo=lo_xy + [-SAND_DEPTH - wall],
+             hi=[R + wall, R + wall, -SAND_DEPTH], material="sand", spacing=dx, wall="no_slip")
+    if quarter:
+        # symmetry planes x = 0 and y = 0 as free-slip dummies
+        deck.add("region", lo=[-wall, 0.0, -SAND_DEPTH - wall], hi=[0.0, R + wall, 2 * dx], material="sand",
+                 spacing=dx, wall="free_slip", wall_normal=[1.0, 0.0, 0.0])
+        deck.add("region", lo=[-wall, -wall, -SAND_DEPTH - wall], hi=[R + wall, 0.0, 2 * dx], material="sand",
+                 spacing=dx, wall="free_slip", wall_normal=[0.0, 1.0, 0.0])
+    deck.add("detonation", shape="point", points=[0.0, 0.0, z_init])
+    return deck
+
+
+@dataclass
+class Surface:
+    r: np.ndarray            #: bin centres, m
+    z_fraction: np.ndarray   #: surface by the volume fraction >= 0.5, m (nan: no sand)
+    z_particle: np.ndarray   #: highest sand particle in the bin, m (nan: none)
+
+
+def _azimuths(quarter: bool) -> np.ndarray:
+    base = (np.arange(3) + 0.5) * (np.pi / 2) / 3
+    return base if quarter else np.concatenate([base + k * np.pi / 2 for k in range(4)])
+
+
+def sand_surface(frame: dict, dx: float, sand_mat: int = 1, quarter: bool = True,
+                 r_max: float = CONTAINER_RADIUS) -> Surface:
+    """The sand surface of one frame in radial bins of width dx (see the module doc)."""
+    x = frame["x"]
+    sand = (frame["mat"] == sand_mat)
+    if "wall" in frame:
+        sand &= frame["wall"] == 0
+    xs, hs = x[sand], frame["h"][sand]
+    vs = frame["m"][sand] / frame["rho"][sand]
+    nb = int(np.ceil(r_max / dx))
+    r_centres = (np.arange(nb) + 0.5) * dx
+    rp = np.hypot(xs[:, 0], xs[:, 1])
+    z_part = np.full(nb, np.nan)
+    idx = np.minimum((rp / dx).astype(int), nb)
+    ok = idx < nb
+    np.fmax.at(z_part, idx[ok], xs[ok, 2])
+    hmax = hs.max()
+    z_fraction = np.full(nb, np.nan)
+    theta = _azimuths(quarter)
+    for b, r in enumerate(r_centres):
+        if not np.isfinite(z_part[b]):
+            continue
+        tops = []
+        for th in theta:
+            px, py = r * np.cos(th), r * np.sin(th)
+            near = (xs[:, 0] - px) ** 2 + (xs[:, 1] - py) ** 2 < (2 * hmax) ** 2
+            if not near.any():
+                continue
+            zn = xs[near, 2]
+            z_hi = zn.max() + 2 * hmax
+            z_lo = max(zn.min(), z_hi - 1.0)
+            zs = np.arange(z_hi, z_lo, -dx / 8)
+            d = np.sqrt((xs[near, 0] - px) ** 2 + (xs[near, 1] - py) ** 2 + (zs[:, None] - zn[None, :]) ** 2)
+            phi = (vs[near][None, :] * kernel_w(3, d, hs[near][None, :])).sum(axis=1)
+            above = np.nonzero(phi >= 0.5)[0]
+            if above.size:
+                k = above[0]
+                if k > 0:   # interpolate the crossing between the samples k-1 (below 0.5) and k
+                    f = (0.5 - phi[k - 1]) / (phi[k] - phi[k - 1])
+                    tops.append(zs[k - 1] + f * (zs[k] - zs[k - 1]))
+                else:
+                    tops.append(zs[0])
+        if tops:
+            z_fraction[b] = float(np.mean(tops))
+    return Surface(r_centres, z_fraction, z_part)
+
+
+@dataclass
+class Ejecta:
+    t: np.ndarray        #: frame times, s
+    height: np.ndarray   #: H = z_s(0) - z0(0), m
+    width: np.ndarray    #: W = 2 r*, m
+    height_particle: np.ndarray   #: the same height from the highest sand particle, m
+
+
+def ejecta(res: Results, dx: float, quarter: bool = True, sand_mat: int = 1) -> Ejecta:
+    """Height and width of the ejecta at every frame."""
+    s0 = sand_surface(res.frame(0), dx, sand_mat, quarter)
+    ts, hs, ws, hp = [], [], [], []
+    for k in range(res.nframes):
+        fr = res.frame(k)
+        s = s0 if k == 0 else sand_surface(fr, dx, sand_mat, quarter)
+        rise = s.z_fraction - s0.z_fraction
+        ts.append(fr["t"])
+        hs.append(rise[0])
+        hp.append(s.z_particle[0] - s0.z_particle[0])
+        above = np.nonzero(rise > dx / 4)[0]
+        if above.size == 0:
+            ws.append(0.0)
+            continue
+        j = above[-1]
+        r_star = s.r[j]
+        if j + 1 < len(rise) and np.isfinite(rise[j + 1]):
+            f = (rise[j] - dx / 4) / (rise[j] - rise[j + 1])
+            r_star = s.r[j] + f * dx
+        ws.append(2 * r_star)
+    return Ejecta(np.array(ts), np.array(hs), np.array(ws), np.array(hp))
+
+
+def at_times(ej: Ejecta, times=TABLE3_TIMES) -> dict[str, np.ndarray]:
+    """Height and width interpolated between frames at the given times."""
+    times = np.asarray(times)
+    return {"t": times, "height": np.interp(times, ej.t, ej.height), "width": np.interp(times, ej.t, ej.width),
+            "height_particle": np.interp(times, ej.t, ej.height_particle)}

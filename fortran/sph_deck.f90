@@ -80,6 +80,8 @@ module sph_deck
     real(dp) :: h_max = 0.0_dp         !< 0 = no cap
     character(len=16) :: continuity = 'auto'
     real(dp) :: ratio_threshold = 10.0_dp
+    character(len=80) :: modified_pairs(16) = ''   !< material pairs of the modified form ('' : every pair)
+    logical, allocatable :: modified_pair(:, :)    !< (nmat, nmat): the pairs where the modified form may apply
     logical :: kgc = .false.
     real(dp) :: kgc_det_min = 0.1_dp
     character(len=16) :: initial_density = 'deck'
@@ -156,6 +158,8 @@ contains
     call k('numerics', 'h_max', 'real', 'm', '0 (none)', 'cap on the smoothing length')
     call k('numerics', 'continuity', 'string', '-', "'auto'", &
            "'standard' (eq. 8a), 'modified' (eq. 11-13, everywhere) or 'auto' (modified where materials meet)")
+    call k('numerics', 'modified_pairs', 'string(16)', '-', "'' (all)", &
+           "material pairs where the modified form may apply, 'a b' each (e.g. 'sand c4'); unset: every pair")
     call k('numerics', 'ratio_threshold', 'real', '-', '10', &
            "auto: particles at a material interface whose support spans a density ratio >= this")
     call k('numerics', 'kgc', 'logical', '-', 'F', 'kernel gradient correction (eq. 21-22) in every rate pass')
@@ -794,13 +798,15 @@ contains
       logical :: kgc
       integer :: ios
       character(len=256) :: iom
-      namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, &
+      character(len=80) :: modified_pairs(16)
+      namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, modified_pairs, &
         initial_density, wall_stress
       alpha = 1.0_dp
       beta = 2.0_dp
       eps_phi = 0.1_dp
       h_max = 0.0_dp
       continuity = 'auto'
+      modified_pairs = ''
       ratio_threshold = 10.0_dp
       kgc = .false.
       kgc_det_min = 0.1_dp
@@ -851,6 +857,7 @@ contains
       deck%h_max = h_max
       deck%continuity = lower(continuity)
       deck%ratio_threshold = ratio_threshold
+      deck%modified_pairs = modified_pairs
       deck%kgc = kgc
       deck%kgc_det_min = kgc_det_min
       if (.not. (ieee_is_finite(kgc_det_min) .and. kgc_det_min > 0.0_dp .and. kgc_det_min < 1.0_dp)) then
@@ -1536,10 +1543,37 @@ contains
 
     !> Checks that need more than one group.
     subroutine check_consistency()
-      integer :: r, s, a, dim
+      integer :: r, s, a, dim, m1, m2, q, cut
       real(dp) :: overlap
       character(len=8) :: tag
+      character(len=80) :: pair
       dim = deck%dim
+      ! the material pairs of the modified continuity equation
+      allocate (deck%modified_pair(deck%nmat, deck%nmat))
+      deck%modified_pair = .not. any(len_trim(deck%modified_pairs) > 0)
+      do q = 1, size(deck%modified_pairs)
+        pair = lower(adjustl(deck%modified_pairs(q)))
+        if (len_trim(pair) == 0) cycle
+        do a = 1, len_trim(pair)
+          if (pair(a:a) == ':' .or. pair(a:a) == ',') pair(a:a) = ' '
+        end do
+        cut = index(trim(pair), ' ')
+        m1 = 0
+        m2 = 0
+        if (cut > 0) then
+          do a = 1, deck%nmat
+            if (lower(deck%materials(a)%name) == pair(1:cut - 1)) m1 = a
+            if (lower(deck%materials(a)%name) == trim(adjustl(pair(cut + 1:)))) m2 = a
+          end do
+        end if
+        if (m1 == 0 .or. m2 == 0 .or. m1 == m2) then
+          call fail('&numerics: modified_pairs('//itoa(q)//') = '''//trim(deck%modified_pairs(q))// &
+                    ''' is not a pair of materials; expected two different &material names, e.g. ''sand c4''')
+          return
+        end if
+        deck%modified_pair(m1, m2) = .true.
+        deck%modified_pair(m2, m1) = .true.
+      end do
       do r = 1, deck%nregion
         tag = ' #'//itoa(r)
         do s = 1, r - 1
@@ -1884,8 +1918,11 @@ contains
       cap = 128
     case ('output%path')
       cap = 512
-    case ('numerics%continuity', 'numerics%initial_density', 'region%shape', 'detonation%shape')
+    case ('numerics%continuity', 'numerics%initial_density', 'region%shape', 'detonation%shape', &
+          'numerics%wall_stress', 'material%dilatancy', 'region%wall', 'region%stress')
       cap = 16
+    case ('numerics%modified_pairs')
+      cap = 80
     case ('material%name', 'material%model', 'material%preset', 'region%material')
       cap = 32
     case default

@@ -91,10 +91,13 @@ contains
   !> the modified continuity equation; 0 where the modified form is not wanted:
   !> with only_interfaces, particles whose support holds one material only or
   !> whose k_i stays below k_threshold keep the standard form.
-  subroutine density_ratio_log(n, rho, mat, start, list, only_interfaces, k_threshold, log_k, nthreads)
-    integer, intent(in) :: n, nthreads
+  !> pair(a, b): materials a and b form a pair where the modified form may
+  !> apply (only_interfaces); particles touching only other pairs keep the standard form.
+  subroutine density_ratio_log(n, rho, mat, nmat, pair, start, list, only_interfaces, k_threshold, log_k, nthreads)
+    integer, intent(in) :: n, nmat, nthreads
     real(dp), intent(in) :: rho(n), k_threshold
     integer(ip), intent(in) :: mat(n)
+    logical, intent(in) :: pair(nmat, nmat)
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*)
     logical, intent(in) :: only_interfaces
@@ -112,7 +115,9 @@ contains
         j = list(k)
         rmin = min(rmin, rho(j))
         rmax = max(rmax, rho(j))
-        if (mat(j) /= mat(i)) mixed = .true.
+        if (mat(j) /= mat(i)) then
+          if (pair(mat(i), mat(j))) mixed = .true.
+        end if
       end do
       log_k(i) = log(rmax / rmin)
       if (only_interfaces .and. (.not. mixed .or. rmax < k_threshold * rmin)) log_k(i) = 0.0_dp

@@ -202,8 +202,8 @@ contains
 
       ! mass: continuity, eq. 8a, or the modified form (eq. 11-13) at high density ratios
       modified = .not. (d%continuity == 'standard' .or. (d%continuity == 'auto' .and. d%nmat == 1))
-      if (modified) call density_ratio_log(ps%n, ps%rho, ps%mat, sim%nl%start, sim%nl%list, &
-                                           d%continuity == 'auto', d%ratio_threshold, ps%log_k, nt)
+      if (modified) call density_ratio_log(ps%n, ps%rho, ps%mat, d%nmat, d%modified_pair, sim%nl%start, &
+                                           sim%nl%list, d%continuity == 'auto', d%ratio_threshold, ps%log_k, nt)
       call continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%log_k, modified, sim%lper, &
                            sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%wall, sim%nreg, sim%free_slip, &
                            sim%wall_normal, ps%drho, nt)

@@ -10,6 +10,7 @@ from pysph_f import _core
 
 api = _core.core_api
 EPS = 0.3
+ALL_PAIRS = np.ones((2, 2), dtype=np.int32)
 
 
 def interface_lattice(dim, dx=0.01, cells=12):
@@ -23,7 +24,7 @@ def interface_lattice(dim, dx=0.01, cells=12):
 
 def rate_ratio(dim, mode):
     x, rho, m, h, mat, dx = interface_lattice(dim)
-    drho, log_k, status = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, mat, mode, 10.0, 2)
+    drho, log_k, status = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, mat, mode, 10.0, ALL_PAIRS, 2)
     assert status == 0
     ratio = drho / (-dim * EPS * rho)
     # columns next to the interface, away from the lattice's outer faces
@@ -52,13 +53,44 @@ def test_modified_form_is_far_closer_at_the_interface(dim):
 def test_forms_agree_where_density_is_uniform_and_auto_keeps_single_materials_standard():
     x, rho, m, h, mat, dx = interface_lattice(1)
     far = np.abs(x[:, 0]) > 3 * dx
-    std, _, _ = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, mat, 0, 10.0, 1)
-    mod, log_k, _ = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, mat, 1, 10.0, 1)
+    std, _, _ = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, mat, 0, 10.0, ALL_PAIRS, 1)
+    mod, log_k, _ = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, mat, 1, 10.0, ALL_PAIRS, 1)
     assert np.array_equal(std[far], mod[far]) and np.all(log_k[far] == 0)
     # auto: an interface of one material, or of a low density ratio, stays standard
     same = np.ones_like(mat)
-    auto, log_k, _ = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, same, 2, 10.0, 1)
+    auto, log_k, _ = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, same, 2, 10.0, ALL_PAIRS, 1)
     assert np.array_equal(auto, std) and np.all(log_k == 0)
     mild = np.where(x[:, 0] < 0, 5.0, 1.0)
-    auto, log_k, _ = api.continuity_rates(x.T, (EPS * x).T, mild, h, mild * dx, mat, 2, 10.0, 1)
+    auto, log_k, _ = api.continuity_rates(x.T, (EPS * x).T, mild, h, mild * dx, mat, 2, 10.0, ALL_PAIRS, 1)
     assert np.all(log_k == 0)
+
+
+def test_auto_applies_only_to_the_pairs_named():
+    """modified_pairs: a particle at an interface of a pair not named keeps the
+    standard form; the pair named gets the modified one (and the deck checks names)."""
+    x, rho, m, h, mat, dx = interface_lattice(1)
+    light = np.isclose(x[:, 0], 0.5 * dx)
+    three = np.where(x[:, 0] < 0, 1, 2).astype(np.int32)
+    only_13 = np.zeros((3, 3), dtype=np.int32)
+    only_13[0, 2] = only_13[2, 0] = 1
+    _, log_k, st = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, three, 2, 10.0, only_13, 1)
+    assert st == 0 and np.all(log_k == 0)           # the 1-2 interface is not a named pair
+    only_12 = np.zeros((3, 3), dtype=np.int32)
+    only_12[0, 1] = only_12[1, 0] = 1
+    _, log_k, _ = api.continuity_rates(x.T, (EPS * x).T, rho, h, m, three, 2, 10.0, only_12, 1)
+    assert np.all(log_k[light] > 0)
+
+
+def test_modified_pairs_names_are_checked(workdir):
+    import pysph_f
+    deck = pysph_f.Deck.from_dict({
+        "run": {"dim": 1, "t_end": 1e-3},
+        "numerics": {"modified_pairs": ["gas c4"]},
+        "material": [{"name": "gas", "model": "ideal_gas", "gamma": 1.4}, {"name": "air", "model": "ideal_gas",
+                                                                           "gamma": 1.4}],
+    })
+    deck.add("region", lo=[0.0], hi=[1.0], material="gas", spacing=0.1, rho=1.0, p=1.0)
+    with pytest.raises(pysph_f.DeckError, match="modified_pairs"):
+        deck.check()
+    deck.set("numerics", "modified_pairs", ["gas air"])
+    assert deck.check() == 10

@@ -276,12 +276,14 @@ contains
 
   !> Density rate by the standard (mode 0), modified everywhere (1) or modified
   !> at interfaces (2) continuity equation, for particles in any order.
-  subroutine continuity_rates(dim, n, x, v, rho, h, m, mat, mode, ratio_threshold, threads, drho, log_k, status)
+  !> pair(a, b) /= 0: materials a and b may use the modified form (mode 2).
+  subroutine continuity_rates(dim, n, x, v, rho, h, m, mat, mode, ratio_threshold, nm, pair, threads, drho, log_k, &
+                              status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
     use sph_rates, only: continuity_rate, density_ratio_log
-    integer(c_int), intent(in) :: dim, n, mode, threads
+    integer(c_int), intent(in) :: dim, n, mode, threads, nm
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), h(n), m(n), ratio_threshold
-    integer(c_int), intent(in) :: mat(n)
+    integer(c_int), intent(in) :: mat(n), pair(nm, nm)
     real(c_double), intent(out) :: drho(n), log_k(n)
     integer(c_int), intent(out) :: status
     type(neighbour_list) :: nl
@@ -308,7 +310,12 @@ contains
     lper = 0
     lks = 0
     allocate (lmat(dim, dim, 1))
-    if (mode /= 0) call density_ratio_log(int(n), rs, mats, nl%start, nl%list, mode == 2, ratio_threshold, lks, &
+    if (any(mat < 1 .or. mat > nm)) then
+      status = 3
+      return
+    end if
+    if (mode /= 0) call density_ratio_log(int(n), rs, mats, int(nm), pair /= 0, nl%start, nl%list, mode == 2, &
+                                          ratio_threshold, lks, &
                                           int(threads))
     allocate (no_wall(n))
     no_wall = 0

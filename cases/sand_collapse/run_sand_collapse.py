@@ -136,7 +136,8 @@ def snapshots(res: Results, model: str, path: Path) -> None:
         sand = fr["wall"] == 0
         speed = np.linalg.norm(fr["v"][sand], axis=1)
         ax.scatter(fr["x"][sand, 0], fr["x"][sand, 1], c=speed, s=1, cmap="viridis", vmin=0, vmax=0.5)
-        ax.scatter(fr["x"][~sand, 0], fr["x"][~sand, 1], c="0.6", s=1)
+        standing = fr["wall"] > 0          # removed plates (wall < 0) are not drawn
+        ax.scatter(fr["x"][standing, 0], fr["x"][standing, 1], c="0.6", s=1)
         ax.set_aspect("equal")
         ax.set_ylim(-0.01, 0.13)
         ax.set_title(f"{model}, t = {fr['t']:.2f} s", fontsize=9)

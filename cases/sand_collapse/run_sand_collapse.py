@@ -159,6 +159,8 @@ def stresses(res: Results, model: str, path: Path) -> None:
             sc = ax.scatter(fr["x"][sand, 0], fr["x"][sand, 1], c=fr["sigma"][sand, k] / 1e3, s=2, cmap="coolwarm")
             fig.colorbar(sc, ax=ax, label=f"{label} (kPa)")
             ax.set_aspect("equal")
+            ax.set_xlim(-0.5, 0.5)
+            ax.set_ylim(-0.01, 0.12)
             ax.set_title(f"{model}, t = {fr['t']:.2f} s", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

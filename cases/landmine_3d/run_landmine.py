@@ -1,0 +1,168 @@
+#!/usr/bin/env python3
+"""The paper's 3D landmine (Sec. 5, Table 3): C4 buried 28 mm deep in a
+sand-filled container; soil ejecta height and width at 0.03, 0.10, 0.14 and
+0.18 ms beside the experiment and the paper's two models.
+
+    python cases/landmine_3d/run_landmine.py --dx 12.5            # both soil models, quarter domain
+    python cases/landmine_3d/run_landmine.py --dx 12.5 --full     # the whole container
+    python cases/landmine_3d/run_landmine.py --report             # tables and PNGs from results/
+
+Each run leaves work/<name>.h5 and results/<name>.json; the report writes
+results/table3.md (every run), results/ejecta_<name>.png (height and width
+against time with the experiment) and results/energy_<name>.png.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+import pysph_f  # noqa: E402
+from pysph_f.landmine import SOIL_MODELS, TABLE3_TIMES, at_times, ejecta, landmine_deck  # noqa: E402
+from pysph_f.results import Results  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+PAPER_COLUMN = {"drucker_prager": "paper_elastoplastic", "hypoplastic": "paper_hypoplastic"}
+
+
+def table3() -> dict[str, dict[float, tuple[float, float]]]:
+    """The paper's Table 3 (mm), from table3_ejecta.csv beside this script."""
+    out: dict[str, dict[float, tuple[float, float]]] = {}
+    with open(HERE / "table3_ejecta.csv") as f:
+        for row in csv.DictReader(line for line in f if not line.startswith("#")):
+            out.setdefault(row["source"], {})[float(row["t_ms"])] = (float(row["height_mm"]), float(row["width_mm"]))
+    return out
+
+
+def run_name(model: str, dx_mm: float, quarter: bool, initiation: str) -> str:
+    return f"{model}_{dx_mm:g}mm_{'quarter' if quarter else 'full'}_{initiation}"
+
+
+def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: int, work: Path, out: Path) -> dict:
+    name = run_name(model, dx_mm, quarter, initiation)
+    dx = dx_mm * 1e-3
+    deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
+                         threads=threads)
+    deck.save(work / f"{name}.nml")
+    t0 = time.perf_counter()
+    res = pysph_f.run(deck)
+    wall = time.perf_counter() - t0
+    ej = ejecta(res, dx, quarter=quarter)
+    at = at_times(ej)
+    d = res.diagnostics
+    row = {"name": name, "model": model, "dx_mm": dx_mm, "quarter": quarter, "initiation": initiation,
+           "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
+           "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
+           "width_mm": [w * 1e3 for w in at["width"]],
+           "height_particle_mm": [h * 1e3 for h in at["height_particle"]],
+           "frames_t_ms": [t * 1e3 for t in ej.t], "frames_height_mm": [h * 1e3 for h in ej.height],
+           "frames_width_mm": [w * 1e3 for w in ej.width],
+           "max_energy_error": float(np.abs(d["energy_error"]).max()),
+           "wall_crossed": int(d["wall_crossed"].max()),
+           "nan": bool(not all(np.isfinite(res.frame(-1)[k]).all() for k in ("x", "v", "rho")))}
+    (out / f"{name}.json").write_text(json.dumps(row, indent=1))
+    print(f"{name}: {res.n} particles, {row['steps']} steps, {wall:.0f} s; H = "
+          + ", ".join(f"{h:.1f}" for h in row["height_mm"]) + " mm; W = "
+          + ", ".join(f"{w:.1f}" for w in row["width_mm"]) + " mm", flush=True)
+    return row
+
+
+def relative_errors(row: dict, ref: dict[float, tuple[float, float]]) -> list[float]:
+    """|computed - experiment| / experiment for H and W at 0.10, 0.14, 0.18 ms (the
+    paper's mean excludes 0.03 ms, which is about one dx here)."""
+    errs = []
+    for t, h, w in zip(row["t_ms"], row["height_mm"], row["width_mm"]):
+        if round(t, 2) in (0.10, 0.14, 0.18):
+            he, we = ref[round(t, 2)]
+            errs += [abs(h - he) / he, abs(w - we) / we]
+    return errs
+
+
+def report(work: Path, out: Path) -> None:
+    rows = [json.loads(p.read_text()) for p in sorted(out.glob("*.json"))]
+    if not rows:
+        raise SystemExit(f"no results in {out}; run a case first")
+    t3 = table3()
+    exp = t3["experiment"]
+    lines = ["# Landmine ejecta against Table 3", "",
+             "Produced by `python cases/landmine_3d/run_landmine.py`. Height H = z_s(0) - z0(0) and width "
+             "W = 2 r* of the sand surface by the kernel volume fraction (pysph_f.landmine, README); mm. "
+             "Mean error: mean of |computed - experiment|/experiment over H and W at 0.10, 0.14 and 0.18 ms "
+             "(the paper's 10.4 % elastoplastic, 8.5 % hypoplastic). 0.03 ms is about one dx at these "
+             "resolutions.", "",
+             "| run | particles | steps | threads | wall s | " + " | ".join(
+                 f"H {t:g} | W {t:g}" for t in (0.03, 0.10, 0.14, 0.18)) + " | mean err | max H err | "
+             "energy err | crossed |", "|" + "---|" * 18]
+    for src in ("experiment", "paper_elastoplastic", "paper_hypoplastic"):
+        vals = " | ".join(f"{t3[src][t][0]:.1f} | {t3[src][t][1]:.1f}" for t in (0.03, 0.10, 0.14, 0.18))
+        lines.append(f"| {src} | | | | | {vals} | | | | |")
+    for r in rows:
+        errs = relative_errors(r, exp)
+        herrs = errs[0::2]
+        vals = " | ".join(f"{h:.1f} | {w:.1f}" for h, w in zip(r["height_mm"], r["width_mm"]))
+        lines.append(f"| {r['name']} | {r['particles']} | {r['steps']} | {r['threads']} | {r['wall_s']:.0f} | "
+                     f"{vals} | {np.mean(errs):.1%} | {max(herrs):.1%} | {r['max_energy_error']:.1e} | "
+                     f"{r['wall_crossed']} |")
+        plot_ejecta(r, t3, out / f"ejecta_{r['name']}.png")
+        h5 = work / f"{r['name']}.h5"
+        if h5.exists():
+            plot_energy(Results(h5), out / f"energy_{r['name']}.png")
+    (out / "table3.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def plot_ejecta(row: dict, t3: dict, path: Path) -> None:
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, key, col in ((axes[0], "frames_height_mm", 0), (axes[1], "frames_width_mm", 1)):
+        ax.plot(row["frames_t_ms"], row[key], "-o", ms=3, label=row["name"])
+        for src, style in (("experiment", "ks"), ("paper_elastoplastic", "r^"), ("paper_hypoplastic", "bv")):
+            ts = sorted(t3[src])
+            ax.plot(ts, [t3[src][t][col] for t in ts], style, label=src)
+        ax.set(xlabel="t (ms)", ylabel=("height" if col == 0 else "width") + " (mm)")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_energy(res: Results, path: Path) -> None:
+    d = res.diagnostics
+    t = d["t"] * 1e3
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for k in ("kinetic", "internal", "chemical", "total"):
+        ax.plot(t, d[k], label=k)
+    ax.set(xlabel="t (ms)", ylabel="energy (J)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--dx", type=float, default=12.5, help="particle spacing in mm (paper: 4.17)")
+    ap.add_argument("--model", choices=SOIL_MODELS, action="append", help="default: both")
+    ap.add_argument("--full", action="store_true", help="the whole container instead of a quarter")
+    ap.add_argument("--initiation", choices=("top", "centre"), default="top")
+    ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
+    args = ap.parse_args()
+    work, out = HERE / "work", HERE / "results"
+    work.mkdir(exist_ok=True)
+    out.mkdir(exist_ok=True)
+    if not args.report:
+        for model in args.model or SOIL_MODELS:
+            run_one(model, args.dx, not args.full, args.initiation, args.threads, work, out)
+    report(work, out)
+
+
+if __name__ == "__main__":
+    main()

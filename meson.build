@@ -33,6 +33,7 @@ core_sources = files(
   'fortran/sph_rates.f90',
   'fortran/sph_soil.f90',
   'fortran/sph_walls.f90',
+  'fortran/sph_guards.f90',
   'fortran/sph_integrate.f90',
   'fortran/sph_deck.f90',
   'fortran/sph_scene.f90',

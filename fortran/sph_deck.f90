@@ -61,6 +61,9 @@ module sph_deck
     integer :: threads = 0             !< 0 = all cores
     integer :: seed = 1
     integer :: max_steps = 0           !< 0 = no limit
+    real(dp) :: dt_min = 0.0_dp        !< guard: stop when dt falls below; 0 = 1e-6 of the first step
+    real(dp) :: h_limit = 0.0_dp       !< guard: stop when a real particle's h exceeds it; 0 = none
+    integer :: max_neighbours = 1000   !< guard: stop when a particle has more neighbours; 0 = none
     logical :: periodic(3) = .false.
     real(dp) :: domain_lo(3) = 0.0_dp, domain_hi(3) = 0.0_dp
     logical :: has_domain = .false.
@@ -137,6 +140,7 @@ contains
     call k('run', 'threads', 'integer', '-', '0 (all)', 'OpenMP threads; 0 uses every core; --threads overrides')
     call k('run', 'seed', 'integer', '-', '1', 'seed of the lattice jitter (deterministic)')
     call k('run', 'max_steps', 'integer', '-', '0 (none)', 'stop after this many steps even before t_end')
+    call k('run', 'dt_min', 'real', 's', '1e-6 dt_0', 'guard: stop (status 15) when the time step falls below')
     call k('run', 'periodic', 'logical(3)', '-', 'F F F', 'periodic axes; a periodic axis needs domain_lo and domain_hi')
     call k('run', 'domain_lo', 'real(3)', 'm', 'unset', 'lower corner of the domain box (needed on periodic axes)')
     call k('run', 'domain_hi', 'real(3)', 'm', 'unset', 'upper corner of the domain box')
@@ -156,6 +160,9 @@ contains
     call k('numerics', 'beta', 'real', '-', '2', 'Monaghan viscosity, quadratic term (eq. 14); the paper uses 10 for detonation')
     call k('numerics', 'eps_phi', 'real', '-', '0.1', 'phi_ij = h v.x/(r^2 + (eps_phi h)^2)')
     call k('numerics', 'h_max', 'real', 'm', '0 (none)', 'cap on the smoothing length')
+    call k('numerics', 'h_limit', 'real', 'm', '0 (none)', 'guard: stop (status 12) when an h exceeds it')
+    call k('numerics', 'max_neighbours', 'integer', '-', '1000', 'guard: stop (status 14) when a particle has '// &
+           'more neighbours; 0 = none')
     call k('numerics', 'continuity', 'string', '-', "'auto'", &
            "'standard' (eq. 8a), 'modified' (eq. 11-13, everywhere) or 'auto' (modified where materials meet)")
     call k('numerics', 'modified_pairs', 'string(16)', '-', "'' (all)", &
@@ -653,9 +660,10 @@ contains
       logical :: periodic(3)
       character(len=128) :: title
       character(len=256) :: iom
-      real(dp) :: gravity, settle_time, settle_damping
+      real(dp) :: gravity, settle_time, settle_damping, dt_min
       namelist /run/ dim, t_end, dt, cfl, threads, seed, max_steps, periodic, domain_lo, domain_hi, title, &
-        memory_limit, gravity, settle_time, settle_damping
+        memory_limit, gravity, settle_time, settle_damping, dt_min
+      dt_min = 0.0_dp
       gravity = 0.0_dp
       settle_time = 0.0_dp
       settle_damping = 0.0_dp
@@ -723,6 +731,12 @@ contains
       deck%threads = threads
       deck%seed = seed
       deck%max_steps = max_steps
+      deck%dt_min = dt_min
+      if (.not. (ieee_is_finite(dt_min) .and. dt_min >= 0.0_dp)) then
+        call fail('&run: dt_min = '//rtoa(dt_min)//' is out of range; expected a time >= 0 in s (0: 1e-6 of the '// &
+                  'first step)')
+        return
+      end if
       deck%gravity = gravity
       deck%settle_time = settle_time
       deck%settle_damping = settle_damping
@@ -792,7 +806,8 @@ contains
     end subroutine read_output_group
 
     subroutine read_numerics_group()
-      real(dp) :: alpha, beta, eps_phi, h_max
+      real(dp) :: alpha, beta, eps_phi, h_max, h_limit
+      integer :: max_neighbours
       character(len=16) :: continuity, initial_density, wall_stress
       real(dp) :: ratio_threshold, kgc_det_min
       logical :: kgc
@@ -800,7 +815,9 @@ contains
       character(len=256) :: iom
       character(len=80) :: modified_pairs(16)
       namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, modified_pairs, &
-        initial_density, wall_stress
+        initial_density, wall_stress, h_limit, max_neighbours
+      h_limit = 0.0_dp
+      max_neighbours = 1000
       alpha = 1.0_dp
       beta = 2.0_dp
       eps_phi = 0.1_dp
@@ -855,6 +872,13 @@ contains
       deck%beta = beta
       deck%eps_phi = eps_phi
       deck%h_max = h_max
+      deck%h_limit = h_limit
+      deck%max_neighbours = max_neighbours
+      if (.not. (ieee_is_finite(h_limit) .and. h_limit >= 0.0_dp)) then
+        call fail('&numerics: h_limit = '//rtoa(h_limit)//' is out of range; expected a length >= 0 in m (0: none)')
+      else if (max_neighbours < 0) then
+        call fail('&numerics: max_neighbours = '//itoa(max_neighbours)//' is out of range; expected >= 0 (0: none)')
+      end if
       deck%continuity = lower(continuity)
       deck%ratio_threshold = ratio_threshold
       deck%modified_pairs = modified_pairs

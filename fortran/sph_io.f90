@@ -12,7 +12,7 @@ module sph_io
   implicit none
   private
   public :: io_file, io_create, io_write_frame, io_add_diagnostics, io_flush_diagnostics, io_close
-  public :: io_set_attribute, io_set_real, diag_columns, ndiag, io_bytes
+  public :: io_set_attribute, io_set_real, diag_columns, ndiag, io_write_fault, io_bytes
 
   integer, parameter :: ndiag = 24
   character(len=16), parameter :: diag_columns(ndiag) = [character(len=16) :: &
@@ -223,6 +223,31 @@ contains
     end subroutine write_padded
 
   end subroutine io_write_frame
+
+  !> The /fault group of a run a guard stopped: which guard, when, and the
+  !> offending particles (their ids in input order, positions, materials, and
+  !> the offending value of the first).
+  subroutine io_write_fault(io, code, guard, step, t, value, ids, xs, mats)
+    type(io_file), intent(inout) :: io
+    integer, intent(in) :: code, step
+    character(len=*), intent(in) :: guard
+    real(dp), intent(in) :: t, value, xs(:, :)
+    integer(ip), intent(in) :: ids(:), mats(:)
+    integer(hid_t) :: g
+    integer :: err
+    if (io%fid < 0) return
+    call h5gcreate_f(io%fid, 'fault', g, err)
+    call set_int_attribute(g, 'status', code)
+    call set_int_attribute(g, 'step', step)
+    call set_real_attribute(g, 't', t)
+    call set_real_attribute(g, 'value', value)
+    call write_int_1d(g, 'id', ids)
+    call write_int_1d(g, 'mat', mats)
+    call write_real_2d(g, 'x', xs)
+    call h5gclose_f(g, err)
+    call io_set_attribute(io, 'fault', guard)
+    call io_flush_diagnostics(io)
+  end subroutine io_write_fault
 
   !> Buffer one row of diagnostics (columns as diag_columns).
   subroutine io_add_diagnostics(io, row)

@@ -12,12 +12,14 @@ module sph_simulation
                        density_ratio_log, kgc_matrices, body_forces
   use sph_soil, only: soil_stress_rate, soil_admissible
   use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate
+  use sph_guards, only: guard_state, guard_name, guard_none, guard_time_step
   use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
   use sph_scene, only: scene_fill, scene_count
   use sph_burn, only: burn_lighting_times, burn_update
   use sph_diagnostics, only: energy_sums, phase_timers, timer_start, timer_stop, phase_names, nphase, &
                              ph_neighbours, ph_eos, ph_continuity, ph_stress, ph_momentum, ph_integrate, ph_output
-  use sph_io, only: io_file, io_create, io_write_frame, io_add_diagnostics, io_close, io_set_real, ndiag
+  use sph_io, only: io_file, io_create, io_write_frame, io_add_diagnostics, io_close, io_set_real, ndiag, &
+                    io_write_fault
   use sph_strings, only: itoa, rtoa
   implicit none
   private
@@ -43,6 +45,7 @@ module sph_simulation
     real(dp) :: total0 = 0.0_dp, energy_error = 0.0_dp, max_abs_energy_error = 0.0_dp
     real(dp) :: momentum(3) = 0.0_dp, pmax = 0.0_dp
     real(dp) :: damping_work = 0.0_dp
+    real(dp) :: dt_first = 0.0_dp          !< the first step, for the default dt_min guard
     real(dp) :: stress_rate_max = 0.0_dp   !< largest |dsigma|/|sigma| of a hypoplastic particle, 1/s
     ! walls, from the deck's regions: free slip and normal of each (unused for real regions)
     integer :: nreg = 1
@@ -228,6 +231,10 @@ contains
                                                                  settle_damping(sim), ps%v, ps%dv)
       call timer_stop(sim%timers, ph_momentum)
 
+      ! guards on the state at time n: stop before a broken state spreads
+      call check_guards(sim, status, message)
+      if (status /= 0) return
+
       ! diagnostics and output at time n
       call record(sim)
       if (.not. ieee_is_finite(sim%kinetic + sim%internal)) then
@@ -259,6 +266,12 @@ contains
         sim%dt = sim%dt_cfl
       end if
       call land_on_events(sim)
+      if (sim%step == 0) sim%dt_first = sim%dt
+      if (sim%dt < merge(d%dt_min, 1.0e-6_dp * sim%dt_first, d%dt_min > 0.0_dp) .and. &
+          sim%next_frame - sim%t > 1.0e-6_dp * sim%dt_first .and. d%t_end - sim%t > 1.0e-6_dp * sim%dt_first) then
+        call stop_by_guard(sim, guard_time_step, max(imin, 1), 1, sim%dt, status, message)
+        return
+      end if
       call book_external_work(sim)
 
       ! leapfrog update to n+1/2 (v, rho, e, h, sigma) and n+1 (x)
@@ -285,6 +298,105 @@ contains
       sim%particle_steps = sim%particle_steps + ps%n
     end associate
   end subroutine single_step
+
+  !> The particle guards (sph_guards) on the state at time n.
+  subroutine check_guards(sim, status, message)
+    type(simulation), intent(inout) :: sim
+    integer, intent(out) :: status
+    character(len=max_message), intent(out) :: message
+    integer :: code, first, nbad, a
+    real(dp) :: value
+    logical :: check_box(3)
+    status = 0
+    message = ''
+    associate (ps => sim%ps, d => sim%deck)
+      check_box = .false.
+      if (d%has_domain) then
+        do a = 1, d%dim
+          check_box(a) = .not. d%periodic(a)
+        end do
+      end if
+      call guard_state(ps%dim, ps%n, ps%x, ps%v, ps%rho, ps%e, ps%h, ps%dv, ps%sigma, ps%has_stress, ps%wall, &
+                       sim%nl%start, d%h_limit, check_box, d%domain_lo, d%domain_hi, d%max_neighbours, code, first, &
+                       nbad, value)
+      if (code /= guard_none) call stop_by_guard(sim, code, first, nbad, value, status, message)
+    end associate
+  end subroutine check_guards
+
+  !> Stop the run: status = the guard's code, a message naming step, time, the
+  !> first offending particle (input id, material, position) and the value, and
+  !> in the output the frame of this step and the offending particles (/fault).
+  subroutine stop_by_guard(sim, code, first, nbad, value, status, message)
+    type(simulation), intent(inout) :: sim
+    integer, intent(in) :: code, first, nbad
+    real(dp), intent(in) :: value
+    integer, intent(out) :: status
+    character(len=max_message), intent(out) :: message
+    integer :: a, k, m
+    character(len=:), allocatable :: pos
+    integer(ip), allocatable :: ids(:), mats(:)
+    real(dp), allocatable :: xs(:, :)
+    associate (ps => sim%ps, d => sim%deck)
+      pos = ''
+      do a = 1, ps%dim
+        pos = pos//trim(rtoa(ps%x(a, first)))
+        if (a < ps%dim) pos = pos//', '
+      end do
+      status = code
+      message = 'step '//itoa(sim%step)//', t = '//trim(rtoa(sim%t))//' s: '//trim(guard_name(code))// &
+                ' at particle '//itoa(int(ps%id(first)))//' (material '''//trim(d%materials(ps%mat(first))%name)// &
+                ''', x = ('//pos//')): '//trim(rtoa(value))//'; '//itoa(nbad)//' particle(s) offend; the frame '// &
+                'of this step and the offending particles are in '//trim(d%output_path)//' (/fault)'
+      if (sim%write_output) then
+        call io_write_frame(sim%out, sim%step, sim%t, ps)
+        m = min(nbad, 1000)
+        allocate (ids(m), mats(m), xs(ps%dim, m))
+        ids = ps%id(first)
+        mats = ps%mat(first)
+        xs = spread(ps%x(:, first), 2, m)
+        ! the first offender is listed; with code /= dt, the others are those the guard names again
+        k = 1
+        if (code /= guard_time_step .and. m > 1) call offenders(code, first, ids, mats, xs, k)
+        call io_write_fault(sim%out, code, guard_name(code), sim%step, sim%t, value, ids(1:k), xs(:, 1:k), mats(1:k))
+      end if
+    end associate
+  contains
+    subroutine offenders(c, i0, ids, mats, xs, k)
+      integer, intent(in) :: c, i0
+      integer(ip), intent(inout) :: ids(:), mats(:)
+      real(dp), intent(inout) :: xs(:, :)
+      integer, intent(inout) :: k
+      integer :: i, c2, f2, nb2
+      real(dp) :: v2
+      associate (ps => sim%ps, d => sim%deck)
+        k = 0
+        do i = i0, ps%n
+          if (k >= size(ids)) exit
+          ! the same guard on particle i alone
+          call guard_state(ps%dim, 1, ps%x(:, i:i), ps%v(:, i:i), ps%rho(i:i), ps%e(i:i), ps%h(i:i), &
+                           ps%dv(:, i:i), ps%sigma(:, i:i), ps%has_stress, ps%wall(i:i), &
+                           [0_i8, sim%nl%start(i + 1) - sim%nl%start(i)], d%h_limit, guard_box(), d%domain_lo, &
+                           d%domain_hi, d%max_neighbours, c2, f2, nb2, v2)
+          if (c2 == c) then
+            k = k + 1
+            ids(k) = ps%id(i)
+            mats(k) = ps%mat(i)
+            xs(:, k) = ps%x(:, i)
+          end if
+        end do
+      end associate
+    end subroutine offenders
+    function guard_box() result(check_box)
+      logical :: check_box(3)
+      integer :: a
+      check_box = .false.
+      if (sim%deck%has_domain) then
+        do a = 1, sim%deck%dim
+          check_box(a) = .not. sim%deck%periodic(a)
+        end do
+      end if
+    end function guard_box
+  end subroutine stop_by_guard
 
   !> The damping rate of the settle phase (t < 0), 0 after it.
   pure real(dp) function settle_damping(sim)

@@ -1,7 +1,9 @@
 !> sphf: run a pysph_f input deck.
 !>   sphf [--threads N] [--output FILE] [--check] [--quiet] DECK
 !> Exit status: 0 success, 1 usage, 2 deck rejected, 3 run stopped by an error,
-!> 4 output could not be written.
+!> 4 output could not be written, 10-15 stopped by a runtime guard (sph_guards:
+!> 10 non-finite value, 11 density <= 0, 12 h past h_limit, 13 outside the domain
+!> box, 14 too many neighbours, 15 time step below dt_min).
 program sphf
   use, intrinsic :: iso_fortran_env, only: error_unit, output_unit
   use omp_lib, only: omp_get_wtime
@@ -90,7 +92,24 @@ program sphf
     if (status /= 0) then
       call simulation_finish(sim)
       write (error_unit, '(a)') 'sphf: error: '//trim(message)
-      stop 3, quiet=.true.
+      select case (status)
+      case (2)
+        stop 2, quiet=.true.
+      case (10)
+        stop 10, quiet=.true.
+      case (11)
+        stop 11, quiet=.true.
+      case (12)
+        stop 12, quiet=.true.
+      case (13)
+        stop 13, quiet=.true.
+      case (14)
+        stop 14, quiet=.true.
+      case (15)
+        stop 15, quiet=.true.
+      case default
+        stop 3, quiet=.true.
+      end select
     end if
     wall = omp_get_wtime() - wall0
     if (.not. quiet .and. deck%progress_seconds > 0.0_dp) then

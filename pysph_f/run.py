@@ -50,7 +50,7 @@ def run(deck: Deck | str | os.PathLike, threads: int = 0, output: str | os.PathL
                                                            str(output) if output else "")
         if status != 0:
             text = _text(message).replace(str(deck_path), shown)
-            raise DeckError(text) if "&" in text else RunError(text)
+            raise DeckError(text) if status == 2 else RunError(text)
         tty = hasattr(stream, "isatty") and stream.isatty()
         try:
             wall0 = time.perf_counter()

@@ -830,6 +830,21 @@ def test_deck_check_refuses_non_finite_python_values(group, key, index, value):
     assert f"&{group}" in message and _key_named(message, key), message
 
 
+@pytest.mark.parametrize("text", [
+    b"",
+    b"\x00\xff garbage",
+    full_deck(1).render().encode() + b"!" + b"x" * (16 * 1024 * 1024 + 1),
+    full_deck(2).render().replace("spacing = 0.125", "spacing = 1e-9", 1).encode(),
+    full_deck(3).render().replace("kgc = F", "kgc = 2 /", 1).encode(),
+], ids=["empty", "binary", "huge", "too_big", "bad_logical"])
+def test_run_in_process_refuses_with_deck_error(text, workdir):
+    """pysph_f.run (the extension's sim_open): a refused deck is a DeckError, whatever its message."""
+    (workdir / "deck.nml").write_bytes(text)
+    with pytest.raises(DeckError):
+        pysph_f.run(workdir / "deck.nml", progress=False)
+    assert not (workdir / "fuzz.h5").exists()
+
+
 def test_fuzz_statistics(capsys):
     """Not a check: prints what the fuzzing above did (pytest -s to see it)."""
     with capsys.disabled():

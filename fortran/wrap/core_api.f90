@@ -40,6 +40,7 @@ contains
   end subroutine deck_help_text
 
   !> Open a run from a deck. threads <= 0: the deck's value; output_path '': the deck's.
+  !> status: 0 open, 2 deck refused, 4 the run could not start (output not writable), as sphf exits.
   subroutine sim_open(path, threads, output_path, status, message, n, dim)
     use sph_deck, only: deck_t, read_deck, max_message
     use sph_session, only: active, active_open
@@ -60,7 +61,9 @@ contains
     end if
     if (allocated(active)) deallocate (active)
     call read_deck(path, deck, st, msg)
-    if (st == 0) then
+    if (st /= 0) then
+      st = 2
+    else
       if (len_trim(output_path) > 0) deck%output_path = output_path
       allocate (active)
       call simulation_init(active, deck, int(threads), st, msg)
@@ -68,6 +71,8 @@ contains
         active_open = .true.
         n = active%ps%n
         dim = active%ps%dim
+      else
+        st = 4
       end if
     end if
     status = st

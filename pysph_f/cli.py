@@ -55,10 +55,18 @@ def _cmd_check(args) -> int:
     except DeckError as exc:
         print(f"pysph-f: error: {exc}", file=sys.stderr)
         return 2
-    limit = f" of {report.memory_limit / 2**20:.1f} MiB" if report.memory_limit > 0 else ""
+    limit = f" of {_size(report.memory_limit)}" if report.memory_limit > 0 else ""
     print(f"pysph-f: {args.deck} is valid ({report.particles} particles, estimated peak memory "
-          f"{report.memory_bytes / 2**20:.1f} MiB{limit})")
+          f"{_size(report.memory_bytes)}{limit})")
     return 0
+
+
+def _size(nbytes: float) -> str:
+    """Bytes as KiB, MiB or GiB."""
+    for unit, scale in (("GiB", 2**30), ("MiB", 2**20)):
+        if nbytes >= scale:
+            return f"{nbytes / scale:.1f} {unit}"
+    return f"{nbytes / 2**10:.1f} KiB"
 
 
 def _cmd_keys(_args) -> int:

@@ -695,6 +695,13 @@ def test_fuzz_reader_refuses_every_broken_deck_large(case, reader, fuzz_dir):
     _in_process(case, reader, fuzz_dir)
 
 
+def test_every_string_key_has_a_known_capacity():
+    """The pre-scan refuses strings longer than the reader's buffers (string_capacity in
+    sph_deck.f90); a string key added to the table needs its capacity there and here."""
+    strings = {k for k, kind in KEYS.items() if kind.startswith("string")}
+    assert strings == set(STRING_CAPACITY), strings ^ set(STRING_CAPACITY)
+
+
 @pytest.mark.parametrize("dim, plane", [(1, False), (2, False), (3, False), (3, True)])
 def test_every_key_with_every_bad_value(dim, plane, reader, fuzz_dir):
     """The exhaustive sweep: each key of the table, each wrong type, non-finite and out-of-range

@@ -695,6 +695,13 @@ def test_fuzz_reader_refuses_every_broken_deck_large(case, reader, fuzz_dir):
     _in_process(case, reader, fuzz_dir)
 
 
+def test_every_string_key_has_a_known_capacity():
+    """The pre-scan refuses strings longer than the reader's buffers (string_capacity in
+    sph_deck.f90); a string key added to the table needs its capacity there and here."""
+    strings = {k for k, kind in KEYS.items() if kind.startswith("string")}
+    assert strings == set(STRING_CAPACITY), strings ^ set(STRING_CAPACITY)
+
+
 @pytest.mark.parametrize("dim, plane", [(1, False), (2, False), (3, False), (3, True)])
 def test_every_key_with_every_bad_value(dim, plane, reader, fuzz_dir):
     """The exhaustive sweep: each key of the table, each wrong type, non-finite and out-of-range
@@ -828,6 +835,21 @@ def test_deck_check_refuses_non_finite_python_values(group, key, index, value):
         deck.check()
     message = str(err.value)
     assert f"&{group}" in message and _key_named(message, key), message
+
+
+@pytest.mark.parametrize("text", [
+    b"",
+    b"\x00\xff garbage",
+    full_deck(1).render().encode() + b"!" + b"x" * (16 * 1024 * 1024 + 1),
+    full_deck(2).render().replace("spacing = 0.125", "spacing = 1e-9", 1).encode(),
+    full_deck(3).render().replace("kgc = F", "kgc = 2 /", 1).encode(),
+], ids=["empty", "binary", "huge", "too_big", "bad_logical"])
+def test_run_in_process_refuses_with_deck_error(text, workdir):
+    """pysph_f.run (the extension's sim_open): a refused deck is a DeckError, whatever its message."""
+    (workdir / "deck.nml").write_bytes(text)
+    with pytest.raises(DeckError):
+        pysph_f.run(workdir / "deck.nml", progress=False)
+    assert not (workdir / "fuzz.h5").exists()
 
 
 def test_fuzz_statistics(capsys):

@@ -922,7 +922,7 @@ contains
         friction_angle = unset_real
         dilatancy_angle = unset_real
         cohesion = unset_real
-        dilatancy = 'paper'
+        dilatancy = ''
         c1 = unset_real
         c2 = unset_real
         c3 = unset_real
@@ -955,6 +955,11 @@ contains
                              'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0'], &
                              [young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0])
         if (status /= 0) return
+        if (len_trim(dilatancy) > 0 .and. model_id(lower(model)) /= model_drucker_prager) then
+          call fail('&material'//trim(tag)//': dilatancy: does not apply to model '''//trim(lower(model))// &
+                    '''; expected it only with model = ''drucker_prager''')
+          return
+        end if
         if (model_id(lower(model)) /= model_drucker_prager .and. model_id(lower(model)) /= model_hypoplastic) then
           call not_for_model('&material'//trim(tag), trim(lower(model)), [character(len=16) :: 'young', 'poisson', &
                              'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0'], &
@@ -1082,7 +1087,7 @@ contains
           base%k0 = 1.0_dp - sin(base%phi)
           call take(k0, base%k0)
           select case (lower(dilatancy))
-          case ('paper')
+          case ('paper', '')
             base%dilatancy_form = 0
           case ('bui')
             base%dilatancy_form = 1

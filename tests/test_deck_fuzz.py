@@ -289,12 +289,16 @@ BAD_WORDS = {
     ("region", "shape"): ["'sphere'", "''"],
     ("output", "path"): ["''"],
     ("detonation", "shape"): ["'line'", "''"],
+    ("numerics", "wall_stress"): ["'reflect'", "''"],
+    ("region", "wall"): ["'sideways'", "''"],
+    ("region", "stress"): ["'lithostatic'", "''"],
 }
 #: the reader's buffer for each string key
 STRING_CAPACITY = {("run", "title"): 128, ("output", "path"): 512, ("numerics", "continuity"): 16,
                    ("numerics", "initial_density"): 16, ("material", "name"): 32, ("material", "model"): 32,
                    ("material", "preset"): 32, ("region", "shape"): 16, ("region", "material"): 32,
-                   ("detonation", "shape"): 16}
+                   ("detonation", "shape"): 16, ("numerics", "wall_stress"): 16, ("material", "dilatancy"): 16,
+                   ("region", "wall"): 16, ("region", "stress"): 16, ("numerics", "modified_pairs"): 80}
 
 
 @dataclass

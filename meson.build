@@ -32,6 +32,7 @@ core_sources = files(
   'fortran/sph_particles.f90',
   'fortran/sph_rates.f90',
   'fortran/sph_soil.f90',
+  'fortran/sph_region.f90',
   'fortran/sph_walls.f90',
   'fortran/sph_integrate.f90',
   'fortran/sph_deck.f90',

@@ -14,6 +14,8 @@ module sph_deck
   use sph_eos, only: jwl_cj_density
   use sph_strings, only: itoa, rtoa
   use sph_memory, only: bytes_per_particle, available_memory
+  use sph_region, only: region_spec, shape_box, shape_cylinder, shape_name, on_shape, shapes_meet, lattice_size, &
+                        kept_count, net_volume, max_cut_terms, region_cutters, shape_volume
   implicit none
   private
   public :: deck_t, region_spec, read_deck, deck_help, unset_real, max_message, bytes_text, count_text
@@ -26,27 +28,6 @@ module sph_deck
   real(dp), parameter :: unset_real = -huge(1.0_dp)
   integer, parameter :: unset_int = -huge(0)
   character(len=*), parameter :: models_known = "'ideal_gas', 'jwl', 'drucker_prager' or 'hypoplastic'"
-
-  !> One box (later: cylinder, ...) of lattice particles.
-  type :: region_spec
-    character(len=16) :: shape = 'box'
-    real(dp) :: lo(3) = 0.0_dp, hi(3) = 0.0_dp
-    integer :: material = 0
-    real(dp) :: spacing = 0.0_dp
-    real(dp) :: rho = 0.0_dp
-    real(dp) :: e = 0.0_dp
-    real(dp) :: v(3) = 0.0_dp
-    real(dp) :: h_factor = 1.5_dp
-    real(dp) :: jitter = 0.0_dp
-    ! walls: a region of dummy particles (Sec. 2.5)
-    integer :: wall = 0                     !< 0 real particles, wall_no_slip or wall_free_slip
-    real(dp) :: wall_normal(3) = 0.0_dp     !< unit normal into the material (free slip)
-    real(dp) :: wall_velocity(3) = 0.0_dp   !< velocity of a moving wall from t = 0 on
-    real(dp) :: wall_remove_time = huge(1.0_dp)   !< the wall is taken away at this time
-    ! initial soil stress
-    logical :: geostatic = .false.
-    real(dp) :: surface = 0.0_dp            !< level of the free surface of the geostatic stress
-  end type region_spec
 
   integer, parameter, public :: wall_no_slip = 1, wall_free_slip = 2
 
@@ -194,12 +175,21 @@ contains
     call k('material', 'c4', 'real', '-', 'preset', 'hypoplastic c4')
     call k('material', 'p_min', 'real', 'Pa', '1', 'hypoplastic floor: a stress with tr > -3 p_min becomes -p_min I')
     call k('material', 'k0', 'real', '-', '1 - sin phi', 'lateral stress ratio of the geostatic initial stress')
-    call k('region', 'shape', 'string', '-', "'box'", "'box': the axis-aligned box lo..hi")
+    call k('region', 'shape', 'string', '-', "'box'", "'box': the axis-aligned box lo..hi; 'cylinder' (3D): "// &
+           "a vertical cylinder (or annulus) clipped by the box lo..hi, which also gives its z range")
     call k('region', 'lo', 'real(dim)', 'm', 'required', 'lower corner (x; x z; or x y z)')
     call k('region', 'hi', 'real(dim)', 'm', 'required', 'upper corner, hi > lo on every axis')
+    call k('region', 'centre', 'real(2)', 'm', 'required*', 'x y of the cylinder''s vertical axis (*cylinder)')
+    call k('region', 'radius', 'real', 'm', 'required*', 'radius of the cylinder, > 0 (*cylinder)')
+    call k('region', 'inner_radius', 'real', 'm', '0', 'inner radius of an annular cylinder, '// &
+           '0 <= inner_radius < radius (cylinder)')
+    call k('region', 'cut', 'logical', '-', 'F', 'remove the particles of earlier regions inside this '// &
+           'region''s shape (a charge cut out of the sand); their masses keep each its net volume')
     call k('region', 'material', 'string', '-', 'required', 'name of a &material')
-    call k('region', 'spacing', 'real', 'm', 'required', 'lattice spacing dx; the box holds round((hi-lo)/dx) particles per axis')
-    call k('region', 'rho', 'real', 'kg/m3', 'rho0', 'initial density; particle masses make the region weigh rho * volume')
+    call k('region', 'spacing', 'real', 'm', 'required', 'lattice spacing dx; the box holds round((hi-lo)/dx) '// &
+           'cells per axis, a particle at each centre inside the shape')
+    call k('region', 'rho', 'real', 'kg/m3', 'rho0', 'initial density; particle masses make the region weigh '// &
+           'rho * volume (its exact volume, less what later regions cut)')
     call k('region', 'p', 'real', 'Pa', 'unset', 'initial pressure (gas: give p or e)')
     call k('region', 'e', 'real', 'J/kg', 'unset*', 'initial specific internal energy (gas: p or e; *explosive: 0)')
     call k('region', 'v', 'real(dim)', 'm/s', '0', 'initial velocity')
@@ -1159,6 +1149,21 @@ contains
       end do
     end subroutine not_for_model
 
+    !> Keys of a cylinder on a box would be ignored silently: refuse them.
+    subroutine not_for_shape(where, names, values)
+      character(len=*), intent(in) :: where
+      character(len=*), intent(in) :: names(:)
+      real(dp), intent(in) :: values(:)
+      integer :: i
+      do i = 1, size(values)
+        if (values(i) /= unset_real) then
+          call fail(where//': '//trim(names(i))//': does not apply to shape = ''box''; expected centre, radius '// &
+                    'and inner_radius only with shape = ''cylinder''')
+          return
+        end if
+      end do
+    end subroutine not_for_shape
+
     subroutine read_detonation_group()
       character(len=16) :: shape
       real(dp) :: points(3, 16), normal(3), time, velocity, ramp
@@ -1237,8 +1242,7 @@ contains
           inside = .false.
           do r = 1, deck%nregion
             if (deck%materials(deck%regions(r)%material)%model /= model_jwl) cycle
-            if (all(deck%det_points(1:dim, k) >= deck%regions(r)%lo(1:dim) .and. &
-                    deck%det_points(1:dim, k) <= deck%regions(r)%hi(1:dim))) inside = .true.
+            if (on_shape(dim, deck%regions(r), deck%det_points(1:dim, k))) inside = .true.
           end do
           if (.not. inside) then
             call fail('&detonation: points: point '//itoa(k)//' lies outside every explosive region; '// &
@@ -1296,11 +1300,13 @@ contains
       real(dp) :: lo(3), hi(3), spacing, rho, p, e, v(3), h_factor, jitter, nper
       character(len=16) :: wall, stress
       real(dp) :: wall_normal(3), wall_velocity(3), wall_remove_time, surface, norm
-      integer :: ios, r, m, a, dim
+      real(dp) :: centre(2), radius, inner_radius
+      logical :: cut
+      integer :: ios, r, m, a, dim, kind
       character(len=256) :: iom
       character(len=8) :: tag
       namelist /region/ shape, lo, hi, material, spacing, rho, p, e, v, h_factor, jitter, wall, wall_normal, &
-        wall_velocity, wall_remove_time, stress, surface
+        wall_velocity, wall_remove_time, stress, surface, centre, radius, inner_radius, cut
       dim = deck%dim
       if (deck%nregion < 1) then
         call fail('&region: expected at least one &region group')
@@ -1326,6 +1332,10 @@ contains
         wall_remove_time = huge(1.0_dp)
         stress = 'none'
         surface = unset_real
+        centre = unset_real
+        radius = unset_real
+        inner_radius = unset_real
+        cut = .false.
         call group_records(occurrence('region', r), rec)
         read (rec%line, nml=region, iostat=ios, iomsg=iom)
         if (ios /= 0) then
@@ -1339,10 +1349,49 @@ contains
           call nml_fail(occurrence('region', r), iom, jkey, ios_key, iom_key)
           return
         end if
-        if (lower(shape) /= 'box') then
-          call fail('&region'//trim(tag)//': shape = '''//trim(shape)//''' is not known; expected ''box''')
+        ! every real given must be a number, whatever the shape makes of it
+        call finite_or_unset('region', '&region'//trim(tag), [character(len=12) :: 'centre', 'centre', 'radius', &
+                             'inner_radius'], [centre(1), centre(2), radius, inner_radius])
+        if (status /= 0) return
+        select case (lower(shape))
+        case ('box')
+          kind = shape_box
+          call not_for_shape('&region'//trim(tag), [character(len=12) :: 'centre', 'centre', 'radius', &
+                             'inner_radius'], [centre(1), centre(2), radius, inner_radius])
+          if (status /= 0) return
+        case ('cylinder')
+          kind = shape_cylinder
+          if (dim /= 3) then
+            call fail('&region'//trim(tag)//': shape = ''cylinder'': a vertical cylinder needs dim = 3 (x y z); '// &
+                      'expected shape = ''box'' in '//itoa(dim)//'D')
+            return
+          end if
+          if (any(centre == unset_real)) then
+            call fail('&region'//trim(tag)//': centre: missing required value; expected the x y of the '// &
+                      'cylinder''s axis in m (2 values)')
+            return
+          end if
+          if (radius == unset_real) then
+            call fail('&region'//trim(tag)//': radius: missing required value; expected the cylinder''s '// &
+                      'radius > 0 in m')
+            return
+          end if
+          if (.not. positive(radius)) then
+            call fail('&region'//trim(tag)//': radius = '//rtoa(radius)//' is out of range; expected a '// &
+                      'radius > 0 in m')
+            return
+          end if
+          if (inner_radius == unset_real) inner_radius = 0.0_dp
+          if (.not. (inner_radius >= 0.0_dp .and. inner_radius < radius)) then
+            call fail('&region'//trim(tag)//': inner_radius = '//rtoa(inner_radius)//' is out of range; '// &
+                      'expected 0 <= inner_radius < radius = '//rtoa(radius)//' m')
+            return
+          end if
+        case default
+          call fail('&region'//trim(tag)//': shape = '''//trim(shape)//''' is not known; expected ''box'' '// &
+                    'or ''cylinder''')
           return
-        end if
+        end select
         call beyond_dim('&region'//trim(tag), 'lo', lo, dim)
         call beyond_dim('&region'//trim(tag), 'hi', hi, dim)
         call beyond_dim('&region'//trim(tag), 'v', v, dim)
@@ -1518,7 +1567,13 @@ contains
           return
         end if
         deck%regions(r)%surface = surface
-        deck%regions(r)%shape = lower(shape)
+        deck%regions(r)%shape = kind
+        if (kind == shape_cylinder) then
+          deck%regions(r)%centre = centre
+          deck%regions(r)%radius = radius
+          deck%regions(r)%inner_radius = inner_radius
+        end if
+        deck%regions(r)%cut = cut
         deck%regions(r)%lo = 0.0_dp
         deck%regions(r)%hi = 0.0_dp
         deck%regions(r)%lo(1:dim) = lo(1:dim)
@@ -1536,24 +1591,39 @@ contains
 
     !> Checks that need more than one group.
     subroutine check_consistency()
-      integer :: r, s, a, dim
-      real(dp) :: overlap
+      integer :: r, s, a, dim, terms
+      real(dp) :: volume
+      logical :: cuts_some
       character(len=8) :: tag
       dim = deck%dim
       do r = 1, deck%nregion
         tag = ' #'//itoa(r)
+        ! regions may not overlap, unless the later one is cut out of the earlier
+        cuts_some = .false.
         do s = 1, r - 1
-          overlap = 1.0_dp
-          do a = 1, dim
-            overlap = overlap * max(0.0_dp, min(deck%regions(r)%hi(a), deck%regions(s)%hi(a)) &
-                                    - max(deck%regions(r)%lo(a), deck%regions(s)%lo(a)))
-          end do
-          if (overlap > 0.0_dp) then
+          if (.not. shapes_meet(dim, deck%regions(r), deck%regions(s))) cycle
+          cuts_some = .true.
+          if (deck%regions(r)%cut) cycle
+          if (deck%regions(r)%shape == shape_box .and. deck%regions(s)%shape == shape_box) then
             call fail('&region'//trim(tag)//': lo/hi: the box overlaps &region #'//itoa(s)// &
-                      '; expected disjoint regions')
-            return
+                      '; expected disjoint regions (or cut = T on this region to cut it out of the earlier one)')
+          else
+            call fail('&region'//trim(tag)//': lo/hi/radius: the '//shape_name(deck%regions(r))//' overlaps the '// &
+                      shape_name(deck%regions(s))//' of &region #'//itoa(s)//'; expected disjoint regions (or '// &
+                      'cut = T on this region to cut it out of the earlier one)')
           end if
+          return
         end do
+        if (deck%regions(r)%cut .and. .not. cuts_some) then
+          if (r == 1) then
+            call fail('&region'//trim(tag)//': cut: there is no earlier region to cut; expected cut = T only on '// &
+                      'a region after the ones it is cut out of')
+          else
+            call fail('&region'//trim(tag)//': cut: the '//shape_name(deck%regions(r))//' meets no earlier '// &
+                      'region, so it cuts nothing; expected it to overlap the region it is cut out of')
+          end if
+          return
+        end if
         if (deck%has_domain) then
           do a = 1, dim
             if (deck%regions(r)%lo(a) < deck%domain_lo(a) - 1.0e-12_dp * abs(deck%domain_lo(a)) .or. &
@@ -1563,6 +1633,16 @@ contains
               return
             end if
           end do
+        end if
+      end do
+      ! the exact volume left to each region once cut: inclusion-exclusion over its cutters
+      do r = 1, deck%nregion
+        call net_volume(dim, deck%nregion, deck%regions, r, volume, terms)
+        if (terms > max_cut_terms) then
+          call fail('&region #'//itoa(r)//': cut: the region is cut by so many mutually overlapping regions that '// &
+                    'its volume takes more than '//itoa(max_cut_terms)//' terms; expected fewer overlapping '// &
+                    'cut = T regions over it')
+          return
         end if
       end do
       do r = 1, deck%nregion
@@ -1688,47 +1768,88 @@ contains
     !> The particle count and the estimated peak memory, against the memory the
     !> run may take (&run memory_limit, else what the machine has available).
     subroutine check_size()
-      integer :: r, a, worst
-      real(dp) :: count_r, most
-      character(len=:), allocatable :: source
+      integer :: r, a, worst, terms, ncut, pass
+      integer, allocatable :: cutters(:)
+      real(dp) :: count_r, most, volume, cell
+      logical :: estimated
+      character(len=:), allocatable :: source, what
       real(dp), parameter :: max_particles = real(huge(1), dp)
-      deck%nparticles = 0.0_dp
-      deck%memory_bytes = 0.0_dp
-      most = 0.0_dp
-      worst = 1
-      do r = 1, deck%nregion
-        associate (reg => deck%regions(r))
-          count_r = 1.0_dp
-          do a = 1, deck%dim
-            count_r = count_r * max(1.0_dp, anint((reg%hi(a) - reg%lo(a)) / reg%spacing))
-          end do
-          deck%nparticles = deck%nparticles + count_r
-          deck%memory_bytes = deck%memory_bytes + count_r * bytes_per_particle(deck%dim, reg%h_factor)
-          if (count_r > most) then
-            most = count_r
-            worst = r
-          end if
-        end associate
+      !> lattice points of a clipped or cut region counted one by one at once; a larger one is first
+      !> estimated by its volume, so that an absurd deck is refused without the wait (the exact count
+      !> follows in a second pass if the estimate passes)
+      real(dp), parameter :: max_tested = 2.0e8_dp
+      allocate (cutters(deck%nregion))
+      estimated = .false.
+      do pass = 1, 2
+        if (pass == 2 .and. .not. estimated) exit
+        deck%nparticles = 0.0_dp
+        deck%memory_bytes = 0.0_dp
+        most = 0.0_dp
+        worst = 1
+        do r = 1, deck%nregion
+          associate (reg => deck%regions(r))
+            call region_cutters(deck%dim, deck%nregion, deck%regions, r, ncut, cutters)
+            call net_volume(deck%dim, deck%nregion, deck%regions, r, volume, terms)
+            if (.not. (shape_volume(deck%dim, reg) > 0.0_dp)) then
+              call fail('&region #'//itoa(r)//': centre/radius: the cylinder lies outside its box lo..hi; '// &
+                        'expected a box that clips the cylinder (its x y range around the axis)')
+              return
+            end if
+            if (.not. (volume > 1.0e-12_dp * shape_volume(deck%dim, reg))) then
+              call fail('&region #'//itoa(r)//': cut: the later regions with cut = T take all of its '// &
+                        shape_name(reg)//'; expected a region with some volume left')
+              return
+            end if
+            if (pass == 1 .and. (reg%shape /= shape_box .or. ncut > 0) .and. &
+                lattice_size(deck%dim, reg) > max_tested) then
+              cell = 1.0_dp
+              do a = 1, deck%dim
+                cell = cell * (reg%hi(a) - reg%lo(a)) / max(1.0_dp, anint((reg%hi(a) - reg%lo(a)) / reg%spacing))
+              end do
+              count_r = max(1.0_dp, anint(volume / cell))
+              estimated = .true.
+            else
+              count_r = real(kept_count(deck%dim, deck%nregion, deck%regions, r), dp)
+            end if
+            if (count_r < 1.0_dp) then
+              what = 'its '//shape_name(reg)
+              if (ncut > 0) what = what//' once cut'
+              call fail('&region #'//itoa(r)//': spacing = '//rtoa(reg%spacing)//': no lattice point lies '// &
+                        'inside '//what//'; expected a smaller spacing (the lattice is the box lo..hi''s, a '// &
+                        'point at each cell centre)')
+              return
+            end if
+            deck%nparticles = deck%nparticles + count_r
+            deck%memory_bytes = deck%memory_bytes + count_r * bytes_per_particle(deck%dim, reg%h_factor)
+            if (count_r > most) then
+              most = count_r
+              worst = r
+            end if
+          end associate
+        end do
+        what = ''
+        if (pass == 1 .and. estimated) what = 'about '
+        if (deck%nparticles > max_particles) then
+          call fail('&region #'//itoa(worst)//': spacing: the regions hold '//what//count_text(deck%nparticles)// &
+                    ' particles in all; expected at most '//itoa(huge(1)))
+          return
+        end if
+        if (deck%memory_limit > 0.0_dp) then
+          deck%memory_available = deck%memory_limit
+        else
+          deck%memory_available = available_memory()
+        end if
+        if (deck%memory_available > 0.0_dp .and. deck%memory_bytes > deck%memory_available) then
+          source = 'the machine''s MemAvailable'
+          if (deck%memory_limit > 0.0_dp) source = '&run memory_limit'
+          call fail('&region #'//itoa(worst)//': spacing: the '//what//count_text(deck%nparticles)// &
+                    ' particles need an estimated '//bytes_text(deck%memory_bytes)//' of memory ('// &
+                    itoa(nint(deck%memory_bytes / deck%nparticles))//' bytes per particle), more than the '// &
+                    'limit of '//bytes_text(deck%memory_available)//' ('//source//'); expected a coarser '// &
+                    'spacing, smaller regions or a larger &run memory_limit')
+          return
+        end if
       end do
-      if (deck%nparticles > max_particles) then
-        call fail('&region #'//itoa(worst)//': spacing: the regions hold '//count_text(deck%nparticles)// &
-                  ' particles in all; expected at most '//itoa(huge(1)))
-        return
-      end if
-      if (deck%memory_limit > 0.0_dp) then
-        deck%memory_available = deck%memory_limit
-      else
-        deck%memory_available = available_memory()
-      end if
-      if (deck%memory_available > 0.0_dp .and. deck%memory_bytes > deck%memory_available) then
-        source = 'the machine''s MemAvailable'
-        if (deck%memory_limit > 0.0_dp) source = '&run memory_limit'
-        call fail('&region #'//itoa(worst)//': spacing: the '//count_text(deck%nparticles)//' particles need an '// &
-                  'estimated '//bytes_text(deck%memory_bytes)//' of memory ('// &
-                  itoa(nint(deck%memory_bytes / deck%nparticles))//' bytes per particle), more than the limit of '// &
-                  bytes_text(deck%memory_available)//' ('//source//'); expected a coarser spacing, '// &
-                  'smaller regions or a larger &run memory_limit')
-      end if
     end subroutine check_size
 
   end subroutine read_deck

@@ -1,39 +1,31 @@
-!> Particles from the deck's regions: lattices filling each box exactly.
+!> Particles from the deck's regions: each region's lattice, clipped to its
+!> shape, less what later regions with cut = T take (see sph_region).
 !>
-!> Along each axis a box of length L holds round(L/dx) particles at cell
-!> centres, and each particle weighs rho * volume / count, so a region's mass is
-!> its exact volume times its density whatever the rounding.
+!> Along each axis a box of length L holds round(L/dx) cells, a particle at
+!> each centre the region keeps, and each particle weighs rho * (net volume) /
+!> (particles kept), so a region's mass is its exact volume (its shape less
+!> its cuts) times its density whatever the rounding and the clipping.
 module sph_scene
   use sph_kinds, only: dp, ip, i8
-  use sph_deck, only: deck_t, region_spec
+  use sph_deck, only: deck_t
+  use sph_region, only: lattice_cells, lattice_point, region_cutters, keeps_point, kept_count, net_volume
   use sph_particles, only: particle_set, particles_allocate
   use sph_soil, only: geostatic_stress
   implicit none
   private
-  public :: scene_count, scene_fill, region_counts
+  public :: scene_count, scene_fill
 
 contains
 
-  pure subroutine region_counts(dim, reg, nk)
-    integer, intent(in) :: dim
-    type(region_spec), intent(in) :: reg
-    integer, intent(out) :: nk(3)
-    integer :: a
-    nk = 1
-    do a = 1, dim
-      nk(a) = max(1, nint((reg%hi(a) - reg%lo(a)) / reg%spacing))
-    end do
-  end subroutine region_counts
-
-  !> Total particle count of the deck's regions.
+  !> Total particle count of the deck's regions: the count scene_fill fills,
+  !> by the same test.
   function scene_count(deck) result(n)
     type(deck_t), intent(in) :: deck
     integer(i8) :: n
-    integer :: r, nk(3)
+    integer :: r
     n = 0
     do r = 1, deck%nregion
-      call region_counts(deck%dim, deck%regions(r), nk)
-      n = n + int(nk(1), i8) * nk(2) * nk(3)
+      n = n + kept_count(deck%dim, deck%nregion, deck%regions, r)
     end do
   end function scene_count
 
@@ -41,31 +33,36 @@ contains
   subroutine scene_fill(deck, ps)
     type(deck_t), intent(in) :: deck
     type(particle_set), intent(inout) :: ps
-    integer :: r, nk(3), i1, i2, i3, a, dim, n, k
-    integer(i8) :: rng
+    integer :: r, nk(3), i1, i2, i3, a, dim, n, k, ncut, terms
+    integer, allocatable :: cutters(:)
+    integer(i8) :: rng, kept
     real(dp) :: step(3), vol, mass, pos(3)
     dim = deck%dim
     n = int(scene_count(deck))
     call particles_allocate(ps, dim, n)
     ps%has_stress = deck%has_soil
+    allocate (cutters(deck%nregion))
     rng = int(abs(deck%seed), i8) * 7919_i8 + 12345_i8
     rng = modulo(rng, 2147483646_i8) + 1_i8
     k = 0
     do r = 1, deck%nregion
       associate (reg => deck%regions(r))
-        call region_counts(dim, reg, nk)
+        call lattice_cells(dim, reg, nk)
+        call region_cutters(dim, deck%nregion, deck%regions, r, ncut, cutters)
         step = 1.0_dp
-        vol = 1.0_dp
         do a = 1, dim
           step(a) = (reg%hi(a) - reg%lo(a)) / nk(a)
-          vol = vol * (reg%hi(a) - reg%lo(a))
         end do
-        mass = reg%rho * vol / (real(nk(1), dp) * nk(2) * nk(3))
+        call net_volume(dim, deck%nregion, deck%regions, r, vol, terms)
+        kept = kept_count(dim, deck%nregion, deck%regions, r)
+        mass = reg%rho * vol / real(kept, dp)
         do i3 = 1, nk(3)
           do i2 = 1, nk(2)
             do i1 = 1, nk(1)
+              ! membership on the lattice itself, before the jitter: the count is known in advance
+              pos = lattice_point(dim, reg, nk, i1, i2, i3)
+              if (.not. keeps_point(dim, deck%nregion, deck%regions, r, ncut, cutters, pos(1:dim))) cycle
               k = k + 1
-              pos = reg%lo + ([i1, i2, i3] - 0.5_dp) * step
               if (reg%jitter > 0.0_dp) then
                 do a = 1, dim
                   pos(a) = pos(a) + reg%jitter * step(a) * (2.0_dp * uniform(rng) - 1.0_dp)

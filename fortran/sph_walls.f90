@@ -8,6 +8,7 @@
 module sph_walls
   use sph_kinds, only: dp, ip, i8
   use sph_deck, only: deck_t
+  use sph_region, only: shape_depth
   use sph_kernel, only: kernel_w
   use sph_neighbours, only: min_image
   implicit none
@@ -38,8 +39,9 @@ contains
   end subroutine walls_update
 
   !> Flag (for good) every real particle that has crossed into a standing wall:
-  !> its centre deeper inside the wall's box (which moves with the wall) than
-  !> half a spacing, i.e. at or past the centres of the first dummy layer. A
+  !> its centre deeper inside the wall's shape (box or cylinder, moving with
+  !> the wall) than half a spacing, i.e. at or past the centres of the first
+  !> dummy layer. A
   !> particle that merely overlaps the face (an isolated grain resting on the
   !> floor sits a fraction of dx into it) is not counted, but the deepest
   !> penetration of any, in spacings, is returned for the diagnostics.
@@ -62,7 +64,7 @@ contains
         shift = max(t, 0.0_dp) * reg%wall_velocity(1:dim)
         do i = 1, n
           if (wall(i) /= 0) cycle
-          depth = minval(min(x(:, i) - reg%lo(1:dim) - shift, reg%hi(1:dim) + shift - x(:, i)))
+          depth = shape_depth(dim, reg, x(:, i), shift)
           if (depth <= 0.0_dp) cycle
           depth_max = max(depth_max, depth / reg%spacing)
           if (depth > 0.5_dp * reg%spacing) crossed(i) = 1

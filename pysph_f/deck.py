@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import f90nml
+import numpy as np
 
 from . import _core
 
@@ -159,6 +160,25 @@ class Deck:
             except DeckError as exc:
                 shown = str(self.path) if self.path else "<deck>"
                 raise DeckError(str(exc).replace(str(tmp_path), shown)) from None
+
+    def scene(self) -> dict[str, np.ndarray]:
+        """The particles the deck's regions make, before step 0, without running:
+        ``x`` (n x dim), ``m``, ``mat`` and ``region`` (1-based, the &region each
+        came from), in input order. Raises DeckError for an invalid deck."""
+        with tempfile.TemporaryDirectory() as tmp:
+            tmp_path = Path(tmp) / "deck.nml"
+            tmp_path.write_text(self.to_string())
+            try:
+                n = check_file(tmp_path).particles
+            except DeckError as exc:
+                shown = str(self.path) if self.path else "<deck>"
+                raise DeckError(str(exc).replace(str(tmp_path), shown)) from None
+            dim = int(self.get("run", "dim"))
+            x, m, mat, region, status, message = _core.core_api.deck_scene(str(tmp_path), dim, n)
+            if status != 0:
+                raise DeckError(_text(message))
+        return {"x": np.asarray(x).T.copy() if dim > 1 else np.asarray(x).reshape(n, 1), "m": np.asarray(m),
+                "mat": np.asarray(mat), "region": np.asarray(region)}
 
     def __repr__(self) -> str:
         where = f" from {self.path}" if self.path else ""

@@ -111,6 +111,8 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
 &region shape = 'box', lo = 0 0 0, hi = 0.1 0.1 0.1, material = 'gas', spacing = 0.02, rho = 1.0,
   p = 1.0, v = 0 0 0, h_factor = 1.5, jitter = 0.1 /
 &region lo = 0.2 0 0, hi = 0.3 0.1 0.1, material = 'gas', spacing = 0.02, e = 2.5 /
+&region shape = 'cylinder', centre = 0.05 0.05, radius = 0.03, inner_radius = 0.01, cut = T,
+  lo = 0 0 0.04, hi = 0.1 0.1 0.08, material = 'gas', spacing = 0.02, p = 2.0 /
 &material name = 'hx', model = 'jwl', preset = 'C4', a = 6e11, b = 1.3e10, r1 = 4.5, r2 = 1.4, w = 0.25,
   e0 = 5.6e6, d = 8193 /
 &region lo = 0.4 0 0, hi = 0.5 0.1 0.1, material = 'hx', spacing = 0.02, e = 0 /
@@ -126,7 +128,7 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
 """
     (workdir / "all.nml").write_text(full)
     n = Deck.load(workdir / "all.nml").check()
-    assert n == 575
+    assert n == 575   # the annulus (16 points) replaces the 16 of the first box it is cut out of
     groups = re.findall(r"^&(\w+)", full, flags=re.M)
     set_keys = {(g, k) for g, body in re.findall(r"^&(\w+)(.*?)/\s*$", full, flags=re.M | re.S)
                 for k in re.findall(r"(\w+)\s*=", body)}

@@ -30,6 +30,55 @@ contains
     memory_limit = deck%memory_available
   end subroutine deck_check
 
+  !> The particles a valid deck's regions make, before step 0 (no run, no
+  !> output): positions, masses, materials and the region (1-based) of each,
+  !> in input order. n and dim as deck_check gave them.
+  subroutine deck_scene(path, dim, n, x, m, mat, region, status, message)
+    use sph_deck, only: deck_t, read_deck, max_message
+    use sph_scene, only: scene_fill
+    use sph_region, only: kept_count
+    use sph_particles, only: particle_set
+    character(len=*), intent(in) :: path
+    integer(c_int), intent(in) :: dim, n
+    real(c_double), intent(out) :: x(dim, n), m(n)
+    integer(c_int), intent(out) :: mat(n), region(n)
+    integer(c_int), intent(out) :: status
+    character(len=2048), intent(out) :: message
+    type(deck_t) :: deck
+    type(particle_set) :: ps
+    character(len=max_message) :: msg
+    integer :: st, r, k, c
+    x = 0
+    m = 0
+    mat = 0
+    region = 0
+    call read_deck(path, deck, st, msg)
+    status = st
+    message = msg
+    if (st /= 0) return
+    if (deck%dim /= dim) then
+      status = 1
+      message = 'deck_scene: dim does not match the deck''s'
+      return
+    end if
+    call scene_fill(deck, ps)
+    if (ps%n /= n) then
+      status = 1
+      message = 'deck_scene: n does not match the deck''s particle count'
+      return
+    end if
+    x = ps%x
+    m = ps%mass
+    mat = ps%mat
+    ! regions fill one after another, in input order
+    k = 0
+    do r = 1, deck%nregion
+      c = int(kept_count(deck%dim, deck%nregion, deck%regions, r))
+      region(k + 1:k + c) = r
+      k = k + c
+    end do
+  end subroutine deck_scene
+
   !> The deck documentation printed by sphf --help.
   subroutine deck_help_text(text)
     use sph_deck, only: deck_help

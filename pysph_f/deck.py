@@ -161,6 +161,20 @@ class Deck:
                 shown = str(self.path) if self.path else "<deck>"
                 raise DeckError(str(exc).replace(str(tmp_path), shown)) from None
 
+    def regions(self) -> list[dict[str, float]]:
+        """Each &region as the fill will make it, without filling: ``particles``,
+        ``volume`` (its shape less what later regions with cut = T take, m3) and
+        ``mass`` (rho times that volume, kg). Raises DeckError for an invalid deck."""
+        nreg = len(self.groups("region"))
+        with tempfile.TemporaryDirectory() as tmp:
+            tmp_path = Path(tmp) / "deck.nml"
+            tmp_path.write_text(self.to_string())
+            count, volume, mass, status, message = _core.core_api.deck_regions(str(tmp_path), max(nreg, 1))
+            if status != 0:
+                shown = str(self.path) if self.path else "<deck>"
+                raise DeckError(_text(message).replace(str(tmp_path), shown))
+        return [{"particles": int(c), "volume": float(v), "mass": float(m)} for c, v, m in zip(count, volume, mass)]
+
     def scene(self) -> dict[str, np.ndarray]:
         """The particles the deck's regions make, before step 0, without running:
         ``x`` (n x dim), ``m``, ``mat`` and ``region`` (1-based, the &region each

@@ -53,7 +53,10 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         raise ValueError(f"dx = {dx}: expected 0 < dx <= {CHARGE_HEIGHT / 1.5:.4f} m (a charge of at least "
                          "1.5 particles in height)")
     R, wall = CONTAINER_RADIUS, WALL_LAYERS * dx
-    lo_xy = [0.0, 0.0] if quarter else [-R - wall, -R - wall]
+    # the boxes that clip the cylinders: x, y >= 0 in the quarter; symmetric about the axis in the
+    # full domain, so that its lattice is the quarter's mirrored into every quadrant
+    lo_xy = [0.0, 0.0] if quarter else [-R, -R]
+    lo_wall = [0.0, 0.0] if quarter else [-R - wall, -R - wall]
     top_charge = -CHARGE_COVER
     bottom_charge = top_charge - CHARGE_HEIGHT
     z_init = top_charge if initiation == "top" else 0.5 * (top_charge + bottom_charge)
@@ -73,9 +76,9 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
              lo=lo_xy[:2] + [bottom_charge], hi=[R, R, top_charge], material="c4", spacing=dx, cut=True)
     # container: side (an annulus) and bottom, fixed no-slip dummies
     deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R + wall, inner_radius=R,
-             lo=lo_xy + [-SAND_DEPTH], hi=[R + wall, R + wall, 2 * dx], material="sand", spacing=dx,
+             lo=lo_wall + [-SAND_DEPTH], hi=[R + wall, R + wall, 2 * dx], material="sand", spacing=dx,
              wall="no_slip")
-    deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R + wall, lo=lo_xy + [-SAND_DEPTH - wall],
+    deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R + wall, lo=lo_wall + [-SAND_DEPTH - wall],
              hi=[R + wall, R + wall, -SAND_DEPTH], material="sand", spacing=dx, wall="no_slip")
     if quarter:
         # symmetry planes x = 0 and y = 0 as free-slip dummies

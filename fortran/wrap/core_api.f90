@@ -79,6 +79,41 @@ contains
     end do
   end subroutine deck_scene
 
+  !> Each region of a valid deck as the fill will make it, without filling:
+  !> its particle count, its net volume (its shape less what later regions cut,
+  !> m3) and its mass (kg, rho times the net volume). nreg from deck_region_count.
+  subroutine deck_regions(path, nreg, count, volume, mass, status, message)
+    use sph_deck, only: deck_t, read_deck, max_message
+    use sph_region, only: kept_count, net_volume
+    character(len=*), intent(in) :: path
+    integer(c_int), intent(in) :: nreg
+    real(c_double), intent(out) :: count(nreg), volume(nreg), mass(nreg)
+    integer(c_int), intent(out) :: status
+    character(len=2048), intent(out) :: message
+    type(deck_t) :: deck
+    character(len=max_message) :: msg
+    integer :: st, r, terms
+    real(kind(1.0d0)) :: v
+    count = 0
+    volume = 0
+    mass = 0
+    call read_deck(path, deck, st, msg)
+    status = st
+    message = msg
+    if (st /= 0) return
+    if (deck%nregion /= nreg) then
+      status = 1
+      message = 'deck_regions: nreg does not match the deck''s &region groups'
+      return
+    end if
+    do r = 1, nreg
+      count(r) = real(kept_count(deck%dim, deck%nregion, deck%regions, r), c_double)
+      call net_volume(deck%dim, deck%nregion, deck%regions, r, v, terms)
+      volume(r) = v
+      mass(r) = deck%regions(r)%rho * v
+    end do
+  end subroutine deck_regions
+
   !> The deck documentation printed by sphf --help.
   subroutine deck_help_text(text)
     use sph_deck, only: deck_help

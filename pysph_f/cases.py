@@ -108,7 +108,8 @@ C4_SLAB_T_END = 12.0e-6     # the front reaches the free ends at 0.1/8193 = 12.2
 
 
 def c4_slab_deck(particles: int = 2000, output: str = "c4_slab.h5", threads: int = 0, ramp: float = 0.0,
-                 t_end: float = C4_SLAB_T_END, frames: int = 6, kgc: bool = True, beta_burn: bool = True) -> Deck:
+                 t_end: float = C4_SLAB_T_END, frames: int = 6, kgc: bool = True, beta_burn: bool = True,
+                 alpha: float = 1.0) -> Deck:
     """The paper's 1D C4 slab (Sec. 4.1): 0.2 m of C4 (Table 1) initiated at its
     midpoint, h = 1.5 dx, free ends, alpha = 1, beta = 10, kernel gradient
     correction on (without it the cubic spline's 1.2 % lattice error at h = 1.5 dx,
@@ -119,7 +120,7 @@ def c4_slab_deck(particles: int = 2000, output: str = "c4_slab.h5", threads: int
     deck = Deck.from_dict({
         "run": {"dim": 1, "t_end": t_end, "threads": threads, "title": f"C4 slab 1D, {particles} particles"},
         "output": {"path": output, "interval": t_end / frames, "progress": 0.0},
-        "numerics": {"alpha": 1.0, "beta": 10.0, "kgc": kgc},
+        "numerics": {"alpha": alpha, "beta": 10.0, "kgc": kgc},
         "material": {"name": "C4", "model": "jwl"},
         "detonation": {"shape": "point", "points": [0.0], "time": 0.0, "ramp": ramp, "beta_burn": beta_burn},
     })

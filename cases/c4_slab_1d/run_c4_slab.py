@@ -35,6 +35,9 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--replot", action="store_true", help="redraw the PNGs from results/c4_slab.csv and work/")
+    ap.add_argument("--alpha", type=float, default=None,
+                    help="only the default variant, with this linear viscosity (the paper's 1 otherwise); "
+                         "writes results/c4_slab_alpha<A>.md")
     args = ap.parse_args()
     work, out = HERE / "work", HERE / "results"
     work.mkdir(exist_ok=True)
@@ -47,11 +50,15 @@ def main() -> None:
     resolutions = RESOLUTIONS[:3] if args.quick else RESOLUTIONS
     # (ramp in h, KGC, beta burn): the default first
     variants = [(0.0, True, True), (0.0, True, False), (2.0, True, False), (0.0, False, False)]
+    alpha = 1.0 if args.alpha is None else args.alpha
+    if args.alpha is not None:
+        variants = variants[:1]
     for ramp, kgc, beta in variants:
         for n in resolutions:
-            name = f"slab_{n}_ramp{ramp:g}_kgc{int(kgc)}_beta{int(beta)}"
+            name = f"slab_{n}_ramp{ramp:g}_kgc{int(kgc)}_beta{int(beta)}" + ("" if args.alpha is None else
+                                                                               f"_alpha{alpha:g}")
             deck = c4_slab_deck(n, output=str(work / f"{name}.h5"), threads=args.threads, ramp=ramp, frames=12,
-                                kgc=kgc, beta_burn=beta)
+                                kgc=kgc, beta_burn=beta, alpha=alpha)
             deck.save(work / f"{name}.nml")
             t0 = time.perf_counter()
             res = pysph_f.run(deck, progress=False)
@@ -67,8 +74,25 @@ def main() -> None:
             r = rows[-1]
             print(f"{n:5d} particles, ramp {ramp:g} h, kgc {kgc}, beta burn {beta}: peak {r['peak_GPa']:.2f} GPa ({100 * r['peak_error_vs_cj']:+.1f} % "
                   f"vs CJ), front {r['front_speed']:.0f} m/s, energy error {r['energy_error']:.1e}, {wall:.1f} s")
+    if args.alpha is not None:
+        write_alpha_table(rows, cj, alpha, out)
+        return
     write_tables(rows, cj, out)
     plot(rows, cj, out)
+
+
+def write_alpha_table(rows, cj, alpha: float, out: Path) -> None:
+    lines = [f"# C4 slab, 1D, default variant with alpha = {alpha:g} (beta 10, KGC, beta burn)", "",
+             f"Produced by `python cases/c4_slab_1d/run_c4_slab.py --alpha {alpha:g}`. As c4_slab.md otherwise.", "",
+             "| particles | steps | wall (s) | peak (GPa) | peak vs CJ | steady peak (GPa) | front vs D | energy error "
+             "| p floor | c floor | min rho | finite |", "|" + "---|" * 12]
+    for r in rows:
+        lines.append(f"| {r['particles']} | {r['steps']} | {r['wall_s']:.2f} | {r['peak_GPa']:.2f} | "
+                     f"{100 * r['peak_error_vs_cj']:+.1f} % | {r['steady_peak_GPa']:.2f} | "
+                     f"{100 * r['speed_error_vs_D']:+.2f} % | {r['energy_error']:.1e} | {r['pressure_floor']} | "
+                     f"{r['sound_floor']} | {r['min_rho']:.0f} | {r['finite']} |")
+    (out / f"c4_slab_alpha{alpha:g}.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
 
 
 def read_rows(path: Path, work: Path) -> list[dict]:

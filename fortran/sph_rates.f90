@@ -8,6 +8,7 @@ module sph_rates
   use sph_kinds, only: dp, ip, i8
   use sph_kernel, only: kernel_dwdr, kernel_w
   use sph_neighbours, only: min_image
+  use sph_tensor, only: axes_of_dim
   implicit none
   private
   public :: continuity_rate, momentum_energy_rate, smoothing_length_rate, summation_density
@@ -207,14 +208,7 @@ contains
     real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair
     logical :: dummy
 
-    select case (dim)
-    case (1)
-      ax = [3]
-    case (2)
-      ax = [1, 3]
-    case default
-      ax = [1, 2, 3]
-    end select
+    ax = axes_of_dim(dim)
     si = 0.0_dp
     sj = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(static) &

@@ -12,25 +12,12 @@ module sph_soil
   use sph_materials, only: material_t, model_drucker_prager, model_hypoplastic
   use sph_drucker_prager, only: dp_stress_rate, dp_return_map
   use sph_hypoplastic, only: hypo_stress_rate, hypo_floor
+  use sph_tensor, only: axes_of_dim
   implicit none
   private
-  public :: soil_stress_rate, soil_admissible, geostatic_stress, axes_of_dim, pair_velocity
+  public :: soil_stress_rate, soil_admissible, geostatic_stress, pair_velocity
 
 contains
-
-  !> The 3D axes that the dim coordinates stand for.
-  pure function axes_of_dim(dim) result(ax)
-    integer, intent(in) :: dim
-    integer :: ax(dim)
-    select case (dim)
-    case (1)
-      ax = [3]
-    case (2)
-      ax = [1, 3]
-    case default
-      ax = [1, 2, 3]
-    end select
-  end function axes_of_dim
 
   !> v_i - v_j as the pair sees it: a free-slip dummy j keeps only the normal
   !> part of the relative velocity (the wall exerts no tangential friction).

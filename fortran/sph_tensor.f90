@@ -6,6 +6,7 @@ module sph_tensor
   use sph_kinds, only: dp, pi
   implicit none
   private
+  public :: axes_of_dim
   public :: trace6, deviator6, j2_6, ddot6, norm6, sym6_to_33, m33_to_sym6, &
             strain_spin, jaumann_rate, eigenvalues6, spectral_radius6, identity6
 
@@ -53,6 +54,21 @@ contains
     d = deviator6(s)
     j2 = 0.5_dp * ddot6(d, d)
   end function j2_6
+
+  !> The 3D axes that the dim coordinates stand for: z in 1D, (x, z) in 2D
+  !> (plane strain), (x, y, z) in 3D.
+  pure function axes_of_dim(dim) result(ax)
+    integer, intent(in) :: dim
+    integer :: ax(dim)
+    select case (dim)
+    case (1)
+      ax = [3]
+    case (2)
+      ax = [1, 3]
+    case default
+      ax = [1, 2, 3]
+    end select
+  end function axes_of_dim
 
   !> Full 3x3 matrix of a Voigt-6 tensor.
   pure function sym6_to_33(s) result(m)

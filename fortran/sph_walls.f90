@@ -11,6 +11,7 @@ module sph_walls
   use sph_region, only: shape_depth
   use sph_kernel, only: kernel_w
   use sph_neighbours, only: min_image
+  use sph_tensor, only: axes_of_dim, sym6_to_33, m33_to_sym6
   implicit none
   private
   public :: walls_update, walls_crossing, wall_stress_extrapolate
@@ -96,14 +97,7 @@ contains
     integer :: i, j, ax(dim)
     integer(i8) :: k
     real(dp) :: d(dim), w, wsum, psum, ssum(6), shift, nn(3), s33(3, 3), rr(3, 3)
-    select case (dim)
-    case (1)
-      ax = [3]
-    case (2)
-      ax = [1, 3]
-    case default
-      ax = [1, 2, 3]
-    end select
+    ax = axes_of_dim(dim)
     !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, w, wsum, psum, ssum, shift, nn, s33, rr)
     do i = 1, n
       if (wall(i) <= 0) cycle
@@ -136,14 +130,13 @@ contains
         ! reflection across the wall plane: R = I - 2 n n^T, sigma -> R sigma R
         nn = 0.0_dp
         nn(ax) = normal(:, wall(i))
-        s33 = reshape([sigma(1, i), sigma(4, i), sigma(5, i), sigma(4, i), sigma(2, i), sigma(6, i), &
-                       sigma(5, i), sigma(6, i), sigma(3, i)], [3, 3])
+        s33 = sym6_to_33(sigma(:, i))
         rr = -2.0_dp * spread(nn, 2, 3) * spread(nn, 1, 3)
         rr(1, 1) = rr(1, 1) + 1.0_dp
         rr(2, 2) = rr(2, 2) + 1.0_dp
         rr(3, 3) = rr(3, 3) + 1.0_dp
         s33 = matmul(rr, matmul(s33, rr))
-        sigma(:, i) = [s33(1, 1), s33(2, 2), s33(3, 3), s33(1, 2), s33(1, 3), s33(2, 3)]
+        sigma(:, i) = m33_to_sym6(s33)
       end if
     end do
     !$omp end parallel do

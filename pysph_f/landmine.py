@@ -119,6 +119,16 @@ def sand_surface(frame: dict, dx: float, sand_mat: int = 1, quarter: bool = True
     ok = idx < nb
     np.fmax.at(z_part, idx[ok], xs[ok, 2])
     hmax = hs.max()
+    if quarter:
+        # the symmetry planes x = 0 and y = 0: mirror the sand near them, so the volume
+        # fraction beside the axis sees the whole kernel (the planes' dummies are not sand)
+        near_x, near_y = xs[:, 0] < 2 * hmax, xs[:, 1] < 2 * hmax
+        parts = [(xs, hs, vs)]
+        for sel, flip in ((near_x, [-1, 1, 1]), (near_y, [1, -1, 1]), (near_x & near_y, [-1, -1, 1])):
+            parts.append((xs[sel] * np.array(flip), hs[sel], vs[sel]))
+        xs = np.concatenate([p[0] for p in parts])
+        hs = np.concatenate([p[1] for p in parts])
+        vs = np.concatenate([p[2] for p in parts])
     z_fraction = np.full(nb, np.nan)
     theta = _azimuths(quarter)
     for b, r in enumerate(r_centres):

@@ -164,6 +164,8 @@ contains
     call k('material', 'preset', 'string', '-', 'name', "built-in constants to start from: 'C4' (Table 1), "// &
            "'sand' (Table 2); keys override")
     call k('material', 'rho0', 'real', 'kg/m3', 'preset', 'reference density; the default density of its regions')
+    call k('material', 'rho_min', 'real', 'kg/m3', '0 (none)', 'density floor: a density stops falling there '// &
+           '(counted in density_floored); a guard for products vented alone into sand, 0 <= rho_min < rho0')
     call k('material', 'gamma', 'real', '-', 'required*', 'ratio of specific heats, > 1 (*ideal_gas)')
     call k('material', 'a', 'real', 'Pa', 'preset', 'JWL A')
     call k('material', 'b', 'real', 'Pa', 'preset', 'JWL B')
@@ -881,7 +883,7 @@ contains
 
     subroutine read_material_groups()
       character(len=32) :: name, model, preset
-      real(dp) :: rho0, gamma, a, b, r1, r2, w, e0, d
+      real(dp) :: rho0, gamma, a, b, r1, r2, w, e0, d, rho_min
       real(dp) :: young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0
       character(len=16) :: dilatancy
       real(dp), parameter :: deg = acos(-1.0_dp) / 180.0_dp
@@ -890,7 +892,7 @@ contains
       character(len=48) :: tag
       type(material_t) :: base
       logical :: known
-      namelist /material/ name, model, preset, rho0, gamma, a, b, r1, r2, w, e0, d, young, poisson, &
+      namelist /material/ name, model, preset, rho0, rho_min, gamma, a, b, r1, r2, w, e0, d, young, poisson, &
         friction_angle, dilatancy_angle, cohesion, dilatancy, c1, c2, c3, c4, p_min, k0
       allocate (deck%materials(deck%nmat))
       do m = 1, deck%nmat
@@ -899,6 +901,7 @@ contains
         model = ''
         preset = ''
         rho0 = unset_real
+        rho_min = unset_real
         gamma = unset_real
         a = unset_real
         b = unset_real
@@ -938,8 +941,8 @@ contains
         end if
         tag = trim(tag)//' ('//trim(name)//')'
         ! every real given must be a number, whatever the model makes of it
-        call finite_or_unset('material', '&material'//trim(tag), [character(len=8) :: 'rho0', 'gamma', 'a', 'b', 'r1', 'r2', &
-                             'w', 'e0', 'd'], [rho0, gamma, a, b, r1, r2, w, e0, d])
+        call finite_or_unset('material', '&material'//trim(tag), [character(len=8) :: 'rho0', 'rho_min', 'gamma', 'a', &
+                             'b', 'r1', 'r2', 'w', 'e0', 'd'], [rho0, rho_min, gamma, a, b, r1, r2, w, e0, d])
         if (status /= 0) return
         call finite_or_unset('material', '&material'//trim(tag), [character(len=16) :: 'young', 'poisson', &
                              'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0'], &
@@ -1129,6 +1132,14 @@ contains
           end if
           deck%has_soil = .true.
         end select
+        if (rho_min /= unset_real) then
+          if (.not. (rho_min >= 0.0_dp .and. (rho_min < base%rho0 .or. base%rho0 == unset_real))) then
+            call fail('&material'//trim(tag)//': rho_min = '//rtoa(rho_min)//' is out of range; expected a '// &
+                      'density floor 0 <= rho_min < rho0 in kg/m3 (0: none)')
+            return
+          end if
+          base%rho_min = rho_min
+        end if
         deck%materials(m) = base
       end do
     end subroutine read_material_groups
@@ -1486,6 +1497,12 @@ contains
         end if
         if (.not. positive(rho)) then
           call fail('&region'//trim(tag)//': rho = '//rtoa(rho)//' is out of range; expected a density > 0 in kg/m3')
+          return
+        end if
+        if (rho <= deck%materials(m)%rho_min) then
+          call fail('&region'//trim(tag)//': rho = '//rtoa(rho)//' is at or below the density floor rho_min = '// &
+                    rtoa(deck%materials(m)%rho_min)//' of &material '''//trim(deck%materials(m)%name)// &
+                    '''; expected a density above it')
           return
         end if
         if (p /= unset_real .and. e /= unset_real) then

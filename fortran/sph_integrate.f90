@@ -11,7 +11,7 @@ module sph_integrate
   use sph_kinds, only: dp, ip
   implicit none
   private
-  public :: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
+  public :: density_time_step, density_floor, leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
 
 contains
 
@@ -83,5 +83,50 @@ contains
       end if
     end do
   end subroutine cfl_time_step
+
+  !> The density floor of each material (rho_min, 0: none): a real particle's
+  !> density is kept at or above it, and at the floor it stops falling (its rate
+  !> is cut, so its smoothing length stops growing too). A products particle
+  !> vented alone into sand takes its continuity rate from the sand's masses,
+  !> not its own, and its density would reach zero in finite time, every rate of
+  !> it growing as 1/rho. Mass and the energy balance are untouched (the pair
+  !> sums conserve momentum and energy whatever rho is). n_floored: particles at
+  !> the floor.
+  pure subroutine density_floor(n, mat, wall, nmat, rho_min, rho, drho, n_floored)
+    integer, intent(in) :: n, nmat
+    integer(ip), intent(in) :: mat(n), wall(n)
+    real(dp), intent(in) :: rho_min(nmat)
+    real(dp), intent(inout) :: rho(n), drho(n)
+    integer, intent(out) :: n_floored
+    integer :: i
+    real(dp) :: floor_i
+    n_floored = 0
+    do i = 1, n
+      if (wall(i) /= 0) cycle
+      floor_i = rho_min(mat(i))
+      if (floor_i <= 0.0_dp .or. .not. (rho(i) <= floor_i)) cycle
+      rho(i) = floor_i
+      drho(i) = max(drho(i), 0.0_dp)
+      n_floored = n_floored + 1
+    end do
+  end subroutine density_floor
+
+  !> dt = C min_i rho_i / |drho_i/dt| over the real particles: a density may
+  !> change by at most a fraction C of itself a step. The CFL step bounds this
+  !> where neighbours weigh alike; a light particle among heavy ones (expanding
+  !> products vented into sand) takes its rate from their masses, and one step of
+  !> the CFL length carried such a density below zero (the landmine at 12.5 mm).
+  pure subroutine density_time_step(n, rho, drho, wall, courant, dt)
+    integer, intent(in) :: n
+    real(dp), intent(in) :: rho(n), drho(n), courant
+    integer(ip), intent(in) :: wall(n)
+    real(dp), intent(out) :: dt
+    integer :: i
+    dt = huge(1.0_dp)
+    do i = 1, n
+      if (wall(i) /= 0 .or. .not. (rho(i) > 0.0_dp .and. abs(drho(i)) > 0.0_dp)) cycle
+      dt = min(dt, courant * rho(i) / abs(drho(i)))
+    end do
+  end subroutine density_time_step
 
 end module sph_integrate

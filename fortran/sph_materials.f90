@@ -14,6 +14,7 @@ module sph_materials
     character(len=32) :: name = ''
     integer :: model = model_ideal_gas
     real(dp) :: rho0 = 1.0_dp        !< reference density, kg/m3
+    real(dp) :: rho_min = 0.0_dp     !< density floor of its particles, kg/m3 (0: none)
     real(dp) :: gamma = 1.4_dp       !< ideal-gas ratio of specific heats
     ! JWL products (eq. 9) and programmed burn
     real(dp) :: a = 0.0_dp, b = 0.0_dp   !< Pa

@@ -134,21 +134,34 @@ contains
   !> rho_i/rho_j (logarithmically) for a large density ratio. With kgc the
   !> gradient is the corrected L_i grad_i W_ij. Dummies (wall > 0) are not
   !> integrated (rate 0); as neighbours they move with their wall and take
-  !> rho_j = rho_i, and a free-slip one passes on only the normal velocity.
+  !> rho_j = rho_i; a free-slip one is the mirror image of i across its wall, v_i -
+  !> v_i' = 2 ((v_i - v_w).n) n (a frictionless rigid wall is a symmetry plane: a
+  !> dummy at rest there passed on half that, and those pairs booked half their
+  !> work as the wall's, 38 % of the released energy in the quarter landmine).
+  !> Beside soil of its own material (keep_mass) a dummy is the paper's mirror
+  !> particle, its own mass with rho_i; beside anything else it images i's
+  !> material over its own volume V_j = m_j/rho(j), mass rho_i V_j (dummy_mass).
+  !> Soil stays within tens of percent of the wall's density, where the two
+  !> agree (and the validated landing and ploughing cases rely on the paper's);
+  !> gas and products expand by orders of magnitude, and with its own mass a
+  !> dummy beside them stood for rho(j)/rho_i times its cell (over 1000 for
+  !> the landmine's products): their density and acceleration ran away.
   subroutine continuity_rate(dim, n, x, v, mass, rho, h, log_k, modified, lper, start, list, kgc, lmat, &
-                             wall, nreg, free_slip, normal, drho, nthreads)
+                             wall, mat, nmat, keep_mass, nreg, free_slip, normal, drho, nthreads)
     integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), h(n), log_k(n), lper(3)
     logical, intent(in) :: modified, kgc
     integer(i8), intent(in) :: start(n + 1)
-    integer(ip), intent(in) :: list(*), wall(n)
+    integer(ip), intent(in) :: list(*), wall(n), mat(n)
+    integer, intent(in) :: nmat
+    logical, intent(in) :: keep_mass(nmat)
     real(dp), intent(in) :: lmat(dim, dim, *), normal(dim, nreg)
     logical, intent(in) :: free_slip(nreg)
     real(dp), intent(out) :: drho(n)
     integer :: i, j
     integer(i8) :: k
-    real(dp) :: d(dim), vij(dim), r, hij, fac, f, sum_i, rho_j
-    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, vij, r, hij, fac, f, sum_i, rho_j)
+    real(dp) :: d(dim), vij(dim), r, hij, fac, f, sum_i, rho_j, m_j
+    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, vij, r, hij, fac, f, sum_i, rho_j, m_j)
     do i = 1, n
       sum_i = 0.0_dp
       if (wall(i) /= 0) then
@@ -165,14 +178,17 @@ contains
         fac = kernel_dwdr(dim, r, hij) / r
         vij = v(:, i) - v(:, j)
         rho_j = rho(j)
+        m_j = mass(j)
         if (wall(j) > 0) then
           rho_j = rho(i)
-          if (free_slip(wall(j))) vij = sum(vij * normal(:, wall(j))) * normal(:, wall(j))
+          m_j = mass(j)
+          if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(mass(j), rho(j), rho(i))
+          if (free_slip(wall(j))) vij = 2.0_dp * sum(vij * normal(:, wall(j))) * normal(:, wall(j))
         end if
         f = 1.0_dp
         if (modified) f = (rho(i) * log_k(i) + rho_j) / ((1.0_dp + log_k(i)) * rho_j)
         if (kgc) d = matmul(lmat(:, :, i), d)
-        sum_i = sum_i + mass(j) * f * fac * sum(vij * d)
+        sum_i = sum_i + m_j * f * fac * sum(vij * d)
       end do
       drho(i) = sum_i
     end do
@@ -188,10 +204,12 @@ contains
   !> gradient is the symmetrised corrected (L_i + L_j)/2 grad_i W_ij,
   !> antisymmetric in i, j, so momentum and energy stay exactly conserved.
   !> A dummy j takes rho_j = rho_i, c_j = c_i and, with mirror, sigma_j = sigma_i
-  !> (the paper's rule), else its own (extrapolated) stress; the power of those
+  !> (the paper's rule), else its own (extrapolated) stress, and its mass as in
+  !> continuity_rate; the power of those
   !> pairs on i goes to wall_power(i), so the balance can book it.
   subroutine momentum_energy_rate(dim, n, x, v, mass, rho, p, c, h, lper, alpha, beta, eps_phi, start, list, &
-                                  kgc, lmat, has_stress, sigma, wall, mirror, nreg, free_slip, normal, &
+                                  kgc, lmat, has_stress, sigma, wall, mat, nmat, keep_mass, mirror, nreg, &
+                                  free_slip, normal, &
                                   dv, de, phimax, wall_power, nthreads)
     integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), p(n), c(n), h(n), lper(3)
@@ -199,13 +217,15 @@ contains
     logical, intent(in) :: kgc, has_stress, mirror
     real(dp), intent(in) :: lmat(dim, dim, *), sigma(6, *), normal(dim, nreg)
     integer(i8), intent(in) :: start(n + 1)
-    integer(ip), intent(in) :: list(*), wall(n)
+    integer(ip), intent(in) :: list(*), wall(n), mat(n)
+    integer, intent(in) :: nmat
+    logical, intent(in) :: keep_mass(nmat)
     logical, intent(in) :: free_slip(nreg)
     real(dp), intent(out) :: dv(dim, n), de(n), phimax(n), wall_power(n)
     integer :: i, j, a, b, ax(dim)
     integer(i8) :: k
     real(dp) :: d(dim), vij(dim), gradw(dim), acc(dim), f(dim), r, r2, hij, fac, vdotx, phi, pi_ij
-    real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair
+    real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair, m_j
     logical :: dummy
 
     ax = axes_of_dim(dim)
@@ -213,7 +233,7 @@ contains
     sj = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(static) &
     !$omp private(j, a, b, k, d, vij, gradw, acc, f, r, r2, hij, fac, vdotx, phi, pi_ij, pterm, energy, phim, &
-    !$omp power, rho_j, p_j, c_j, spair, dummy) firstprivate(si, sj)
+    !$omp power, rho_j, p_j, c_j, spair, dummy, m_j) firstprivate(si, sj)
     do i = 1, n
       acc = 0.0_dp
       energy = 0.0_dp
@@ -240,9 +260,12 @@ contains
         if (kgc) gradw = 0.5_dp * matmul(lmat(:, :, i) + lmat(:, :, j), gradw)
         vij = v(:, i) - v(:, j)
         dummy = wall(j) > 0
+        m_j = mass(j)
         if (dummy) then
           rho_j = rho(i)
           c_j = c(i)
+          m_j = mass(j)
+          if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(mass(j), rho(j), rho(i))
           if (mirror) then
             p_j = p(i)
             if (has_stress) sj = si
@@ -250,7 +273,7 @@ contains
             p_j = p(j)
             if (has_stress) call deviator33(sigma(:, j), sj)
           end if
-          if (free_slip(wall(j))) vij = sum(vij * normal(:, wall(j))) * normal(:, wall(j))
+          if (free_slip(wall(j))) vij = 2.0_dp * sum(vij * normal(:, wall(j))) * normal(:, wall(j))
         else
           rho_j = rho(j)
           p_j = p(j)
@@ -264,10 +287,10 @@ contains
           pi_ij = (-alpha * 0.5_dp * (c(i) + c_j) * phi + beta * phi * phi) / (0.5_dp * (rho(i) + rho_j))
           phim = max(phim, abs(phi))
         end if
-        pterm = mass(j) * ((p(i) + p_j) / (rho(i) * rho_j) + pi_ij)
+        pterm = m_j * ((p(i) + p_j) / (rho(i) * rho_j) + pi_ij)
         f = -pterm * gradw
         if (has_stress) then
-          spair = mass(j) / (rho(i) * rho_j)
+          spair = m_j / (rho(i) * rho_j)
           do a = 1, dim
             do b = 1, dim
               f(a) = f(a) + spair * (si(ax(a), ax(b)) + sj(ax(a), ax(b))) * gradw(b)
@@ -286,6 +309,13 @@ contains
     end do
     !$omp end parallel do
   end subroutine momentum_energy_rate
+
+  !> The mass a dummy of mass m_w and own density rho_w carries in a pair with a
+  !> particle of density rho_i: its volume m_w/rho_w of i's material.
+  pure real(dp) function dummy_mass(m_w, rho_w, rho_i) result(m)
+    real(dp), intent(in) :: m_w, rho_w, rho_i
+    m = rho_i * (m_w / rho_w)
+  end function dummy_mass
 
   !> The deviator of a Voigt stress as a full 3x3 matrix.
   pure subroutine deviator33(s6, s33)

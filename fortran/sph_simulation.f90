@@ -7,13 +7,14 @@ module sph_simulation
   use sph_deck, only: deck_t, max_message, wall_free_slip
   use sph_particles, only: particle_set, particles_permute
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
-  use sph_materials, only: materials_eos
+  use sph_materials, only: materials_eos, is_soil
   use sph_rates, only: continuity_rate, momentum_energy_rate, smoothing_length_rate, summation_density, &
                        density_ratio_log, kgc_matrices, body_forces
   use sph_soil, only: soil_stress_rate, soil_admissible
-  use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate
+  use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror
   use sph_guards, only: guard_state, guard_name, guard_none, guard_time_step
-  use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
+  use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step, density_time_step, &
+                           density_floor
   use sph_scene, only: scene_fill, scene_count
   use sph_burn, only: burn_lighting_times, burn_update
   use sph_diagnostics, only: energy_sums, phase_timers, timer_start, timer_stop, phase_names, nphase, &
@@ -56,6 +57,13 @@ module sph_simulation
     real(dp) :: wall_depth = 0.0_dp        !< deepest reach of a real particle into a wall this step, in dx
     integer :: n_mapped = 0                !< soil stresses the return mapping changed this step
     integer :: n_floored = 0               !< hypoplastic stresses floored this step
+    integer :: n_density_floored = 0       !< densities at their material's floor this step
+    logical :: has_density_floor = .false.
+    logical :: has_free_slip = .false.     !< any free-slip wall: its dummies mirror the velocity beside them
+    real(dp), allocatable :: v_mirror(:, :)   !< v with free-slip dummies mirrored, for the soil's velocity gradient
+                                              !< (3 reals a particle beyond bytes_per_particle, soil with free slip only)
+    real(dp), allocatable :: rho_min(:)    !< density floor of each material (0: none)
+    logical, allocatable :: keep_mass(:)   !< soil: a dummy of its own material keeps its mass in a pair
     integer :: n_pressure_floor = 0        !< particles at the pressure floor this step
     integer :: n_sound_floor = 0           !< particles whose c^2 came out negative this step
     integer :: n_lit = 0                   !< explosive particles lit so far
@@ -98,8 +106,17 @@ contains
       sim%free_slip(a) = deck%regions(a)%wall == wall_free_slip
       sim%wall_normal(:, a) = deck%regions(a)%wall_normal(1:deck%dim)
     end do
+    sim%has_free_slip = any(sim%free_slip)
+    if (sim%has_free_slip .and. sim%ps%has_stress) allocate (sim%v_mirror(deck%dim, sim%ps%n))
     if (sim%ps%has_stress) call soil_admissible(sim%ps%n, sim%ps%mat, sim%ps%wall, deck%nmat, deck%materials, &
                                                 sim%ps%sigma, sim%n_mapped, sim%n_floored, sim%nthreads)
+    allocate (sim%keep_mass(deck%nmat))
+    do a = 1, deck%nmat
+      sim%keep_mass(a) = is_soil(deck%materials(a))
+    end do
+    allocate (sim%rho_min(deck%nmat))
+    sim%rho_min = deck%materials(1:deck%nmat)%rho_min
+    sim%has_density_floor = any(sim%rho_min > 0.0_dp)
     if (deck%has_detonation) then
       call burn_lighting_times(deck%dim, sim%ps%n, sim%ps%x, sim%ps%mat, deck%nmat, deck%materials, deck%det_plane, &
                                deck%det_npoints, deck%det_points(:, 1:deck%det_npoints), deck%det_normal, &
@@ -152,6 +169,7 @@ contains
     character(len=max_message), intent(out) :: message
     integer :: imin
     logical :: modified
+    real(dp) :: dt_rho
 
     status = 0
     message = ''
@@ -172,6 +190,7 @@ contains
       ! predict v, rho, e, h (and the soil stress, kept admissible) to time n
       call leapfrog_predict(ps%dim * ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, nt)
       call leapfrog_predict(ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, nt)
+      if (sim%has_density_floor) call clamp_density(sim)
       call leapfrog_predict(ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, nt)
       call leapfrog_predict(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, nt)
       if (ps%has_stress) then
@@ -208,13 +227,26 @@ contains
       if (modified) call density_ratio_log(ps%n, ps%rho, ps%mat, d%nmat, d%modified_pair, sim%nl%start, &
                                            sim%nl%list, d%continuity == 'auto', d%ratio_threshold, ps%log_k, nt)
       call continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%log_k, modified, sim%lper, &
-                           sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%wall, sim%nreg, sim%free_slip, &
+                           sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%wall, ps%mat, d%nmat, sim%keep_mass, &
+                           sim%nreg, sim%free_slip, &
                            sim%wall_normal, ps%drho, nt)
+      ! a density at its material's floor may not fall further
+      if (sim%has_density_floor) call density_floor(ps%n, ps%mat, ps%wall, d%nmat, sim%rho_min, ps%rho, ps%drho, &
+                                                    sim%n_density_floored)
       call smoothing_length_rate(ps%dim, ps%n, ps%h, ps%rho, ps%drho, ps%dh)
       call timer_stop(sim%timers, ph_continuity)
 
       ! soil: strain rate and spin (eq. 31-32), constitutive stress rate with Jaumann terms
-      if (ps%has_stress) then
+      if (ps%has_stress .and. sim%has_free_slip) then
+        ! the velocity gradient sees each free-slip dummy carry the mirror image of the velocity beside it
+        sim%v_mirror = ps%v
+        call wall_velocity_mirror(ps%dim, ps%n, ps%x, ps%h, ps%wall, sim%nreg, sim%free_slip, sim%wall_normal, &
+                                  sim%lper, sim%nl%start, sim%nl%list, sim%v_mirror, nt)
+        call soil_stress_rate(ps%dim, ps%n, ps%x, sim%v_mirror, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
+                              d%materials, sim%nreg, sim%free_slip, sim%wall_normal, sim%lper, sim%nl%start, &
+                              sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, nt)
+        call timer_stop(sim%timers, ph_stress)
+      else if (ps%has_stress) then
         call soil_stress_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
                               d%materials, sim%nreg, sim%free_slip, sim%wall_normal, sim%lper, sim%nl%start, &
                               sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, nt)
@@ -224,7 +256,8 @@ contains
       ! momentum and energy with artificial viscosity, eq. 8b, 8c, 14; gravity
       call momentum_energy_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%p, ps%c, ps%h, sim%lper, &
                                 d%alpha, d%beta, d%eps_phi, sim%nl%start, sim%nl%list, d%kgc, ps%lmat, &
-                                ps%has_stress, ps%sigma, ps%wall, d%wall_stress == 'mirror', sim%nreg, &
+                                ps%has_stress, ps%sigma, ps%wall, ps%mat, d%nmat, sim%keep_mass, &
+                                d%wall_stress == 'mirror', sim%nreg, &
                                 sim%free_slip, sim%wall_normal, &
                                 ps%dv, ps%de, ps%phimax, ps%wall_power, nt)
       if (d%gravity /= 0.0_dp .or. sim%t < 0.0_dp) call body_forces(ps%dim, ps%n, ps%wall, d%gravity, &
@@ -249,6 +282,9 @@ contains
       call cfl_time_step(ps%dim, ps%n, ps%h, ps%c, ps%v, ps%phimax, d%alpha, d%beta, d%cfl, sim%dt_cfl, imin)
       ! a hypoplastic stress may change by at most a fraction C of itself a step
       if (ps%has_stress .and. sim%stress_rate_max > 0.0_dp) sim%dt_cfl = min(sim%dt_cfl, d%cfl / sim%stress_rate_max)
+      ! and so may a density
+      call density_time_step(ps%n, ps%rho, ps%drho, ps%wall, d%cfl, dt_rho)
+      sim%dt_cfl = min(sim%dt_cfl, dt_rho)
       ! the detonation front is a signal too: it may not skip particles
       if (d%has_detonation) call limit_by_front(sim)
       if (d%dt > 0.0_dp) then
@@ -277,6 +313,7 @@ contains
       ! leapfrog update to n+1/2 (v, rho, e, h, sigma) and n+1 (x)
       call leapfrog_correct(ps%dim * ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, sim%dt, nt)
       call leapfrog_correct(ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, sim%dt, nt)
+      if (sim%has_density_floor) call clamp_density(sim)
       call leapfrog_correct(ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, sim%dt, nt)
       call leapfrog_correct(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, sim%dt, nt)
       if (ps%has_stress) then
@@ -398,6 +435,19 @@ contains
     end function guard_box
   end subroutine stop_by_guard
 
+  !> The half-step densities kept at their floor (the rate was cut at time n,
+  !> but the half step before it may already lie below).
+  subroutine clamp_density(sim)
+    type(simulation), intent(inout) :: sim
+    integer :: i
+    associate (ps => sim%ps)
+      do i = 1, ps%n
+        if (ps%wall(i) /= 0 .or. sim%rho_min(ps%mat(i)) <= 0.0_dp) cycle
+        ps%rho(i) = max(ps%rho(i), sim%rho_min(ps%mat(i)))
+      end do
+    end associate
+  end subroutine clamp_density
+
   !> The damping rate of the settle phase (t < 0), 0 after it.
   pure real(dp) function settle_damping(sim)
     type(simulation), intent(in) :: sim
@@ -512,7 +562,7 @@ contains
                sim%momentum(3), real(sim%n_pressure_floor, dp), real(sim%n_sound_floor, dp), &
                real(sim%n_lit, dp), real(sim%n_kgc_fallback, dp), omp_get_wtime() - sim%wall_start, &
                sim%damping_work, real(sim%n_crossed, dp), sim%wall_depth, real(sim%n_mapped, dp), &
-               real(sim%n_floored, dp)]
+               real(sim%n_floored, dp), real(sim%n_density_floored, dp)]
         if (sim%write_output) call io_add_diagnostics(sim%out, row)
       end if
       if (frame_due) then

@@ -14,7 +14,7 @@ module sph_walls
   use sph_tensor, only: axes_of_dim, sym6_to_33, m33_to_sym6
   implicit none
   private
-  public :: walls_update, walls_crossing, wall_stress_extrapolate
+  public :: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror
 
 contains
 
@@ -74,6 +74,50 @@ contains
     end do
     n_crossed = count(crossed /= 0)
   end subroutine walls_crossing
+
+  !> The velocity of each free-slip dummy: the mirror image across its wall of
+  !> the material's velocity beside it, relative to the wall,
+  !>   v_d = v_w + R (vbar - v_w),  R = I - 2 n n,
+  !> vbar the Shepard average over the dummy's real neighbours (v_w, set by
+  !> walls_update, where it has none). A frictionless rigid wall is a symmetry
+  !> plane for the material: this is the velocity field continued across it, for
+  !> the soil's velocity gradient (whose pair rule keeps the normal part of
+  !> v_i - v_d, normal already for a mirror). Continuity and momentum take the
+  !> mirror image of i itself in each pair (sph_rates).
+  subroutine wall_velocity_mirror(dim, n, x, h, wall, nreg, free_slip, normal, lper, start, list, v, nthreads)
+    integer, intent(in) :: dim, n, nreg, nthreads
+    real(dp), intent(in) :: x(dim, n), h(n), normal(dim, nreg), lper(3)
+    integer(ip), intent(in) :: wall(n)
+    logical, intent(in) :: free_slip(nreg)
+    integer(i8), intent(in) :: start(n + 1)
+    integer(ip), intent(in) :: list(*)
+    real(dp), intent(inout) :: v(dim, n)
+    integer :: i, j
+    integer(i8) :: k
+    real(dp) :: d(dim), w, wsum, vsum(dim), rel(dim), nn(dim)
+    ! dummies read only real particles' velocities, so the loop has no race
+    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, w, wsum, vsum, rel, nn)
+    do i = 1, n
+      if (wall(i) <= 0) cycle
+      if (.not. free_slip(wall(i))) cycle
+      wsum = 0.0_dp
+      vsum = 0.0_dp
+      do k = start(i), start(i + 1) - 1
+        j = list(k)
+        if (wall(j) /= 0) cycle
+        d = x(:, i) - x(:, j)
+        call min_image(dim, lper, d)
+        w = kernel_w(dim, sqrt(sum(d * d)), 0.5_dp * (h(i) + h(j)))
+        wsum = wsum + w
+        vsum = vsum + w * v(:, j)
+      end do
+      if (.not. (wsum > 0.0_dp)) cycle
+      nn = normal(:, wall(i))
+      rel = vsum / wsum - v(:, i)
+      v(:, i) = v(:, i) + rel - 2.0_dp * sum(rel * nn) * nn
+    end do
+    !$omp end parallel do
+  end subroutine wall_velocity_mirror
 
   !> The stress a dummy carries when walls 'extrapolate' (after Adami, Hu &
   !> Adams 2012, for a stress tensor): the Shepard average over its real

@@ -8,7 +8,11 @@ top surface, geostatic stress). The charge, reconstructed from the experiment
 across and 19.0 mm high, axis vertical on the container's axis, top face 28 mm
 below the sand surface. Initiation at the centre of the top face (default) or at
 the centre of the charge. ``quarter=True`` models x >= 0, y >= 0 with free-slip
-symmetry planes at x = 0 and y = 0.
+symmetry planes at x = 0 and y = 0, deep enough for the capped smoothing length.
+
+Numerics beyond the paper's (each measured on the 12.5 mm quarter, see the README):
+h capped at 6 dx, the products' density floored at rho0/1000, the walls' stress by
+the per-pair mirror.
 
 Measurement (documented in the README): the sand surface z_s(r) is, in each
 radial bin of width dx, the highest point on vertical lines where the
@@ -36,15 +40,19 @@ CHARGE_COVER = 0.028          # top face of the charge below the sand surface
 TABLE3_TIMES = (0.03e-3, 0.10e-3, 0.14e-3, 0.18e-3)
 WALL_LAYERS = 3
 SOIL_MODELS = ("drucker_prager", "hypoplastic")
+PRODUCTS_RHO_MIN = 1.601      # kg/m3, C4's rho0 / 1000
+H_MAX_FACTOR = 6.0            # the smoothing length cap, in spacings
 
 
 def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: bool = True,
                   t_end: float = 0.18e-3, initiation: str = "top", frames: int = 18, threads: int = 0,
-                  dt: float = 0.0) -> Deck:
+                  dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR) -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
-    t_end/frames. ``initiation``: 'top' (centre of the top face) or 'centre'."""
+    t_end/frames. ``initiation``: 'top' (centre of the top face) or 'centre'.
+    ``h_max_factor``: the cap on the smoothing length in spacings (the symmetry
+    planes of the quarter are made deep enough for it)."""
     if model not in SOIL_MODELS:
         raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
     if initiation not in ("top", "centre"):
@@ -64,9 +72,22 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         "run": {"dim": 3, "t_end": t_end, "dt": dt, "gravity": 9.81, "threads": threads,
                 "title": f"landmine, {model}, dx = {dx * 1e3:g} mm, {'quarter' if quarter else 'full'}"},
         "output": {"path": output, "interval": t_end / frames, "progress": 2.0},
-        "numerics": {"alpha": 1.0, "beta": 10.0, "continuity": "auto", "kgc": True},
+        # wall_stress 'mirror' (each dummy takes the particle's own stress in the pair): the
+        # symmetry planes of the quarter are free-slip walls, and an extrapolated stress varying
+        # along them pushed the products sliding past (the walls booked 16 % of the released
+        # energy as their work; 0.3 % with the mirror). Its weakness, half the weight gradient
+        # beside a vertical wall, does not matter over 0.18 ms. The cap on h keeps the products'
+        # kernel (they expand a hundredfold) within the planes' depth.
+        "numerics": {"alpha": 1.0, "beta": 10.0, "continuity": "auto", "kgc": True, "wall_stress": "mirror",
+                     "h_max": h_max_factor * dx,
+                     # a products particle at the cap among sand at dx has a pair support of
+                     # (cap + 1.5) dx: about 1800 neighbours; the guard sits one spacing beyond
+                     "max_neighbours": int(np.ceil(4.0 / 3.0 * np.pi * (h_max_factor + 2.5) ** 3))},
+        # the products' density floor, a thousandth of rho0 (about the air they would meet): a
+        # products particle vented alone into the sand takes its density rate from the sand's
+        # masses and would reach zero density in finite time (at 12.5 mm it did at 0.12 ms)
         "material": [{"name": "sand", "model": model, "preset": "sand"},
-                     {"name": "c4", "model": "jwl", "preset": "C4"}],
+                     {"name": "c4", "model": "jwl", "preset": "C4", "rho_min": PRODUCTS_RHO_MIN}],
     }
     deck = Deck.from_dict(groups)
     # sand, with the charge cut out of it afterwards
@@ -81,10 +102,12 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R + wall, lo=lo_wall + [-SAND_DEPTH - wall],
              hi=[R + wall, R + wall, -SAND_DEPTH], material="sand", spacing=dx, wall="no_slip")
     if quarter:
-        # symmetry planes x = 0 and y = 0 as free-slip dummies
-        deck.add("region", lo=[-wall, 0.0, -SAND_DEPTH - wall], hi=[0.0, R + wall, 2 * dx], material="sand",
+        # symmetry planes x = 0 and y = 0 as free-slip dummies (a free-slip dummy is the mirror
+        # image of the particle beside it), as deep as the widest pair support, h_max + 1.5 dx
+        sym = int(np.ceil(h_max_factor + 1.5)) * dx
+        deck.add("region", lo=[-sym, 0.0, -SAND_DEPTH - wall], hi=[0.0, R + wall, 2 * dx], material="sand",
                  spacing=dx, wall="free_slip", wall_normal=[1.0, 0.0, 0.0])
-        deck.add("region", lo=[-wall, -wall, -SAND_DEPTH - wall], hi=[R + wall, 0.0, 2 * dx], material="sand",
+        deck.add("region", lo=[-sym, -sym, -SAND_DEPTH - wall], hi=[R + wall, 0.0, 2 * dx], material="sand",
                  spacing=dx, wall="free_slip", wall_normal=[0.0, 1.0, 0.0])
     deck.add("detonation", shape="point", points=[0.0, 0.0, z_init])
     return deck
@@ -111,24 +134,24 @@ def sand_surface(frame: dict, dx: float, sand_mat: int = 1, quarter: bool = True
         sand &= frame["wall"] == 0
     xs, hs = x[sand], frame["h"][sand]
     vs = frame["m"][sand] / frame["rho"][sand]
+    if quarter:
+        # the symmetry planes x = 0 and y = 0 mirror the sand: without its images the volume
+        # fraction within 2h of a plane sees half (at the axis a quarter) of the sand, and
+        # never reaches 0.5 there
+        reach = 2 * hs.max()
+        images = [(xs, hs, vs)]
+        for fx, fy in ((-1, 1), (1, -1), (-1, -1)):
+            near = (xs[:, 0] < reach if fx < 0 else True) & (xs[:, 1] < reach if fy < 0 else True)
+            images.append((xs[near] * np.array([fx, fy, 1]), hs[near], vs[near]))
+        xs, hs, vs = (np.concatenate(parts) for parts in zip(*images))
     nb = int(np.ceil(r_max / dx))
     r_centres = (np.arange(nb) + 0.5) * dx
-    rp = np.hypot(xs[:, 0], xs[:, 1])
+    rp = np.hypot(xs[:, 0], xs[:, 1])   # the images add no new radii: the highest particle is the same
     z_part = np.full(nb, np.nan)
     idx = np.minimum((rp / dx).astype(int), nb)
     ok = idx < nb
     np.fmax.at(z_part, idx[ok], xs[ok, 2])
     hmax = hs.max()
-    if quarter:
-        # the symmetry planes x = 0 and y = 0: mirror the sand near them, so the volume
-        # fraction beside the axis sees the whole kernel (the planes' dummies are not sand)
-        near_x, near_y = xs[:, 0] < 2 * hmax, xs[:, 1] < 2 * hmax
-        parts = [(xs, hs, vs)]
-        for sel, flip in ((near_x, [-1, 1, 1]), (near_y, [1, -1, 1]), (near_x & near_y, [-1, -1, 1])):
-            parts.append((xs[sel] * np.array(flip), hs[sel], vs[sel]))
-        xs = np.concatenate([p[0] for p in parts])
-        hs = np.concatenate([p[1] for p in parts])
-        vs = np.concatenate([p[2] for p in parts])
     z_fraction = np.full(nb, np.nan)
     theta = _azimuths(quarter)
     for b, r in enumerate(r_centres):
@@ -137,26 +160,45 @@ def sand_surface(frame: dict, dx: float, sand_mat: int = 1, quarter: bool = True
         tops = []
         for th in theta:
             px, py = r * np.cos(th), r * np.sin(th)
-            near = (xs[:, 0] - px) ** 2 + (xs[:, 1] - py) ** 2 < (2 * hmax) ** 2
+            # only particles whose own support reaches the vertical line add to the fraction on it
+            q2 = (xs[:, 0] - px) ** 2 + (xs[:, 1] - py) ** 2
+            near = q2 < (2 * hs) ** 2
             if not near.any():
                 continue
-            zn = xs[near, 2]
+            zn, hn, vn, qn = xs[near, 2], hs[near], vs[near], q2[near]
             z_hi = zn.max() + 2 * hmax
             z_lo = max(zn.min(), z_hi - 1.0)
             zs = np.arange(z_hi, z_lo, -dx / 8)
-            d = np.sqrt((xs[near, 0] - px) ** 2 + (xs[near, 1] - py) ** 2 + (zs[:, None] - zn[None, :]) ** 2)
-            phi = (vs[near][None, :] * kernel_w(3, d, hs[near][None, :])).sum(axis=1)
-            above = np.nonzero(phi >= 0.5)[0]
-            if above.size:
-                k = above[0]
-                if k > 0:   # interpolate the crossing between the samples k-1 (below 0.5) and k
-                    f = (0.5 - phi[k - 1]) / (phi[k] - phi[k - 1])
-                    tops.append(zs[k - 1] + f * (zs[k] - zs[k - 1]))
-                else:
-                    tops.append(zs[0])
+            top = _first_crossing(zs, lambda z: (vn[None, :] * kernel_w(
+                3, np.sqrt(qn[None, :] + (z[:, None] - zn[None, :]) ** 2), hn[None, :])).sum(axis=1))
+            if top is not None:
+                tops.append(top)
         if tops:
             z_fraction[b] = float(np.mean(tops))
     return Surface(r_centres, z_fraction, z_part)
+
+
+def _first_crossing(zs: np.ndarray, fraction, chunk: int = 48) -> float | None:
+    """The highest z of the downward samples zs where fraction(z) >= 0.5, interpolated
+    between the sample below 0.5 and the one at or above it; None if there is none.
+    Evaluated a chunk at a time from the top, so a column is not scanned past its surface."""
+    before = None
+    for start in range(0, len(zs), chunk):
+        z = zs[start:start + chunk]
+        phi = fraction(z)
+        above = np.nonzero(phi >= 0.5)[0]
+        if above.size:
+            k = above[0]
+            if k > 0:
+                z0, f0 = z[k - 1], phi[k - 1]
+            elif before is not None:
+                z0, f0 = before
+            else:
+                return float(z[0])
+            f = (0.5 - f0) / (phi[k] - f0)
+            return float(z0 + f * (z[k] - z0))
+        before = (z[-1], phi[-1])
+    return None
 
 
 @dataclass

@@ -34,6 +34,7 @@ core_sources = files(
   'fortran/sph_soil.f90',
   'fortran/sph_region.f90',
   'fortran/sph_walls.f90',
+  'fortran/sph_symmetry.f90',
   'fortran/sph_guards.f90',
   'fortran/sph_integrate.f90',
   'fortran/sph_deck.f90',

@@ -29,7 +29,7 @@ module sph_deck
   integer, parameter :: unset_int = -huge(0)
   character(len=*), parameter :: models_known = "'ideal_gas', 'jwl', 'drucker_prager' or 'hypoplastic'"
 
-  integer, parameter, public :: wall_no_slip = 1, wall_free_slip = 2
+  integer, parameter, public :: wall_no_slip = 1, wall_free_slip = 2, wall_symmetry = 3
 
   !> Everything a run needs from its deck, validated.
   type :: deck_t
@@ -68,6 +68,7 @@ module sph_deck
     logical, allocatable :: modified_pair(:, :)    !< (nmat, nmat): the pairs where the modified form may apply
     logical :: kgc = .false.
     real(dp) :: kgc_det_min = 0.1_dp
+    logical :: stress_substeps = .false.
     character(len=16) :: initial_density = 'deck'
     character(len=16) :: wall_stress = 'extrapolate'
     ! detonation (programmed burn)
@@ -153,6 +154,10 @@ contains
     call k('numerics', 'kgc', 'logical', '-', 'F', 'kernel gradient correction (eq. 21-22) in every rate pass')
     call k('numerics', 'kgc_det_min', 'real', '-', '0.1', 'below this det of the KGC moment the gradient is left '// &
            'uncorrected (counted)')
+    call k('numerics', 'stress_substeps', 'logical', '-', 'F', 'hypoplastic: F cuts the global dt to '// &
+           'cfl |sigma|/|dsigma/dt|; T lets a particle whose stress would change by more than cfl of itself '// &
+           'in a step integrate its law in RK2 substeps, gradient frozen (for blast loading; a grain landing '// &
+           'stress-free on a wall needs F)')
     call k('numerics', 'wall_stress', 'string', '-', "'extrapolate'", "stress of a dummy: 'extrapolate' "// &
            "(Shepard average of the material beside it with its weight gradient) or 'mirror' (the paper's "// &
            "sigma_j = sigma_i per pair)")
@@ -209,7 +214,8 @@ contains
     call k('region', 'h_factor', 'real', '-', '1.5', 'initial smoothing length h = h_factor * spacing')
     call k('region', 'jitter', 'real', '-', '0', 'random displacement of each particle, as a fraction of spacing, < 0.5')
     call k('region', 'wall', 'string', '-', "'none'", "dummy particles of a wall: 'no_slip' or 'free_slip'; "// &
-           "'none': real particles")
+           "'symmetry': a symmetry plane (the box's face on the wall_normal side, axis-aligned normal) by "// &
+           "mirror images, the box's lattice their pool; 'none': real particles")
     call k('region', 'wall_normal', 'real(dim)', '-', 'required*', 'normal of a plane wall into the material '// &
            '(*free_slip)')
     call k('region', 'wall_velocity', 'real(dim)', 'm/s', '0', 'velocity of a moving wall from t = 0 on')
@@ -802,12 +808,12 @@ contains
       integer :: max_neighbours
       character(len=16) :: continuity, initial_density, wall_stress
       real(dp) :: ratio_threshold, kgc_det_min
-      logical :: kgc
+      logical :: kgc, stress_substeps
       integer :: ios
       character(len=256) :: iom
       character(len=80) :: modified_pairs(16)
       namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, modified_pairs, &
-        initial_density, wall_stress, h_limit, max_neighbours
+        initial_density, wall_stress, h_limit, max_neighbours, stress_substeps
       h_limit = 0.0_dp
       max_neighbours = 1000
       alpha = 1.0_dp
@@ -819,6 +825,7 @@ contains
       ratio_threshold = 10.0_dp
       kgc = .false.
       kgc_det_min = 0.1_dp
+      stress_substeps = .false.
       initial_density = 'deck'
       wall_stress = 'extrapolate'
       if (count(groups(1:ngroups) == 'numerics') == 1) then
@@ -876,6 +883,7 @@ contains
       deck%modified_pairs = modified_pairs
       deck%kgc = kgc
       deck%kgc_det_min = kgc_det_min
+      deck%stress_substeps = stress_substeps
       if (.not. (ieee_is_finite(kgc_det_min) .and. kgc_det_min > 0.0_dp .and. kgc_det_min < 1.0_dp)) then
         call fail('&numerics: kgc_det_min = '//rtoa(kgc_det_min)//' is out of range; expected 0 < kgc_det_min < 1')
       end if
@@ -1564,9 +1572,11 @@ contains
           deck%regions(r)%wall = wall_no_slip
         case ('free_slip')
           deck%regions(r)%wall = wall_free_slip
+        case ('symmetry')
+          deck%regions(r)%wall = wall_symmetry
         case default
           call fail('&region'//trim(tag)//': wall = '''//trim(wall)//''' is not known; expected ''none'', '// &
-                    '''no_slip'' or ''free_slip''')
+                    '''no_slip'', ''free_slip'' or ''symmetry''')
           return
         end select
         if (.not. all(ieee_is_finite(wall_normal(1:dim)))) then
@@ -1574,9 +1584,16 @@ contains
           return
         end if
         norm = sqrt(sum(wall_normal(1:dim)**2))
-        if (deck%regions(r)%wall == wall_free_slip .and. .not. (norm > 0.0_dp)) then
-          call fail('&region'//trim(tag)//': wall_normal: missing; a free-slip wall needs its normal '// &
+        if ((deck%regions(r)%wall == wall_free_slip .or. deck%regions(r)%wall == wall_symmetry) .and. &
+            .not. (norm > 0.0_dp)) then
+          call fail('&region'//trim(tag)//': wall_normal: missing; a free-slip or symmetry wall needs its normal '// &
                     '(into the material, '//itoa(dim)//' components)')
+          return
+        end if
+        if (deck%regions(r)%wall == wall_symmetry .and. .not. (count(wall_normal(1:dim) /= 0.0_dp) == 1 .and. &
+            lower(shape) == 'box')) then
+          call fail('&region'//trim(tag)//': wall = ''symmetry'': expected a box with an axis-aligned wall_normal '// &
+                    '(one non-zero component)')
           return
         end if
         if (.not. all(ieee_is_finite(wall_velocity(1:dim)))) then

@@ -63,9 +63,10 @@ contains
 
   !> dt = C min_i h_i / (c_i + |v_i| + 1.2 (alpha c_i + beta phimax_i)).
   !> imin is the particle that sets it (a minimum is exact, so thread-independent).
-  subroutine cfl_time_step(dim, n, h, c, v, phimax, alpha, beta, courant, dt, imin)
+  subroutine cfl_time_step(dim, n, h, c, v, phimax, wall, alpha, beta, courant, dt, imin)
     integer, intent(in) :: dim, n
     real(dp), intent(in) :: h(n), c(n), v(dim, n), phimax(n), alpha, beta, courant
+    integer(ip), intent(in) :: wall(n)   !< parked particles (wall < 0) are out of the computation
     real(dp), intent(out) :: dt
     integer, intent(out) :: imin
     integer :: i
@@ -73,6 +74,7 @@ contains
     dt = huge(1.0_dp)
     imin = 0
     do i = 1, n
+      if (wall(i) < 0) cycle
       s = c(i) + sqrt(sum(v(:, i)**2)) + 1.2_dp * (alpha * c(i) + beta * phimax(i))
       if (s > 0.0_dp) then
         dti = courant * h(i) / s

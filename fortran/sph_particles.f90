@@ -29,6 +29,8 @@ module sph_particles
     integer(ip), allocatable :: wall(:)              !< region index of a dummy (wall) particle, 0 for a real one,
                                                      !< negative once its wall is removed
     integer(ip), allocatable :: crossed(:)           !< 1 once a real particle has been found inside a wall
+    integer(ip), allocatable :: image_src(:)         !< an image (sph_symmetry): the id of its source, else 0
+    integer(ip), allocatable :: image_flip(:)        !< an image: bit a-1 set when axis a is mirrored
     real(dp), allocatable :: wall_power(:)           !< power of the wall forces on each particle (scratch)
     real(dp), allocatable :: work(:)                 !< scratch for permutations
     integer(ip), allocatable :: iwork(:)
@@ -53,7 +55,7 @@ contains
     allocate (ps%burn(n), source=1.0_dp)
     allocate (ps%lit(n), source=0_ip)
     allocate (ps%sigma(6, n), ps%dsigma(6, n), ps%sigma_half(6, n), source=0.0_dp)
-    allocate (ps%wall(n), ps%crossed(n), source=0_ip)
+    allocate (ps%wall(n), ps%crossed(n), ps%image_src(n), ps%image_flip(n), source=0_ip)
     allocate (ps%wall_power(n), source=0.0_dp)
     allocate (ps%iwork(n), source=0_ip)
   end subroutine particles_allocate
@@ -64,7 +66,7 @@ contains
   pure real(dp) function particles_bytes(dim) result(bytes)
     integer, intent(in) :: dim
     integer, parameter :: real_bytes = storage_size(1.0_dp) / 8, int_bytes = storage_size(1_ip) / 8
-    bytes = real(real_bytes * (4 * dim + 17 + dim * dim) + int_bytes * 4, dp)
+    bytes = real(real_bytes * (4 * dim + 17 + dim * dim) + int_bytes * 6, dp)
   end function particles_bytes
 
   !> Reorder the persistent state by perm (new index -> old index).
@@ -97,6 +99,8 @@ contains
     call permute_int(ps%lit)
     call permute_int(ps%wall)
     call permute_int(ps%crossed)
+    call permute_int(ps%image_src)
+    call permute_int(ps%image_flip)
   contains
     subroutine permute_real(a)
       real(dp), intent(inout) :: a(:)

@@ -147,7 +147,7 @@ contains
   !> dummy beside them stood for rho(j)/rho_i times its cell (over 1000 for
   !> the landmine's products): their density and acceleration ran away.
   subroutine continuity_rate(dim, n, x, v, mass, rho, h, log_k, modified, lper, start, list, kgc, lmat, &
-                             wall, mat, nmat, keep_mass, nreg, free_slip, normal, drho, nthreads)
+                             wall, mat, nmat, keep_mass, nreg, free_slip, image, normal, drho, nthreads)
     integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), h(n), log_k(n), lper(3)
     logical, intent(in) :: modified, kgc
@@ -157,6 +157,7 @@ contains
     logical, intent(in) :: keep_mass(nmat)
     real(dp), intent(in) :: lmat(dim, dim, *), normal(dim, nreg)
     logical, intent(in) :: free_slip(nreg)
+    logical, intent(in) :: image(nreg)   !< symmetry regions: their images are ordinary neighbours
     real(dp), intent(out) :: drho(n)
     integer :: i, j
     integer(i8) :: k
@@ -179,7 +180,7 @@ contains
         vij = v(:, i) - v(:, j)
         rho_j = rho(j)
         m_j = mass(j)
-        if (wall(j) > 0) then
+        if (wall(j) > 0 .and. .not. image(max(wall(j), 1_ip))) then
           rho_j = rho(i)
           m_j = mass(j)
           if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(mass(j), rho(j), rho(i))
@@ -209,7 +210,7 @@ contains
   !> pairs on i goes to wall_power(i), so the balance can book it.
   subroutine momentum_energy_rate(dim, n, x, v, mass, rho, p, c, h, lper, alpha, beta, eps_phi, start, list, &
                                   kgc, lmat, has_stress, sigma, wall, mat, nmat, keep_mass, mirror, nreg, &
-                                  free_slip, normal, &
+                                  free_slip, image, normal, &
                                   dv, de, phimax, wall_power, nthreads)
     integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), p(n), c(n), h(n), lper(3)
@@ -221,6 +222,7 @@ contains
     integer, intent(in) :: nmat
     logical, intent(in) :: keep_mass(nmat)
     logical, intent(in) :: free_slip(nreg)
+    logical, intent(in) :: image(nreg)   !< symmetry regions: their images are ordinary neighbours
     real(dp), intent(out) :: dv(dim, n), de(n), phimax(n), wall_power(n)
     integer :: i, j, a, b, ax(dim)
     integer(i8) :: k
@@ -260,6 +262,7 @@ contains
         if (kgc) gradw = 0.5_dp * matmul(lmat(:, :, i) + lmat(:, :, j), gradw)
         vij = v(:, i) - v(:, j)
         dummy = wall(j) > 0
+        if (dummy) dummy = .not. image(wall(j))
         m_j = mass(j)
         if (dummy) then
           rho_j = rho(i)
@@ -268,7 +271,15 @@ contains
           if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(mass(j), rho(j), rho(i))
           if (mirror) then
             p_j = p(i)
-            if (has_stress) sj = si
+            if (has_stress) then
+              sj = si
+              ! a free-slip wall is a symmetry plane: the image's stress is R si R,
+              ! R = I - 2 n n, so the shear across the plane changes sign and the
+              ! wall exerts no shear traction (sj = si made it a no-slip wall for
+              ! the stress: the quarter landmine's axis jet ran at half the speed
+              ! of the whole container's)
+              if (free_slip(wall(j))) call reflect33(sj, normal(:, wall(j)), ax)
+            end if
           else
             p_j = p(j)
             if (has_stress) call deviator33(sigma(:, j), sj)
@@ -316,6 +327,24 @@ contains
     real(dp), intent(in) :: m_w, rho_w, rho_i
     m = rho_i * (m_w / rho_w)
   end function dummy_mass
+
+  !> s := R s R with R = I - 2 n n, n the unit normal in dim coordinates on the
+  !> 3D axes ax (the stress seen in a mirror across the plane of normal n).
+  pure subroutine reflect33(s, normal, ax)
+    real(dp), intent(inout) :: s(3, 3)
+    real(dp), intent(in) :: normal(:)
+    integer, intent(in) :: ax(:)
+    real(dp) :: n3(3), r(3, 3)
+    integer :: a
+    n3 = 0.0_dp
+    n3(ax) = normal
+    r = 0.0_dp
+    do a = 1, 3
+      r(a, a) = 1.0_dp
+      r(:, a) = r(:, a) - 2.0_dp * n3 * n3(a)
+    end do
+    s = matmul(r, matmul(s, r))
+  end subroutine reflect33
 
   !> The deviator of a Voigt stress as a full 3x3 matrix.
   pure subroutine deviator33(s6, s33)

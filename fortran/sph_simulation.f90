@@ -4,13 +4,14 @@ module sph_simulation
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   use omp_lib, only: omp_get_num_procs, omp_get_wtime
   use sph_kinds, only: dp, ip, i8
-  use sph_deck, only: deck_t, max_message, wall_free_slip
+  use sph_deck, only: deck_t, max_message, wall_free_slip, wall_symmetry
+  use sph_symmetry, only: symmetry_planes, symmetry_place, symmetry_sync, sync_state, sync_eos, sync_kgc
   use sph_particles, only: particle_set, particles_permute
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
   use sph_materials, only: materials_eos, is_soil
   use sph_rates, only: continuity_rate, momentum_energy_rate, smoothing_length_rate, summation_density, &
                        density_ratio_log, kgc_matrices, body_forces
-  use sph_soil, only: soil_stress_rate, soil_admissible
+  use sph_soil, only: soil_stress_rate, soil_stress_advance, soil_admissible
   use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror
   use sph_guards, only: guard_state, guard_name, guard_none, guard_time_step
   use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step, density_time_step, &
@@ -58,6 +59,11 @@ module sph_simulation
     integer :: n_mapped = 0                !< soil stresses the return mapping changed this step
     integer :: n_floored = 0               !< hypoplastic stresses floored this step
     integer :: n_density_floored = 0       !< densities at their material's floor this step
+    integer :: n_substepped = 0            !< hypoplastic stresses integrated in substeps this step
+    integer :: max_substeps = 0            !< the most substeps one took this step
+    real(dp), allocatable :: lgrad(:, :, :)   !< soil velocity gradient of the step, for the substeps
+    type(symmetry_planes) :: sym           !< symmetry planes by mirror images (wall = 'symmetry' regions)
+    logical, allocatable :: image(:)       !< per region: a symmetry region (its particles are images)
     logical :: has_density_floor = .false.
     logical :: has_free_slip = .false.     !< any free-slip wall: its dummies mirror the velocity beside them
     real(dp), allocatable :: v_mirror(:, :)   !< v with free-slip dummies mirrored, for the soil's velocity gradient
@@ -107,7 +113,10 @@ contains
       sim%wall_normal(:, a) = deck%regions(a)%wall_normal(1:deck%dim)
     end do
     sim%has_free_slip = any(sim%free_slip)
+    call init_symmetry(sim, status, message)
+    if (status /= 0) return
     if (sim%has_free_slip .and. sim%ps%has_stress) allocate (sim%v_mirror(deck%dim, sim%ps%n))
+    if (sim%ps%has_stress) allocate (sim%lgrad(3, 3, sim%ps%n))
     if (sim%ps%has_stress) call soil_admissible(sim%ps%n, sim%ps%mat, sim%ps%wall, deck%nmat, deck%materials, &
                                                 sim%ps%sigma, sim%n_mapped, sim%n_floored, sim%nthreads)
     allocate (sim%keep_mass(deck%nmat))
@@ -176,6 +185,9 @@ contains
     associate (ps => sim%ps, d => sim%deck, nt => sim%nthreads)
       call timer_start(sim%timers)
 
+      ! symmetry planes: reflect back what crossed them, place this step's mirror images
+      call symmetry_place(sim%sym, ps, status, message)
+      if (status /= 0) return
       ! walls: dummies take their wall's velocity; removed walls leave the computation
       if (d%has_walls) call walls_update(d, sim%t, ps%dim, ps%n, ps%wall, ps%v)
 
@@ -206,6 +218,9 @@ contains
                          sim%n_lit)
       end if
 
+      ! the images take their sources' (predicted, lit) state
+      call symmetry_sync(sim%sym, ps, sync_state)
+
       ! equation of state (soil: p = -tr sigma/3 and its wave speed)
       call materials_eos(d%nmat, d%materials, ps%n, ps%mat, ps%rho, ps%e, ps%burn, ps%sigma, ps%p, ps%c, &
                          sim%n_pressure_floor, sim%n_sound_floor, nt)
@@ -217,10 +232,16 @@ contains
                                      sim%wall_normal, d%gravity, sim%lper, sim%nl%start, sim%nl%list, &
                                      ps%has_stress, ps%p, ps%sigma, nt)
       end if
+      ! (the extrapolation above treats images as dummies: they take their sources' stress and EOS again)
+      if (sim%sym%nplane > 0) then
+        call symmetry_sync(sim%sym, ps, sync_state)
+        call symmetry_sync(sim%sym, ps, sync_eos)
+      end if
 
       ! kernel gradient correction (eq. 21-22), where the deck asks for it
       if (d%kgc) call kgc_matrices(ps%dim, ps%n, ps%x, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
                                    sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt)
+      if (d%kgc) call symmetry_sync(sim%sym, ps, sync_kgc)
 
       ! mass: continuity, eq. 8a, or the modified form (eq. 11-13) at high density ratios
       modified = .not. (d%continuity == 'standard' .or. (d%continuity == 'auto' .and. d%nmat == 1))
@@ -228,7 +249,7 @@ contains
                                            sim%nl%list, d%continuity == 'auto', d%ratio_threshold, ps%log_k, nt)
       call continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%log_k, modified, sim%lper, &
                            sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%wall, ps%mat, d%nmat, sim%keep_mass, &
-                           sim%nreg, sim%free_slip, &
+                           sim%nreg, sim%free_slip, sim%image, &
                            sim%wall_normal, ps%drho, nt)
       ! a density at its material's floor may not fall further
       if (sim%has_density_floor) call density_floor(ps%n, ps%mat, ps%wall, d%nmat, sim%rho_min, ps%rho, ps%drho, &
@@ -243,13 +264,13 @@ contains
         call wall_velocity_mirror(ps%dim, ps%n, ps%x, ps%h, ps%wall, sim%nreg, sim%free_slip, sim%wall_normal, &
                                   sim%lper, sim%nl%start, sim%nl%list, sim%v_mirror, nt)
         call soil_stress_rate(ps%dim, ps%n, ps%x, sim%v_mirror, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
-                              d%materials, sim%nreg, sim%free_slip, sim%wall_normal, sim%lper, sim%nl%start, &
-                              sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, nt)
+                              d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, sim%nl%start, &
+                              sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, sim%lgrad, nt)
         call timer_stop(sim%timers, ph_stress)
       else if (ps%has_stress) then
         call soil_stress_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
-                              d%materials, sim%nreg, sim%free_slip, sim%wall_normal, sim%lper, sim%nl%start, &
-                              sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, nt)
+                              d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, sim%nl%start, &
+                              sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, sim%lgrad, nt)
         call timer_stop(sim%timers, ph_stress)
       end if
 
@@ -258,7 +279,7 @@ contains
                                 d%alpha, d%beta, d%eps_phi, sim%nl%start, sim%nl%list, d%kgc, ps%lmat, &
                                 ps%has_stress, ps%sigma, ps%wall, ps%mat, d%nmat, sim%keep_mass, &
                                 d%wall_stress == 'mirror', sim%nreg, &
-                                sim%free_slip, sim%wall_normal, &
+                                sim%free_slip, sim%image, sim%wall_normal, &
                                 ps%dv, ps%de, ps%phimax, ps%wall_power, nt)
       if (d%gravity /= 0.0_dp .or. sim%t < 0.0_dp) call body_forces(ps%dim, ps%n, ps%wall, d%gravity, &
                                                                  settle_damping(sim), ps%v, ps%dv)
@@ -279,9 +300,11 @@ contains
       if (sim%done) return
 
       ! time step: CFL (eq. 20) or fixed, landing exactly on frames and t_end
-      call cfl_time_step(ps%dim, ps%n, ps%h, ps%c, ps%v, ps%phimax, d%alpha, d%beta, d%cfl, sim%dt_cfl, imin)
+      call cfl_time_step(ps%dim, ps%n, ps%h, ps%c, ps%v, ps%phimax, ps%wall, d%alpha, d%beta, d%cfl, sim%dt_cfl, imin)
       ! a hypoplastic stress may change by at most a fraction C of itself a step
-      if (ps%has_stress .and. sim%stress_rate_max > 0.0_dp) sim%dt_cfl = min(sim%dt_cfl, d%cfl / sim%stress_rate_max)
+      ! (unless it integrates its law in substeps, soil_stress_advance)
+      if (ps%has_stress .and. sim%stress_rate_max > 0.0_dp .and. .not. d%stress_substeps) &
+        sim%dt_cfl = min(sim%dt_cfl, d%cfl / sim%stress_rate_max)
       ! and so may a density
       call density_time_step(ps%n, ps%rho, ps%drho, ps%wall, d%cfl, dt_rho)
       sim%dt_cfl = min(sim%dt_cfl, dt_rho)
@@ -317,7 +340,13 @@ contains
       call leapfrog_correct(ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, sim%dt, nt)
       call leapfrog_correct(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, sim%dt, nt)
       if (ps%has_stress) then
-        call leapfrog_correct(6 * ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, sim%dt, nt)
+        if (d%stress_substeps) then
+          call soil_stress_advance(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%sigma_half, &
+                                   ps%dsigma, 0.5_dp * (sim%dt_prev + sim%dt), d%cfl, sim%n_substepped, &
+                                   sim%max_substeps, nt)
+        else
+          call leapfrog_correct(6 * ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, sim%dt, nt)
+        end if
         call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt)
       end if
       if (d%h_max > 0.0_dp) then
@@ -434,6 +463,64 @@ contains
       end if
     end function guard_box
   end subroutine stop_by_guard
+
+  !> The symmetry planes of the deck's wall = 'symmetry' regions: the plane is
+  !> the box's face on the side its normal points to; one plane per axis.
+  subroutine init_symmetry(sim, status, message)
+    type(simulation), intent(inout) :: sim
+    integer, intent(out) :: status
+    character(len=max_message), intent(out) :: message
+    integer :: r, a, k
+    real(dp) :: c
+    status = 0
+    message = ''
+    allocate (sim%image(sim%nreg))
+    sim%image = .false.
+    associate (d => sim%deck, sym => sim%sym)
+      allocate (sym%is_image(sim%nreg))
+      sym%is_image = .false.
+      do r = 1, d%nregion
+        if (d%regions(r)%wall /= wall_symmetry) cycle
+        sim%image(r) = .true.
+        sym%is_image(r) = .true.
+        a = maxloc(abs(d%regions(r)%wall_normal(1:d%dim)), 1)
+        if (d%regions(r)%wall_normal(a) > 0.0_dp) then
+          c = d%regions(r)%hi(a)
+        else
+          c = d%regions(r)%lo(a)
+        end if
+        k = findloc(sym%axis(1:sym%nplane), a, 1)
+        if (k == 0) then
+          sym%nplane = sym%nplane + 1
+          sym%axis(sym%nplane) = a
+          sym%coordinate(sym%nplane) = c
+        else if (abs(sym%coordinate(k) - c) > 1.0e-12_dp * max(1.0_dp, abs(c))) then
+          status = 2
+          message = trim(d%file)//': &region #'//itoa(r)//': wall = ''symmetry'': a second symmetry plane on '// &
+                    'axis '//itoa(a)//' at '//trim(rtoa(c))//'; expected one plane per axis (the first is at '// &
+                    trim(rtoa(sym%coordinate(k)))//')'
+          return
+        end if
+      end do
+      if (sym%nplane > 0) then
+        ! the planes mirror the material on the side the normals point to
+        do k = 1, sym%nplane
+          do r = 1, d%nregion
+            if (.not. sym%is_image(r)) cycle
+            a = maxloc(abs(d%regions(r)%wall_normal(1:d%dim)), 1)
+            if (a == sym%axis(k) .and. d%regions(r)%wall_normal(a) < 0.0_dp) then
+              status = 2
+              message = trim(d%file)//': &region #'//itoa(r)//': wall = ''symmetry'' with a negative normal; '// &
+                        'expected the material on the + side of every symmetry plane (wall_normal = +1 on its axis)'
+              return
+            end if
+          end do
+        end do
+        sym%pool = count(sim%ps%wall > 0 .and. sym%is_image(max(sim%ps%wall, 1_ip)))
+        allocate (sym%index_of_id(sim%ps%n))
+      end if
+    end associate
+  end subroutine init_symmetry
 
   !> The half-step densities kept at their floor (the rate was cut at time n,
   !> but the half step before it may already lie below).
@@ -562,7 +649,8 @@ contains
                sim%momentum(3), real(sim%n_pressure_floor, dp), real(sim%n_sound_floor, dp), &
                real(sim%n_lit, dp), real(sim%n_kgc_fallback, dp), omp_get_wtime() - sim%wall_start, &
                sim%damping_work, real(sim%n_crossed, dp), sim%wall_depth, real(sim%n_mapped, dp), &
-               real(sim%n_floored, dp), real(sim%n_density_floored, dp)]
+               real(sim%n_floored, dp), real(sim%n_density_floored, dp), real(sim%n_substepped, dp), &
+               real(sim%max_substeps, dp)]
         if (sim%write_output) call io_add_diagnostics(sim%out, row)
       end if
       if (frame_due) then

@@ -15,7 +15,7 @@ module sph_soil
   use sph_tensor, only: axes_of_dim
   implicit none
   private
-  public :: soil_stress_rate, soil_admissible, geostatic_stress, pair_velocity
+  public :: soil_stress_rate, soil_stress_advance, soil_admissible, geostatic_stress, pair_velocity
 
 contains
 
@@ -39,18 +39,20 @@ contains
   !> particle. Its stiffness is proportional to its stress, so a step longer than
   !> a fraction of 1/rate_max lets a floored particle that hits the floor (or a
   !> wall, or other sand) compress far past the stress that would stop it.
-  subroutine soil_stress_rate(dim, n, x, v, mass, rho, h, mat, wall, nmat, mats, nreg, free_slip, normal, lper, &
-                              start, list, kgc, lmat, sigma, dsigma, rate_max, nthreads)
+  subroutine soil_stress_rate(dim, n, x, v, mass, rho, h, mat, wall, nmat, mats, nreg, free_slip, image, normal, lper, &
+                              start, list, kgc, lmat, sigma, dsigma, rate_max, lgrad, nthreads)
     integer, intent(in) :: dim, n, nmat, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), h(n), lper(3)
     integer(ip), intent(in) :: mat(n), wall(n)
     type(material_t), intent(in) :: mats(nmat)
     logical, intent(in) :: free_slip(nreg), kgc
+    logical, intent(in) :: image(nreg)   !< symmetry regions: their images are ordinary neighbours
     real(dp), intent(in) :: normal(dim, nreg)
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*)
     real(dp), intent(in) :: lmat(dim, dim, *), sigma(6, n)
     real(dp), intent(out) :: dsigma(6, n), rate_max
+    real(dp), intent(out) :: lgrad(3, 3, n)   !< the velocity gradient, for soil_stress_advance
     integer :: i, j, a, b, ax(dim), model
     integer(i8) :: k
     real(dp) :: d(dim), gradw(dim), vji(dim), r, hij, vol, lg(3, 3)
@@ -61,6 +63,7 @@ contains
     !$omp private(j, a, b, model, k, d, gradw, vji, r, hij, vol, lg, slip) reduction(max:rate_max)
     do i = 1, n
       dsigma(:, i) = 0.0_dp
+      lgrad(:, :, i) = 0.0_dp
       if (wall(i) /= 0) cycle
       model = mats(mat(i))%model
       if (model /= model_drucker_prager .and. model /= model_hypoplastic) cycle
@@ -74,7 +77,7 @@ contains
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
         gradw = kernel_dwdr(dim, r, hij) / r * d
         if (kgc) gradw = matmul(lmat(:, :, i), gradw)
-        if (wall(j) > 0) then
+        if (wall(j) > 0 .and. .not. image(max(wall(j), 1_ip))) then
           slip = free_slip(wall(j))
           vol = mass(j) / rho(i)
           vji = -pair_velocity(dim, v(:, i), v(:, j), slip, normal(:, wall(j)))
@@ -88,6 +91,7 @@ contains
           end do
         end do
       end do
+      lgrad(:, :, i) = lg
       associate (m => mats(mat(i)))
         if (model == model_drucker_prager) then
           call dp_stress_rate(sigma(:, i), lg, m%bulk, m%shear, m%alpha_phi, m%k_c, m%a_psi, dsigma(:, i))
@@ -99,6 +103,68 @@ contains
     end do
     !$omp end parallel do
   end subroutine soil_stress_rate
+
+  !> The stress update to the half step n+1/2, sigma_half holding sigma_{n-1/2}
+  !> and sigma sigma_n: the leapfrog sigma_{n+1/2} = sigma_{n-1/2} + w dsigma_n,
+  !> w = (dt_{n-1} + dt_n)/2, except for a hypoplastic particle whose relative
+  !> rate r = |dsigma|/|sigma| would change its stress by more than a fraction
+  !> courant over w. Its law is homogeneous of degree 1 in the stress (stiffness
+  !> follows stress), so such a step is the explicit integration of
+  !> dsigma/dt = A(L) sigma with w |A| > courant: it overshoots (a floored grain
+  !> landing on sand compresses far past the stress that would stop it). Such a
+  !> particle integrates its own law instead, from sigma_{n-1/2} over w with
+  !> its velocity gradient L_n frozen, in m = ceil(w r/courant) midpoint (RK2)
+  !> substeps, floored after each; dsigma becomes the secant rate of the step,
+  !> for the next predictor. The global step then needs no stress-rate limit
+  !> (the CFL from the tangent stiffness still bounds the waves).
+  !> n_sub: particles substepped; m_max: the most substeps any took (capped at
+  !> max_substeps, beyond which the step is taken in max_substeps).
+  subroutine soil_stress_advance(n, mat, wall, nmat, mats, lgrad, sigma, sigma_half, dsigma, w, courant, &
+                                 n_sub, m_max, nthreads)
+    integer, intent(in) :: n, nmat, nthreads
+    integer(ip), intent(in) :: mat(n), wall(n)
+    type(material_t), intent(in) :: mats(nmat)
+    real(dp), intent(in) :: lgrad(3, 3, n), sigma_half(6, n), w, courant
+    real(dp), intent(inout) :: sigma(6, n), dsigma(6, n)
+    integer, intent(out) :: n_sub, m_max
+    integer, parameter :: max_substeps = 10000
+    integer :: i, k, m
+    real(dp) :: r, tau, s(6), s_mid(6), rate(6)
+    logical :: floored
+    n_sub = 0
+    m_max = 0
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 256) private(k, m, r, tau, s, s_mid, rate, floored) &
+    !$omp reduction(+:n_sub) reduction(max:m_max)
+    do i = 1, n
+      m = 1
+      if (wall(i) == 0 .and. mats(mat(i))%model == model_hypoplastic) then
+        r = voigt_norm(dsigma(:, i)) / max(voigt_norm(sigma(:, i)), tiny(1.0_dp))
+        if (w * r > courant) m = min(ceiling(w * r / courant), max_substeps)
+      end if
+      if (m == 1) then
+        sigma(:, i) = sigma_half(:, i) + w * dsigma(:, i)
+        cycle
+      end if
+      associate (c => mats(mat(i))%hypo, p_min => mats(mat(i))%p_min)
+        tau = w / m
+        s = sigma_half(:, i)
+        call hypo_floor(s, p_min, floored)
+        do k = 1, m
+          call hypo_stress_rate(s, lgrad(:, :, i), c(1), c(2), c(3), c(4), rate)
+          s_mid = s + 0.5_dp * tau * rate
+          call hypo_floor(s_mid, p_min, floored)
+          call hypo_stress_rate(s_mid, lgrad(:, :, i), c(1), c(2), c(3), c(4), rate)
+          s = s + tau * rate
+          call hypo_floor(s, p_min, floored)
+        end do
+      end associate
+      sigma(:, i) = s
+      dsigma(:, i) = (s - sigma_half(:, i)) / w
+      n_sub = n_sub + 1
+      m_max = max(m_max, m)
+    end do
+    !$omp end parallel do
+  end subroutine soil_stress_advance
 
   pure real(dp) function voigt_norm(s)
     real(dp), intent(in) :: s(6)

@@ -7,7 +7,7 @@
 !> 0 in the settle phase (t < 0) and the deck's wall_velocity from t = 0 on.
 module sph_walls
   use sph_kinds, only: dp, ip, i8
-  use sph_deck, only: deck_t
+  use sph_deck, only: deck_t, wall_symmetry
   use sph_region, only: shape_depth
   use sph_kernel, only: kernel_w
   use sph_neighbours, only: min_image
@@ -61,7 +61,7 @@ contains
     depth_max = 0.0_dp
     do r = 1, deck%nregion
       associate (reg => deck%regions(r))
-        if (reg%wall == 0 .or. t >= reg%wall_remove_time) cycle
+        if (reg%wall == 0 .or. reg%wall == wall_symmetry .or. t >= reg%wall_remove_time) cycle
         shift = max(t, 0.0_dp) * reg%wall_velocity(1:dim)
         do i = 1, n
           if (wall(i) /= 0) cycle

@@ -7,8 +7,9 @@ top surface, geostatic stress). The charge, reconstructed from the experiment
 (78 g of plastic explosive as a 3:1 diameter-to-height cylinder): C4, 57.1 mm
 across and 19.0 mm high, axis vertical on the container's axis, top face 28 mm
 below the sand surface. Initiation at the centre of the top face (default) or at
-the centre of the charge. ``quarter=True`` models x >= 0, y >= 0 with free-slip
-symmetry planes at x = 0 and y = 0, deep enough for the capped smoothing length.
+the centre of the charge. ``quarter=True`` models x >= 0, y >= 0 with
+symmetry planes at x = 0 and y = 0 by mirror images (``wall = 'symmetry'``), the
+container continued across them as far as the images reach.
 
 Numerics beyond the paper's (each measured on the 12.5 mm quarter, see the README):
 h capped at 6 dx, the products' density floored at rho0/1000, the walls' stress by
@@ -46,13 +47,14 @@ H_MAX_FACTOR = 6.0            # the smoothing length cap, in spacings
 
 def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: bool = True,
                   t_end: float = 0.18e-3, initiation: str = "top", frames: int = 18, threads: int = 0,
-                  dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR) -> Deck:
+                  dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR, stress_substeps: bool = True) -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
     t_end/frames. ``initiation``: 'top' (centre of the top face) or 'centre'.
     ``h_max_factor``: the cap on the smoothing length in spacings (the symmetry
-    planes of the quarter are made deep enough for it)."""
+    planes of the quarter are made deep enough for it). ``stress_substeps``: False cuts
+    the global step to the hypoplastic stress rate instead (no effect on Drucker-Prager)."""
     if model not in SOIL_MODELS:
         raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
     if initiation not in ("top", "centre"):
@@ -61,10 +63,13 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         raise ValueError(f"dx = {dx}: expected 0 < dx <= {CHARGE_HEIGHT / 1.5:.4f} m (a charge of at least "
                          "1.5 particles in height)")
     R, wall = CONTAINER_RADIUS, WALL_LAYERS * dx
-    # the boxes that clip the cylinders: x, y >= 0 in the quarter; symmetric about the axis in the
-    # full domain, so that its lattice is the quarter's mirrored into every quadrant
+    # the reach of a mirror image across a symmetry plane (sph_symmetry): h_s + max h, + 10 %
+    reach = (int(np.ceil(1.1 * (h_max_factor + 1.5))) + 1) * dx
+    # the boxes that clip the cylinders: x, y >= 0 in the quarter (its container continued across
+    # the planes as far as the images reach, so they see their walls); symmetric about the axis in
+    # the full domain, so that its lattice is the quarter's mirrored into every quadrant
     lo_xy = [0.0, 0.0] if quarter else [-R, -R]
-    lo_wall = [0.0, 0.0] if quarter else [-R - wall, -R - wall]
+    lo_wall = [-reach, -reach] if quarter else [-R - wall, -R - wall]
     top_charge = -CHARGE_COVER
     bottom_charge = top_charge - CHARGE_HEIGHT
     z_init = top_charge if initiation == "top" else 0.5 * (top_charge + bottom_charge)
@@ -78,7 +83,11 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         # energy as their work; 0.3 % with the mirror). Its weakness, half the weight gradient
         # beside a vertical wall, does not matter over 0.18 ms. The cap on h keeps the products'
         # kernel (they expand a hundredfold) within the planes' depth.
+        # stress_substeps: the blast drives the hypoplastic sand at strain rates where its stress
+        # would change many times over in a CFL step (stiffness follows stress); the particles
+        # concerned integrate their law in substeps instead of cutting everyone's step tenfold
         "numerics": {"alpha": 1.0, "beta": 10.0, "continuity": "auto", "kgc": True, "wall_stress": "mirror",
+                     "stress_substeps": stress_substeps,
                      "h_max": h_max_factor * dx,
                      # a products particle at the cap among sand at dx has a pair support of
                      # (cap + 1.5) dx: about 1800 neighbours; the guard sits one spacing beyond
@@ -102,13 +111,17 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R + wall, lo=lo_wall + [-SAND_DEPTH - wall],
              hi=[R + wall, R + wall, -SAND_DEPTH], material="sand", spacing=dx, wall="no_slip")
     if quarter:
-        # symmetry planes x = 0 and y = 0 as free-slip dummies (a free-slip dummy is the mirror
-        # image of the particle beside it), as deep as the widest pair support, h_max + 1.5 dx
-        sym = int(np.ceil(h_max_factor + 1.5)) * dx
-        deck.add("region", lo=[-sym, 0.0, -SAND_DEPTH - wall], hi=[0.0, R + wall, 2 * dx], material="sand",
-                 spacing=dx, wall="free_slip", wall_normal=[1.0, 0.0, 0.0])
-        deck.add("region", lo=[-sym, -sym, -SAND_DEPTH - wall], hi=[R + wall, 0.0, 2 * dx], material="sand",
-                 spacing=dx, wall="free_slip", wall_normal=[0.0, 1.0, 0.0])
+        # symmetry planes x = 0 and y = 0 by mirror images: each region is a pool of particles
+        # that become, every step, the images of the real particles within reach of its plane
+        # (the plane is the box's face x = 0 or y = 0; where the pool sits does not matter, so it
+        # waits above the container); 1.6 times the reach's lattice count for compression and
+        # the images across both planes
+        z_pool = 2 * dx + wall
+        depth = SAND_DEPTH + wall + 2 * dx
+        deck.add("region", lo=[-reach, 0.0, z_pool], hi=[0.0, R + wall, z_pool + 1.6 * depth], material="sand",
+                 spacing=dx, wall="symmetry", wall_normal=[1.0, 0.0, 0.0])
+        deck.add("region", lo=[0.0, -reach, z_pool], hi=[R + wall, 0.0, z_pool + 1.6 * depth], material="sand",
+                 spacing=dx, wall="symmetry", wall_normal=[0.0, 1.0, 0.0])
     deck.add("detonation", shape="point", points=[0.0, 0.0, z_init])
     return deck
 

@@ -203,6 +203,25 @@ def stress_rate(model: Model, sigma, lgrad) -> np.ndarray:
     return np.asarray(rate).T.copy()
 
 
+def advance(model: Hypoplastic, sigma_half, sigma_now, lgrad, w: float, courant: float = 0.3):
+    """The solver's hypoplastic stress update to the next half step (sph_soil):
+    sigma_half + w dsigma(sigma_now), or, where that would change the stress by more
+    than ``courant`` of itself, the law integrated from sigma_half over w in RK2
+    substeps with the gradient frozen. Points (n, 6), gradients (n, 3, 3).
+    Returns (stresses (n, 6), substeps per point; 1 is the plain leapfrog)."""
+    if not isinstance(model, Hypoplastic):
+        raise SoilError(f"advance: expected a Hypoplastic model, got {type(model).__name__}")
+    half, now, lgrad = _points(sigma_half), _points(sigma_now), _gradients(lgrad)
+    if not (len(half) == len(now) == len(lgrad)):
+        raise SoilError(f"advance: {len(half)} half-step stresses, {len(now)} stresses and {len(lgrad)} "
+                        "gradients; expected as many of each")
+    if not (w > 0 and courant > 0):
+        raise SoilError(f"advance: w = {w}, courant = {courant}; expected both > 0")
+    out, m = _api.hypo_advance(_f_points(half), _f_points(now), _f_gradients(lgrad), model.c1, model.c2,
+                               model.c3, model.c4, model.p_min, float(w), float(courant))
+    return np.asarray(out).T.copy(), np.asarray(m)
+
+
 def jaumann_terms(sigma, lgrad) -> np.ndarray:
     """sigma.w^T + w.sigma^T, w = (L - L^T)/2, of points (n, 6) and gradients (n, 3, 3)."""
     sigma, lgrad = _points(sigma), _gradients(lgrad)

@@ -43,3 +43,47 @@ def test_coarse_quarter_dome_rises_and_spreads(quarter_run):
     assert np.all(np.diff(table["height"]) > 0) and np.all(np.diff(table["width"]) > 0)
     # the width is of the paper's order (Table 3: 180 to 200 mm at 0.18 ms; 248 mm here)
     assert 0.1 < table["width"][-1] < 0.4
+
+
+def _case_runner():
+    """The case script's run_one (cases/landmine_3d/run_landmine.py), imported by path."""
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "cases" / "landmine_3d" / "run_landmine.py"
+    spec = importlib.util.spec_from_file_location("run_landmine", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod, path.parent
+
+
+@pytest.mark.validation
+def test_quarter_and_full_container_agree():
+    """The issue's symmetry test at 12.5 mm, Drucker-Prager (about 6 minutes on 2 cores):
+    the quarter with its free-slip symmetry planes and the whole container give the same
+    ejecta height and width within 2 % at 0.10, 0.14 and 0.18 ms (at 0.03 ms the dome is
+    under one dx high; reported, not asserted). Writes results/ for both runs."""
+    mod, case = _case_runner()
+    work, out = case / "work", case / "results"
+    work.mkdir(exist_ok=True)
+    out.mkdir(exist_ok=True)
+    rows = {q: mod.run_one("drucker_prager", 12.5, q, "top", 2, work, out) for q in (True, False)}
+    for key in ("height_mm", "width_mm"):
+        quarter, full = np.array(rows[True][key]), np.array(rows[False][key])
+        np.testing.assert_allclose(quarter[1:], full[1:], rtol=0.02, err_msg=key)
+    for row in rows.values():
+        assert row["wall_crossed"] == 0 and not row["nan"]
+
+
+@pytest.mark.validation
+def test_hypoplastic_coarse_quarter():
+    """The hypoplastic sand at 12.5 mm (quarter) runs clean to 0.18 ms with its stress
+    integrated in substeps, and its dome rises and spreads like the Drucker-Prager one."""
+    mod, case = _case_runner()
+    work, out = case / "work", case / "results"
+    work.mkdir(exist_ok=True)
+    out.mkdir(exist_ok=True)
+    row = mod.run_one("hypoplastic", 12.5, True, "top", 2, work, out)
+    assert row["wall_crossed"] == 0 and not row["nan"]
+    assert row["max_energy_error"] < 0.02
+    assert np.all(np.diff(row["height_mm"]) > 0) and np.all(np.diff(row["width_mm"]) > 0)
+    assert 20.0 < row["height_mm"][-1] < 300.0

@@ -14,7 +14,8 @@ from pysph_f.cases import sod_deck
 DIAGNOSTICS = {"step", "t", "dt", "kinetic", "internal", "potential", "chemical", "wall_work", "total",
                "energy_error", "max_pressure", "momentum_x", "momentum_y", "momentum_z", "pressure_floor",
                "sound_floor", "lit", "kgc_fallback", "wall_time", "damping_work", "wall_crossed",
-               "wall_depth", "return_mapped", "stress_floored", "density_floored"}
+               "wall_depth", "return_mapped", "stress_floored", "density_floored",
+               "substepped", "max_substeps"}
 
 
 @pytest.fixture(scope="module")

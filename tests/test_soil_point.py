@@ -500,3 +500,34 @@ def test_dp_rate_is_homogeneous_of_degree_one():
     for k in (1e-6, 0.3, 1e4):
         np.testing.assert_allclose(soil.stress_rate(m, s, k * L), k * rate, rtol=0,
                                    atol=1e-12 * k * np.abs(rate).max())
+
+
+def test_hypo_substeps_integrate_a_stiff_step_to_second_order():
+    """The solver's stress update of a hypoplastic particle whose step would change its
+    stress many times over (w |dsigma|/|sigma| = 6: a blast-loaded grain at low stress):
+    the RK2 substeps with the gradient frozen converge to the exact integral of the law
+    (the single-point driver at 100,000 steps) at second order in the substep, where the
+    plain leapfrog step misses nearly all of the stress."""
+    model = soil.SAND_HYPO
+    s0 = np.array([-1.0e3, -1.0e3, -2.0e3, 0.0, 0.0, 0.0])
+    rate_scale = 2.0e4
+    lg = rate_scale * np.array([[0.2, 0.0, 0.1], [0.0, 0.2, 0.0], [0.0, 0.0, -1.0]])
+    r0 = np.linalg.norm(soil.stress_rate(model, s0, lg)[0]) / np.linalg.norm(s0)
+    w = 6.0 / r0
+    nref = 100_000
+    exact = soil.drive(model, s0, np.repeat(lg[None], nref, axis=0), dt=w / nref).sigma[-1]
+    plain = s0 + w * soil.stress_rate(model, s0, lg)[0]
+    assert np.linalg.norm(plain - exact) > 0.9 * np.linalg.norm(exact)    # it grows 7-fold, the law 700-fold
+    errors = []
+    for courant in (0.3, 0.15, 0.075):
+        out, m = soil.advance(model, s0, s0, lg, w, courant=courant)
+        assert m[0] >= 6.0 / courant - 1
+        errors.append(np.linalg.norm(out[0] - exact) / np.linalg.norm(exact))
+    assert errors[0] < 0.1
+    for coarse, fine in zip(errors, errors[1:]):
+        assert 3.0 < coarse / fine < 5.0, errors          # second order: a factor 4 per halving
+    # where the step is gentle the update is the plain leapfrog, bit for bit
+    small = 0.1 / r0
+    out, m = soil.advance(model, s0, s0, lg, small, courant=0.3)
+    assert m[0] == 1
+    np.testing.assert_array_equal(out[0], s0 + small * soil.stress_rate(model, s0, lg)[0])

@@ -8,8 +8,13 @@ sand-filled container; soil ejecta height and width at 0.03, 0.10, 0.14 and
     python cases/landmine_3d/run_landmine.py --report             # tables and PNGs from results/
 
 Each run leaves work/<name>.h5 and results/<name>.json; the report writes
-results/table3.md (every run), results/ejecta_<name>.png (height and width
-against time with the experiment) and results/energy_<name>.png.
+results/table3.md (every run), and per run results/ejecta_<name>.png (height and
+width against time with the experiment, Fig. 14), energy_<name>.png (kinetic and
+internal energy of products and sand, released chemical energy, total: Fig. 15),
+surface_<name>.png (the sand surface z_s(r) against time) and midplane_<name>.png
+(speed and density on the vertical mid-plane at 0.01, 0.05, 0.10, 0.18 ms: Figs.
+10, 11, 13). ``--dt-limit`` runs the hypoplastic sand with the global stress-rate
+step limit instead of substeps (numerics stress_substeps = F), named *_dtlimit.
 """
 from __future__ import annotations
 
@@ -26,7 +31,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import pysph_f  # noqa: E402
-from pysph_f.landmine import SOIL_MODELS, TABLE3_TIMES, at_times, ejecta, landmine_deck  # noqa: E402
+from pysph_f.landmine import SOIL_MODELS, TABLE3_TIMES, at_times, ejecta, landmine_deck, sand_surface  # noqa: E402
 from pysph_f.results import Results  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -42,15 +47,17 @@ def table3() -> dict[str, dict[float, tuple[float, float]]]:
     return out
 
 
-def run_name(model: str, dx_mm: float, quarter: bool, initiation: str) -> str:
-    return f"{model}_{dx_mm:g}mm_{'quarter' if quarter else 'full'}_{initiation}"
+def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps: bool = True) -> str:
+    tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
+    return f"{model}_{dx_mm:g}mm_{'quarter' if quarter else 'full'}_{initiation}{tail}"
 
 
-def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: int, work: Path, out: Path) -> dict:
-    name = run_name(model, dx_mm, quarter, initiation)
+def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: int, work: Path, out: Path,
+            substeps: bool = True) -> dict:
+    name = run_name(model, dx_mm, quarter, initiation, substeps)
     dx = dx_mm * 1e-3
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
-                         threads=threads)
+                         threads=threads, stress_substeps=substeps)
     deck.save(work / f"{name}.nml")
     t0 = time.perf_counter()
     res = pysph_f.run(deck)
@@ -59,6 +66,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     at = at_times(ej)
     d = res.diagnostics
     row = {"name": name, "model": model, "dx_mm": dx_mm, "quarter": quarter, "initiation": initiation,
+           "stress_substeps": substeps,
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
            "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
            "width_mm": [w * 1e3 for w in at["width"]],
@@ -67,6 +75,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
            "frames_width_mm": [w * 1e3 for w in ej.width],
            "max_energy_error": float(np.abs(d["energy_error"]).max()),
            "wall_crossed": int(d["wall_crossed"].max()),
+           "energy_frames": energy_split(res),
            "nan": bool(not all(np.isfinite(res.frame(-1)[k]).all() for k in ("x", "v", "rho")))}
     (out / f"{name}.json").write_text(json.dumps(row, indent=1))
     print(f"{name}: {res.n} particles, {row['steps']} steps, {wall:.0f} s; H = "
@@ -112,9 +121,13 @@ def report(work: Path, out: Path) -> None:
                      f"{vals} | {np.mean(errs):.1%} | {max(herrs):.1%} | {r['max_energy_error']:.1e} | "
                      f"{r['wall_crossed']} |")
         plot_ejecta(r, t3, out / f"ejecta_{r['name']}.png")
+        if "energy_frames" in r:
+            plot_energy(r, out / f"energy_{r['name']}.png")
         h5 = work / f"{r['name']}.h5"
         if h5.exists():
-            plot_energy(Results(h5), out / f"energy_{r['name']}.png")
+            res = Results(h5)
+            plot_surfaces(res, r, out / f"surface_{r['name']}.png")
+            plot_midplane(res, r, out / f"midplane_{r['name']}.png")
     (out / "table3.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
@@ -133,17 +146,90 @@ def plot_ejecta(row: dict, t3: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def plot_energy(res: Results, path: Path) -> None:
+def energy_split(res: Results) -> dict[str, list[float]]:
+    """Kinetic and internal energy of the products (material 2) and of the sand
+    (material 1, real particles) at each frame, with the released chemical energy and
+    the total of the diagnostics interpolated to the frame times (J, quarter or full
+    domain as run)."""
     d = res.diagnostics
-    t = d["t"] * 1e3
+    out: dict[str, list[float]] = {k: [] for k in ("t_ms", "kinetic_products", "kinetic_sand",
+                                                    "internal_products", "internal_sand")}
+    for k in range(res.nframes):
+        fr = res.frame(k)
+        real = fr["wall"] == 0 if "wall" in fr else np.ones(len(fr["m"]), bool)
+        ke = 0.5 * fr["m"] * (fr["v"] ** 2).sum(axis=1)
+        ie = fr["m"] * fr["e"]
+        out["t_ms"].append(float(fr["t"]) * 1e3 if "t" in fr else float(res.times[k]) * 1e3)
+        for mat, tag in ((2, "products"), (1, "sand")):
+            sel = real & (fr["mat"] == mat)
+            out[f"kinetic_{tag}"].append(float(ke[sel].sum()))
+            out[f"internal_{tag}"].append(float(ie[sel].sum()))
+    t = np.array(out["t_ms"]) * 1e-3
+    for k in ("chemical", "total", "kinetic", "internal"):
+        out[k] = [float(v) for v in np.interp(t, d["t"], d[k])]
+    return out
+
+
+def plot_energy(row: dict, path: Path) -> None:
+    e = row["energy_frames"]
     fig, ax = plt.subplots(figsize=(6, 4))
-    for k in ("kinetic", "internal", "chemical", "total"):
-        ax.plot(t, d[k], label=k)
-    ax.set(xlabel="t (ms)", ylabel="energy (J)")
-    ax.legend()
+    for k, style in (("kinetic_sand", "-"), ("kinetic_products", "--"), ("internal_products", "-."),
+                     ("internal_sand", ":"), ("chemical", "k-"), ("total", "k--")):
+        ax.plot(e["t_ms"], e[k], style, label=k.replace("_", " ") + (" released" if k == "chemical" else ""))
+    ax.set(xlabel="t (ms)", ylabel="energy (J)", title=row["name"])
+    ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_surfaces(res: Results, row: dict, path: Path) -> None:
+    """The sand surface z_s(r) of every frame (kernel volume fraction 0.5)."""
+    dx = row["dx_mm"] * 1e-3
+    fig, ax = plt.subplots(figsize=(6, 4))
+    cmap = plt.get_cmap("viridis")
+    for k in range(res.nframes):
+        surf = sand_surface(res.frame(k), dx, quarter=row["quarter"])
+        ax.plot(surf.r * 1e3, surf.z_fraction * 1e3, color=cmap(k / max(res.nframes - 1, 1)), lw=1)
+    sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, res.times[-1] * 1e3))
+    fig.colorbar(sm, ax=ax, label="t (ms)")
+    ax.set(xlabel="r (mm)", ylabel="z_s (mm)", title=row["name"])
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_midplane(res: Results, row: dict, path: Path, times_ms=(0.01, 0.05, 0.10, 0.18)) -> None:
+    """Speed and density of the real particles within dx/2 of the vertical mid-plane y = 0
+    (the quarter's symmetry plane: the particles nearest it), mirrored to x < 0."""
+    dx = row["dx_mm"] * 1e-3
+    fig, axes = plt.subplots(2, len(times_ms), figsize=(4 * len(times_ms), 6.5), squeeze=False)
+    for c, tm in enumerate(times_ms):
+        fr = res.frame(res.frame_at(tm * 1e-3))
+        real = fr["wall"] == 0
+        y0 = dx / 2 if row["quarter"] else 0.0
+        sel = real & (np.abs(fr["x"][:, 1] - y0) < dx / 2 + 1e-9) & (fr["x"][:, 2] > -0.2)
+        x, z = fr["x"][sel, 0], fr["x"][sel, 2]
+        if row["quarter"]:
+            x, z = np.concatenate([x, -x]), np.concatenate([z, z])
+        speed = np.linalg.norm(fr["v"][sel], axis=1)
+        rho = fr["rho"][sel]
+        if row["quarter"]:
+            speed, rho = np.tile(speed, 2), np.tile(rho, 2)
+        for r_, (vals, label, norm) in enumerate(((speed, "speed (m/s)", None),
+                                                   (rho, "density (kg/m3)", matplotlib.colors.LogNorm(
+                                                       vmin=max(rho.min(), 1.0), vmax=rho.max())))):
+            ax = axes[r_, c]
+            sc = ax.scatter(x * 1e3, z * 1e3, c=vals, s=4, cmap="jet", norm=norm)
+            fig.colorbar(sc, ax=ax, label=label)
+            ax.set(aspect="equal", xlabel="x (mm)", ylabel="z (mm)", title=f"t = {fr_time(res, tm):.2f} ms")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def fr_time(res: Results, t_ms: float) -> float:
+    return float(res.times[res.frame_at(t_ms * 1e-3)]) * 1e3
 
 
 def main() -> None:
@@ -153,6 +239,8 @@ def main() -> None:
     ap.add_argument("--full", action="store_true", help="the whole container instead of a quarter")
     ap.add_argument("--initiation", choices=("top", "centre"), default="top")
     ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--dt-limit", action="store_true",
+                    help="hypoplastic: the global stress-rate step limit instead of substeps")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     args = ap.parse_args()
     work, out = HERE / "work", HERE / "results"
@@ -160,7 +248,8 @@ def main() -> None:
     out.mkdir(exist_ok=True)
     if not args.report:
         for model in args.model or SOIL_MODELS:
-            run_one(model, args.dx, not args.full, args.initiation, args.threads, work, out)
+            run_one(model, args.dx, not args.full, args.initiation, args.threads, work, out,
+                    substeps=not args.dt_limit)
     report(work, out)
 
 

@@ -348,11 +348,11 @@ contains
     no_normal = 0
     no_sigma = 0
     call continuity_rate(int(dim), int(n), xs, vs, ms, rs, hs, des, .false., lper, nl%start, nl%list, &
-                         kgc /= 0, lmat, no_wall, no_wall, 1, [.false.], 1, [.false.], no_normal, drs, int(threads))
+                         kgc /= 0, lmat, no_wall, no_wall, 1, [.false.], 1, [.false.], [.false.], no_normal, drs, int(threads))
     call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
     call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
                               nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, no_wall, 1, [.false.], &
-                              .true., 1, [.false.], &
+                              .true., 1, [.false.], [.false.], &
                               no_normal, dvs, des, phim, power, int(threads))
     do i = 1, n
       k = nl%perm(i)
@@ -411,7 +411,7 @@ contains
     no_wall = 0
     no_normal = 0
     call continuity_rate(int(dim), int(n), xs, vs, ms, rs, hs, lks, mode /= 0, lper, nl%start, nl%list, .false., &
-                         lmat, no_wall, no_wall, 1, [.false.], 1, [.false.], no_normal, drs, int(threads))
+                         lmat, no_wall, no_wall, 1, [.false.], 1, [.false.], [.false.], no_normal, drs, int(threads))
     do i = 1, n
       drho(nl%perm(i)) = drs(i)
       log_k(nl%perm(i)) = lks(i)

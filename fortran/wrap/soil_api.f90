@@ -23,6 +23,37 @@ contains
                sigma_out, eps_out, event, nstep_done, status)
   end subroutine stress_point_drive
 
+  !> The solver's stress update of n hypoplastic points to the half step
+  !> (sph_soil.soil_stress_advance): from sigma_half over w with the rate taken at
+  !> sigma_now and the gradient frozen; substeps(i) = 1 is the plain leapfrog.
+  subroutine hypo_advance(n, sigma_half, sigma_now, lgrad, c1, c2, c3, c4, p_min, w, courant, sigma_out, substeps)
+    use sph_materials, only: material_t, model_hypoplastic
+    use sph_soil, only: soil_stress_advance
+    use sph_hypoplastic, only: point_rate => hypo_stress_rate
+    use sph_kinds, only: ip
+    integer(c_int), intent(in) :: n
+    real(c_double), intent(in) :: sigma_half(6, n), sigma_now(6, n), lgrad(3, 3, n), c1, c2, c3, c4, p_min, w, courant
+    real(c_double), intent(out) :: sigma_out(6, n)
+    integer(c_int), intent(out) :: substeps(n)
+    type(material_t) :: mats(1)
+    integer(ip) :: mat(1), wall(1)
+    real(c_double) :: rate(6, 1), s(6, 1)
+    integer :: i, n_sub, m_max
+    mats(1)%model = model_hypoplastic
+    mats(1)%hypo = [c1, c2, c3, c4]
+    mats(1)%p_min = p_min
+    mat = 1
+    wall = 0
+    do i = 1, n
+      call point_rate(sigma_now(:, i), lgrad(:, :, i), c1, c2, c3, c4, rate(:, 1))
+      s(:, 1) = sigma_now(:, i)
+      call soil_stress_advance(1, mat, wall, 1, mats, lgrad(:, :, i:i), s, sigma_half(:, i:i), rate, w, courant, &
+                               n_sub, m_max, 1)
+      sigma_out(:, i) = s(:, 1)
+      substeps(i) = max(m_max, 1)
+    end do
+  end subroutine hypo_advance
+
   !> Drucker-Prager moduli and cone constants (angles in radians).
   subroutine dp_parameters(young, poisson, phi, psi, cohesion, dilatancy_form, bulk, shear, &
                            alpha_phi, k_c, a_psi)

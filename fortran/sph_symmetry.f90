@@ -1,0 +1,224 @@
+!> Symmetry planes by mirror images (ghost particles).
+!>
+!> A region with wall = 'symmetry' is a pool of particles, not a wall: at the
+!> start of every step each real particle within reach of a symmetry plane gets
+!> an image across it (and, near two or three planes, across each combination
+!> of them), placed in a free slot of the pool; the other slots are parked out
+!> of the neighbour search. An image carries its source's state, mirrored
+!> (velocity component, stress and KGC matrix reflected), and in a pair it is an
+!> ordinary neighbour, so a real particle beside the plane sees exactly what it
+!> would see in the whole, symmetric domain. Images are not integrated, do not
+!> count in the energy and never enter the output as material (wall > 0 there).
+!> A real particle that has drifted across a plane is reflected back (its
+!> mirror twin in the whole domain crossed the other way).
+!>
+!> The reach: the image g of a source s matters to a real particle i when
+!> |x_i - x_g| < h_i + h_s, and |x_i - x_g| >= d_s, the distance of s from the
+!> plane; so s needs images when d_s < h_s + max_i h_i.
+module sph_symmetry
+  use sph_kinds, only: dp, ip
+  use sph_particles, only: particle_set
+  implicit none
+  private
+  public :: symmetry_planes, symmetry_place, symmetry_sync
+  public :: sync_state, sync_eos, sync_kgc
+
+  integer, parameter :: sync_state = 1   !< v, rho, e, h, mass, mat, sigma, burn, lit
+  integer, parameter :: sync_eos = 2     !< p, c
+  integer, parameter :: sync_kgc = 3     !< lmat
+  real(dp), parameter :: reach_margin = 1.1_dp
+
+  !> The symmetry planes of a scene: axis(k) and coordinate(k), k = 1..nplane
+  !> (at most one per axis), and is_image(r) for every region r.
+  type, public :: symmetry_planes
+    integer :: nplane = 0
+    integer :: axis(3) = 0
+    real(dp) :: coordinate(3) = 0.0_dp
+    logical, allocatable :: is_image(:)
+    integer, allocatable :: index_of_id(:)   !< scratch: particle index of each id
+    integer :: n_images = 0                  !< images placed this step
+    integer :: pool = 0                      !< slots of all symmetry regions
+    integer :: n_reflected = 0               !< real particles reflected back so far
+  end type symmetry_planes
+
+contains
+
+  !> Place this step's images: reflect back real particles that crossed a
+  !> plane, then give every real particle within reach its images. status 3
+  !> with a message when the pool is too small.
+  subroutine symmetry_place(sym, ps, status, message)
+    type(symmetry_planes), intent(inout) :: sym
+    type(particle_set), intent(inout) :: ps
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    integer :: i, k, a, slot, combo, nslot, mask
+    integer, allocatable :: slots(:)
+    real(dp) :: hmax, dist
+    logical :: near(3)
+    status = 0
+    message = ''
+    if (sym%nplane == 0) return
+    ! reflect back the real particles that have drifted across a plane
+    do i = 1, ps%n
+      if (ps%wall(i) /= 0) cycle
+      do k = 1, sym%nplane
+        a = sym%axis(k)
+        if (ps%x(a, i) < sym%coordinate(k)) then
+          ps%x(a, i) = 2.0_dp * sym%coordinate(k) - ps%x(a, i)
+          ps%v(a, i) = -ps%v(a, i)
+          ps%dv(a, i) = -ps%dv(a, i)
+          if (ps%has_stress) then
+            call reflect_voigt(ps%sigma(:, i), axis3(ps%dim, a))
+            call reflect_voigt(ps%dsigma(:, i), axis3(ps%dim, a))
+          end if
+          sym%n_reflected = sym%n_reflected + 1
+        end if
+      end do
+    end do
+    ! the free slots: every particle of a symmetry region, in index order
+    allocate (slots(sym%pool))
+    nslot = 0
+    do i = 1, ps%n
+      if (ps%wall(i) == 0) cycle
+      if (.not. sym%is_image(abs(ps%wall(i)))) cycle
+      nslot = nslot + 1
+      slots(nslot) = i
+      ps%wall(i) = -abs(ps%wall(i))     ! parked unless it becomes an image
+      ps%image_src(i) = 0
+      ps%image_flip(i) = 0
+    end do
+    hmax = 0.0_dp
+    do i = 1, ps%n
+      if (ps%wall(i) == 0) hmax = max(hmax, ps%h(i))
+    end do
+    slot = 0
+    do i = 1, ps%n
+      if (ps%wall(i) /= 0) cycle
+      mask = 0
+      do k = 1, sym%nplane
+        dist = ps%x(sym%axis(k), i) - sym%coordinate(k)
+        ! 10 % over the reach: h grows in the predictor after the search
+        near(k) = dist < reach_margin * (ps%h(i) + hmax)
+        if (near(k)) mask = ior(mask, ishft(1, k - 1))
+      end do
+      if (mask == 0) cycle
+      ! every non-empty combination of the planes the particle is near
+      do combo = 1, 2**sym%nplane - 1
+        if (iand(combo, mask) /= combo) cycle
+        slot = slot + 1
+        if (slot <= nslot) call place_image(slots(slot), i, combo)
+      end do
+    end do
+    sym%n_images = slot
+    if (slot > nslot) then
+      status = 3
+      write (message, '(a, i0, a, i0, a)') 'symmetry planes: ', slot, ' images are needed this step but the '// &
+        'symmetry regions hold ', nslot, ' particles; expected deeper symmetry regions (wall = ''symmetry'')'
+    end if
+  contains
+    subroutine place_image(g, s, combo)
+      integer, intent(in) :: g, s, combo
+      integer :: kk
+      ps%wall(g) = abs(ps%wall(g))
+      ps%image_src(g) = ps%id(s)
+      ps%image_flip(g) = 0
+      ps%x(:, g) = ps%x(:, s)
+      do kk = 1, sym%nplane
+        if (btest(combo, kk - 1)) then
+          ps%x(sym%axis(kk), g) = 2.0_dp * sym%coordinate(kk) - ps%x(sym%axis(kk), s)
+          ps%image_flip(g) = ibset(ps%image_flip(g), sym%axis(kk) - 1)   ! solver axis
+        end if
+      end do
+      ps%h(g) = ps%h(s)
+      ps%dh(g) = ps%dh(s)      ! the neighbour list is built for the predicted h
+      ps%mat(g) = ps%mat(s)
+      ps%mass(g) = ps%mass(s)
+    end subroutine place_image
+  end subroutine symmetry_place
+
+  !> Copy the source's state to each image (what = sync_state, sync_eos or
+  !> sync_kgc), mirrored on the flipped axes.
+  subroutine symmetry_sync(sym, ps, what)
+    type(symmetry_planes), intent(inout) :: sym
+    type(particle_set), intent(inout) :: ps
+    integer, intent(in) :: what
+    integer :: g, s, a, b
+    if (sym%nplane == 0) return
+    if (what == sync_state) then
+      do g = 1, ps%n
+        sym%index_of_id(ps%id(g)) = g
+      end do
+    end if
+    do g = 1, ps%n
+      if (ps%wall(g) <= 0) cycle
+      if (ps%image_src(g) == 0) cycle
+      s = sym%index_of_id(ps%image_src(g))
+      select case (what)
+      case (sync_state)
+        ps%v(:, g) = ps%v(:, s)
+        do a = 1, ps%dim
+          if (btest(ps%image_flip(g), a - 1)) ps%v(a, g) = -ps%v(a, g)
+        end do
+        ps%rho(g) = ps%rho(s)
+        ps%e(g) = ps%e(s)
+        ps%h(g) = ps%h(s)
+        ps%mass(g) = ps%mass(s)
+        ps%mat(g) = ps%mat(s)
+        ps%burn(g) = ps%burn(s)
+        ps%lit(g) = ps%lit(s)
+        if (ps%has_stress) then
+          ps%sigma(:, g) = ps%sigma(:, s)
+          do a = 1, ps%dim
+            if (btest(ps%image_flip(g), a - 1)) call reflect_voigt(ps%sigma(:, g), axis3(ps%dim, a))
+          end do
+        end if
+      case (sync_eos)
+        ps%p(g) = ps%p(s)
+        ps%c(g) = ps%c(s)
+      case (sync_kgc)
+        do b = 1, ps%dim
+          do a = 1, ps%dim
+            ps%lmat(a, b, g) = ps%lmat(a, b, s) * sign_of(a) * sign_of(b)
+          end do
+        end do
+      end select
+    end do
+  contains
+    pure real(dp) function sign_of(a)
+      integer, intent(in) :: a
+      sign_of = merge(-1.0_dp, 1.0_dp, btest(ps%image_flip(g), a - 1))
+    end function sign_of
+  end subroutine symmetry_sync
+
+  !> The 3D axis of solver coordinate a (1D: z; 2D: x, z).
+  pure integer function axis3(dim, a)
+    integer, intent(in) :: dim, a
+    select case (dim)
+    case (1)
+      axis3 = 3
+    case (2)
+      axis3 = merge(1, 3, a == 1)
+    case default
+      axis3 = a
+    end select
+  end function axis3
+
+  !> A Voigt tensor (xx yy zz xy xz yz) seen in a mirror across the plane
+  !> normal to 3D axis a: the shear components with one index a change sign.
+  pure subroutine reflect_voigt(s, a)
+    real(dp), intent(inout) :: s(6)
+    integer, intent(in) :: a
+    select case (a)
+    case (1)
+      s(4) = -s(4)
+      s(5) = -s(5)
+    case (2)
+      s(4) = -s(4)
+      s(6) = -s(6)
+    case (3)
+      s(5) = -s(5)
+      s(6) = -s(6)
+    end select
+  end subroutine reflect_voigt
+
+end module sph_symmetry

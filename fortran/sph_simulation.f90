@@ -5,7 +5,8 @@ module sph_simulation
   use omp_lib, only: omp_get_num_procs, omp_get_wtime
   use sph_kinds, only: dp, ip, i8
   use sph_deck, only: deck_t, max_message, wall_free_slip, wall_symmetry
-  use sph_symmetry, only: symmetry_planes, symmetry_place, symmetry_sync, sync_state, sync_eos, sync_kgc
+  use sph_symmetry, only: symmetry_planes, symmetry_place, symmetry_sync, symmetry_twins, sync_state, sync_eos, &
+                          sync_kgc, sync_dummy_kgc, sync_dummy_stress
   use sph_particles, only: particle_set, particles_permute
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
   use sph_materials, only: materials_eos, is_soil
@@ -228,20 +229,21 @@ contains
 
       ! walls: the stress of the dummies, extrapolated from the material beside them
       if (d%has_walls .and. d%wall_stress == 'extrapolate') then
-        call wall_stress_extrapolate(ps%dim, ps%n, ps%x, ps%h, ps%rho, ps%wall, sim%nreg, sim%free_slip, &
+        call wall_stress_extrapolate(ps%dim, ps%n, ps%x, ps%h, ps%rho, ps%wall, sim%nreg, sim%free_slip, sim%image, &
                                      sim%wall_normal, d%gravity, sim%lper, sim%nl%start, sim%nl%list, &
                                      ps%has_stress, ps%p, ps%sigma, nt)
       end if
-      ! (the extrapolation above treats images as dummies: they take their sources' stress and EOS again)
-      if (sim%sym%nplane > 0) then
-        call symmetry_sync(sim%sym, ps, sync_state)
-        call symmetry_sync(sim%sym, ps, sync_eos)
-      end if
+      ! the images take their sources' EOS, the dummies behind a plane their twins' stress
+      call symmetry_sync(sim%sym, ps, sync_eos)
+      if (d%has_walls .and. d%wall_stress == 'extrapolate') call symmetry_sync(sim%sym, ps, sync_dummy_stress)
 
       ! kernel gradient correction (eq. 21-22), where the deck asks for it
       if (d%kgc) call kgc_matrices(ps%dim, ps%n, ps%x, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
                                    sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt)
-      if (d%kgc) call symmetry_sync(sim%sym, ps, sync_kgc)
+      if (d%kgc) then
+        call symmetry_sync(sim%sym, ps, sync_kgc)
+        call symmetry_sync(sim%sym, ps, sync_dummy_kgc)
+      end if
 
       ! mass: continuity, eq. 8a, or the modified form (eq. 11-13) at high density ratios
       modified = .not. (d%continuity == 'standard' .or. (d%continuity == 'auto' .and. d%nmat == 1))
@@ -261,7 +263,7 @@ contains
       if (ps%has_stress .and. sim%has_free_slip) then
         ! the velocity gradient sees each free-slip dummy carry the mirror image of the velocity beside it
         sim%v_mirror = ps%v
-        call wall_velocity_mirror(ps%dim, ps%n, ps%x, ps%h, ps%wall, sim%nreg, sim%free_slip, sim%wall_normal, &
+        call wall_velocity_mirror(ps%dim, ps%n, ps%x, ps%h, ps%wall, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, &
                                   sim%lper, sim%nl%start, sim%nl%list, sim%v_mirror, nt)
         call soil_stress_rate(ps%dim, ps%n, ps%x, sim%v_mirror, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
                               d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, sim%nl%start, &
@@ -518,6 +520,17 @@ contains
         end do
         sym%pool = count(sim%ps%wall > 0 .and. sym%is_image(max(sim%ps%wall, 1_ip)))
         allocate (sym%index_of_id(sim%ps%n))
+        block
+          logical :: fixed(sim%nreg)
+          real(dp) :: tol
+          fixed = .false.
+          tol = huge(1.0_dp)
+          do r = 1, d%nregion
+            fixed(r) = all(d%regions(r)%wall_velocity == 0.0_dp) .and. d%regions(r)%wall_remove_time >= huge(1.0_dp)
+            tol = min(tol, 1.0e-3_dp * d%regions(r)%spacing)
+          end do
+          call symmetry_twins(sym, sim%ps, sim%nreg, fixed, tol)
+        end block
       end if
     end associate
   end subroutine init_symmetry

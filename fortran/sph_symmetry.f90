@@ -16,16 +16,18 @@
 !> |x_i - x_g| < h_i + h_s, and |x_i - x_g| >= d_s, the distance of s from the
 !> plane; so s needs images when d_s < h_s + max_i h_i.
 module sph_symmetry
-  use sph_kinds, only: dp, ip
+  use sph_kinds, only: dp, ip, i8
   use sph_particles, only: particle_set
   implicit none
   private
-  public :: symmetry_planes, symmetry_place, symmetry_sync
-  public :: sync_state, sync_eos, sync_kgc
+  public :: symmetry_planes, symmetry_place, symmetry_sync, symmetry_twins
+  public :: sync_state, sync_eos, sync_kgc, sync_dummy_kgc, sync_dummy_stress
 
   integer, parameter :: sync_state = 1   !< v, rho, e, h, mass, mat, sigma, burn, lit
   integer, parameter :: sync_eos = 2     !< p, c
   integer, parameter :: sync_kgc = 3     !< lmat
+  integer, parameter :: sync_dummy_kgc = 4      !< lmat of the fixed dummies behind a plane, from their twins
+  integer, parameter :: sync_dummy_stress = 5   !< p, sigma of the fixed dummies behind a plane, from their twins
   real(dp), parameter :: reach_margin = 1.1_dp
 
   !> The symmetry planes of a scene: axis(k) and coordinate(k), k = 1..nplane
@@ -39,6 +41,12 @@ module sph_symmetry
     integer :: n_images = 0                  !< images placed this step
     integer :: pool = 0                      !< slots of all symmetry regions
     integer :: n_reflected = 0               !< real particles reflected back so far
+    !> A fixed dummy behind one or more planes computes its KGC matrix and
+    !> extrapolated stress from a neighbourhood the images cover only near the
+    !> plane; it takes them instead from its twin, the dummy at its mirror
+    !> position in front of the planes (by id; 0 none), mirrored (bits: axes).
+    integer, allocatable :: twin_of(:), twin_flip(:)
+    integer :: n_twins = 0
   end type symmetry_planes
 
 contains
@@ -149,6 +157,10 @@ contains
         sym%index_of_id(ps%id(g)) = g
       end do
     end if
+    if (what == sync_dummy_kgc .or. what == sync_dummy_stress) then
+      call sync_twins()
+      return
+    end if
     do g = 1, ps%n
       if (ps%wall(g) <= 0) cycle
       if (ps%image_src(g) == 0) cycle
@@ -188,7 +200,145 @@ contains
       integer, intent(in) :: a
       sign_of = merge(-1.0_dp, 1.0_dp, btest(ps%image_flip(g), a - 1))
     end function sign_of
+    subroutine sync_twins()
+      integer :: flip
+      if (sym%n_twins == 0) return
+      do g = 1, ps%n
+        if (ps%wall(g) <= 0) cycle
+        if (sym%twin_of(ps%id(g)) == 0) cycle
+        s = sym%index_of_id(sym%twin_of(ps%id(g)))
+        flip = sym%twin_flip(ps%id(g))
+        if (what == sync_dummy_kgc) then
+          do b = 1, ps%dim
+            do a = 1, ps%dim
+              ps%lmat(a, b, g) = ps%lmat(a, b, s) * merge(-1.0_dp, 1.0_dp, btest(flip, a - 1)) * &
+                                 merge(-1.0_dp, 1.0_dp, btest(flip, b - 1))
+            end do
+          end do
+        else
+          ps%p(g) = ps%p(s)
+          if (ps%has_stress) then
+            ps%sigma(:, g) = ps%sigma(:, s)
+            do a = 1, ps%dim
+              if (btest(flip, a - 1)) call reflect_voigt(ps%sigma(:, g), axis3(ps%dim, a))
+            end do
+          end if
+        end if
+      end do
+    end subroutine sync_twins
   end subroutine symmetry_sync
+
+  !> Pair each fixed dummy behind a plane with its twin in front (see
+  !> symmetry_planes): the dummy at the mirror position across every plane it is
+  !> behind, found by sorting the lattice positions (to a thousandth of the
+  !> smallest spacing). fixed(r): region r's dummies never move.
+  subroutine symmetry_twins(sym, ps, nreg, fixed, tol)
+    type(symmetry_planes), intent(inout) :: sym
+    type(particle_set), intent(in) :: ps
+    integer, intent(in) :: nreg
+    logical, intent(in) :: fixed(nreg)
+    real(dp), intent(in) :: tol
+    integer :: i, k, a, m, nd, lo, hi, mid, flip
+    integer(i8), allocatable :: keys(:), order_keys(:)
+    integer, allocatable :: idx(:), order(:)
+    real(dp) :: y(3)
+    integer(i8) :: key
+    if (sym%nplane == 0) return
+    allocate (sym%twin_of(ps%n), sym%twin_flip(ps%n), source=0)
+    ! the fixed dummies, keyed by their rounded positions
+    nd = 0
+    do i = 1, ps%n
+      if (ps%wall(i) <= 0) cycle
+      if (sym%is_image(ps%wall(i)) .or. .not. fixed(ps%wall(i))) cycle
+      nd = nd + 1
+    end do
+    if (nd == 0) return
+    allocate (keys(nd), idx(nd))
+    m = 0
+    do i = 1, ps%n
+      if (ps%wall(i) <= 0) cycle
+      if (sym%is_image(ps%wall(i)) .or. .not. fixed(ps%wall(i))) cycle
+      m = m + 1
+      y = 0.0_dp
+      y(1:ps%dim) = ps%x(:, i)
+      keys(m) = position_key(y, tol)
+      idx(m) = i
+    end do
+    allocate (order(nd))
+    call sort_keys(keys, order)
+    order_keys = keys(order)
+    do m = 1, nd
+      i = idx(m)
+      flip = 0
+      y = 0.0_dp
+      y(1:ps%dim) = ps%x(:, i)
+      do k = 1, sym%nplane
+        a = sym%axis(k)
+        if (y(a) < sym%coordinate(k)) then
+          y(a) = 2.0_dp * sym%coordinate(k) - y(a)
+          flip = ibset(flip, a - 1)
+        end if
+      end do
+      if (flip == 0) cycle
+      key = position_key(y, tol)
+      ! binary search for the key
+      lo = 1
+      hi = nd
+      do while (lo < hi)
+        mid = (lo + hi) / 2
+        if (order_keys(mid) < key) then
+          lo = mid + 1
+        else
+          hi = mid
+        end if
+      end do
+      if (order_keys(lo) /= key) cycle
+      sym%twin_of(ps%id(i)) = int(ps%id(idx(order(lo))))
+      sym%twin_flip(ps%id(i)) = flip
+      sym%n_twins = sym%n_twins + 1
+    end do
+  contains
+    !> Positions rounded to tol, packed 21 bits an axis (|x| < 2**20 tol).
+    pure integer(i8) function position_key(y, tol) result(key)
+      real(dp), intent(in) :: y(3), tol
+      integer :: aa
+      key = 0_i8
+      do aa = 1, 3
+        key = ior(ishft(key, 21), int(nint(y(aa) / tol) + 2**20, i8))
+      end do
+    end function position_key
+  end subroutine symmetry_twins
+
+  !> order: the permutation that sorts keys ascending (merge sort, stable).
+  subroutine sort_keys(keys, order)
+    integer(i8), intent(in) :: keys(:)
+    integer, intent(out) :: order(:)
+    integer, allocatable :: tmp(:)
+    integer :: n, width, i, l, r, e, a, b, k
+    n = size(keys)
+    order = [(i, i = 1, n)]
+    allocate (tmp(n))
+    width = 1
+    do while (width < n)
+      do l = 1, n, 2 * width
+        r = min(l + width, n + 1)
+        e = min(l + 2 * width, n + 1)
+        a = l
+        b = r
+        do k = l, e - 1
+          if (a < r .and. (b >= e .or. keys(order(a)) <= keys(order(min(b, n))))) then
+            tmp(k) = order(a)
+            a = a + 1
+          else
+            tmp(k) = order(b)
+            b = b + 1
+          end if
+        end do
+      end do
+      order = tmp
+      width = 2 * width
+    end do
+  end subroutine sort_keys
 
   !> The 3D axis of solver coordinate a (1D: z; 2D: x, z).
   pure integer function axis3(dim, a)

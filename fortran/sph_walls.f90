@@ -84,11 +84,12 @@ contains
   !> the soil's velocity gradient (whose pair rule keeps the normal part of
   !> v_i - v_d, normal already for a mirror). Continuity and momentum take the
   !> mirror image of i itself in each pair (sph_rates).
-  subroutine wall_velocity_mirror(dim, n, x, h, wall, nreg, free_slip, normal, lper, start, list, v, nthreads)
+  subroutine wall_velocity_mirror(dim, n, x, h, wall, nreg, free_slip, image, normal, lper, start, list, v, nthreads)
     integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), h(n), normal(dim, nreg), lper(3)
     integer(ip), intent(in) :: wall(n)
     logical, intent(in) :: free_slip(nreg)
+    logical, intent(in) :: image(nreg)   !< symmetry regions: their images are material, not dummies
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*)
     real(dp), intent(inout) :: v(dim, n)
@@ -104,7 +105,10 @@ contains
       vsum = 0.0_dp
       do k = start(i), start(i + 1) - 1
         j = list(k)
-        if (wall(j) /= 0) cycle
+        if (wall(j) < 0) cycle
+        if (wall(j) > 0) then
+          if (.not. image(wall(j))) cycle
+        end if
         d = x(:, i) - x(:, j)
         call min_image(dim, lper, d)
         w = kernel_w(dim, sqrt(sum(d * d)), 0.5_dp * (h(i) + h(j)))
@@ -129,12 +133,13 @@ contains
   !> free-slip wall reflects the shear of its normal, S_nt -> -S_nt, so the
   !> pair sum carries no tangential traction. A dummy without real neighbours
   !> carries no stress.
-  subroutine wall_stress_extrapolate(dim, n, x, h, rho, wall, nreg, free_slip, normal, g, lper, start, list, &
+  subroutine wall_stress_extrapolate(dim, n, x, h, rho, wall, nreg, free_slip, image, normal, g, lper, start, list, &
                                      has_stress, p, sigma, nthreads)
     integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), h(n), rho(n), normal(dim, nreg), g, lper(3)
     integer(ip), intent(in) :: wall(n)
     logical, intent(in) :: free_slip(nreg), has_stress
+    logical, intent(in) :: image(nreg)   !< symmetry regions: their images are material, not dummies
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*)
     real(dp), intent(inout) :: p(n), sigma(6, *)
@@ -145,12 +150,16 @@ contains
     !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, w, wsum, psum, ssum, shift, nn, s33, rr)
     do i = 1, n
       if (wall(i) <= 0) cycle
+      if (image(wall(i))) cycle
       wsum = 0.0_dp
       psum = 0.0_dp
       ssum = 0.0_dp
       do k = start(i), start(i + 1) - 1
         j = list(k)
-        if (wall(j) /= 0) cycle
+        if (wall(j) < 0) cycle
+        if (wall(j) > 0) then
+          if (.not. image(wall(j))) cycle
+        end if
         d = x(:, i) - x(:, j)
         call min_image(dim, lper, d)
         w = kernel_w(dim, sqrt(sum(d * d)), 0.5_dp * (h(i) + h(j)))

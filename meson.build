@@ -41,6 +41,7 @@ core_sources = files(
   'fortran/sph_burn.f90',
   'fortran/sph_diagnostics.f90',
   'fortran/sph_io.f90',
+  'fortran/sph_signals.f90',
   'fortran/sph_memory.f90',
   'fortran/sph_simulation.f90',
   'fortran/sph_session.f90',

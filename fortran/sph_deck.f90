@@ -19,8 +19,10 @@ module sph_deck
   implicit none
   private
   public :: deck_t, region_spec, read_deck, deck_help, unset_real, max_message, bytes_text, count_text
+  public :: deck_difference
 
   integer, parameter :: max_message = 2048
+  integer, parameter :: canon_len = 4096, canon_records = 256   !< the namelist write-back of one group
   integer, parameter :: max_groups = 256
   integer, parameter :: max_keys = 4096
   real(dp), parameter :: max_run_steps = 1.0e9_dp   !< longer runs must say so with &run max_steps
@@ -59,6 +61,8 @@ module sph_deck
     integer :: diag_every = 1
     real(dp) :: progress_seconds = 2.0_dp
     logical :: xdmf = .true.
+    integer :: checkpoint_every = 1        !< a checkpoint after every this many frames; 0 = none at frames
+    real(dp) :: checkpoint_wall = 0.0_dp   !< and one this many wall seconds after the last; 0 = off
     ! numerics
     real(dp) :: alpha = 1.0_dp, beta = 2.0_dp, eps_phi = 0.1_dp
     real(dp) :: h_max = 0.0_dp         !< 0 = no cap
@@ -85,6 +89,9 @@ module sph_deck
     type(material_t), allocatable :: materials(:)
     type(region_spec), allocatable :: regions(:)
     character(len=:), allocatable :: text  !< the deck file itself, stored with the output
+    !> every key of every group as read (defaults filled in), one per line: group tab key tab value;
+    !> what a restart compares with the run's own deck (deck_difference)
+    character(len=:), allocatable :: canonical
     ! the size of the run, estimated before it starts
     real(dp) :: nparticles = 0.0_dp        !< particles of all regions
     real(dp) :: memory_bytes = 0.0_dp      !< estimated peak memory of the particle data, bytes
@@ -137,6 +144,10 @@ contains
     call k('output', 'diag_every', 'integer', '-', '1', 'steps between rows of /diagnostics')
     call k('output', 'progress', 'real', 's', '2', 'wall seconds between progress lines on stderr; 0 = none')
     call k('output', 'xdmf', 'logical', '-', 'T', 'write the XDMF sidecar for ParaView')
+    call k('output', 'checkpoint_every', 'integer', '-', '1', 'a checkpoint (for sphf --restart) after '// &
+           'every this many frames; 0 = none at frames')
+    call k('output', 'checkpoint_wall', 'real', 's', '0 (off)', 'also a checkpoint after the first step '// &
+           'ending this many wall-clock seconds after the last one')
     call k('numerics', 'alpha', 'real', '-', '1', 'Monaghan viscosity, linear term (eq. 14)')
     call k('numerics', 'beta', 'real', '-', '2', 'Monaghan viscosity, quadratic term (eq. 14); the paper uses 10 for detonation')
     call k('numerics', 'eps_phi', 'real', '-', '0.1', 'phi_ij = h v.x/(r^2 + (eps_phi h)^2)')
@@ -289,11 +300,14 @@ contains
   ! ------------------------------------------------------------------ reading
 
   !> Read and validate a deck. status = 0 on success, else message says why.
-  subroutine read_deck(path, deck, status, message)
+  !> text: the deck's text, read instead of the file (path then only names it
+  !> in messages; a restart reads the deck stored in its run's output).
+  subroutine read_deck(path, deck, status, message, text)
     character(len=*), intent(in) :: path
     type(deck_t), intent(out) :: deck
     integer, intent(out) :: status
     character(len=max_message), intent(out) :: message
+    character(len=*), intent(in), optional :: text
     character(len=12) :: groups(max_groups)
     integer :: ngroups, ios
     logical :: exists
@@ -309,23 +323,32 @@ contains
     type(records_t) :: rec
     integer :: jkey, ios_key
     character(len=256) :: iom_key
+    ! each group as the namelist writes it back, for deck%canonical
+    character(len=canon_len), allocatable :: canon(:)
 
     call init_keys()
     status = 0
     message = ''
     deck%file = path
-    inquire (file=path, exist=exists)
-    if (.not. exists) then
-      call fail('the deck file does not exist; expected the path of a namelist deck')
-      return
-    end if
-    call load_text(path, deck%text, ios)
-    if (ios == -2) then
-      call fail('the deck file is larger than 16 MiB; expected a namelist deck (a few kB)')
-      return
-    else if (ios /= 0) then
-      call fail('cannot read the deck file; expected a readable text file')
-      return
+    deck%canonical = ''
+    allocate (canon(canon_records))
+    canon = ''
+    if (present(text)) then
+      deck%text = text
+    else
+      inquire (file=path, exist=exists)
+      if (.not. exists) then
+        call fail('the deck file does not exist; expected the path of a namelist deck')
+        return
+      end if
+      call load_text(path, deck%text, ios)
+      if (ios == -2) then
+        call fail('the deck file is larger than 16 MiB; expected a namelist deck (a few kB)')
+        return
+      else if (ios /= 0) then
+        call fail('cannot read the deck file; expected a readable text file')
+        return
+      end if
     end if
     call prescan(deck%text, groups, ngroups)
     if (status /= 0) return
@@ -365,6 +388,45 @@ contains
     call check_consistency()
 
   contains
+
+    !> Append the group just written into canon to deck%canonical, one key a
+    !> line (group, key and value separated by tabs), and clear canon. The
+    !> namelist write puts each key at the start of a record, ' KEY=value,';
+    !> a long value may run on into the next records.
+    subroutine add_canonical(group)
+      character(len=*), intent(in) :: group
+      integer :: r, j
+      character(len=:), allocatable :: key, value
+      key = ''
+      value = ''
+      do r = 1, size(canon)
+        if (len_trim(canon(r)) == 0) cycle
+        if (adjustl(canon(r)) == '/' .or. canon(r)(1:1) == '&') cycle
+        j = index(canon(r), '=')
+        if (j > 2 .and. canon(r)(1:1) == ' ' .and. is_name_start(canon(r)(2:2))) then
+          if (verify(canon(r)(2:j - 1), 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_') == 0) then
+            if (len(key) > 0) call canonical_put(group, key, value)
+            key = lower(canon(r)(2:j - 1))
+            value = trim(adjustl(canon(r)(j + 1:)))
+            cycle
+          end if
+        end if
+        if (len(key) > 0) value = value//' '//trim(adjustl(canon(r)))
+      end do
+      if (len(key) > 0) call canonical_put(group, key, value)
+      canon = ''
+    end subroutine add_canonical
+
+    !> One line of deck%canonical: group, key, value (its trailing comma dropped).
+    subroutine canonical_put(group, key, value)
+      character(len=*), intent(in) :: group, key, value
+      integer :: last
+      last = len_trim(value)
+      if (last > 0) then
+        if (value(last:last) == ',') last = last - 1
+      end if
+      deck%canonical = deck%canonical//group//achar(9)//key//achar(9)//trim(value(1:last))//new_line('a')
+    end subroutine canonical_put
 
     subroutine fail(what)
       character(len=*), intent(in) :: what
@@ -684,6 +746,8 @@ contains
         call nml_fail(occurrence('run', 0), iom, jkey, ios_key, iom_key)
         return
       end if
+      write (canon, nml=run, iostat=ios)
+      call add_canonical('run')
       if (dim == unset_int) then
         call fail('&run: dim: missing required value; expected 1, 2 or 3')
       else if (dim < 1 .or. dim > 3) then
@@ -756,15 +820,18 @@ contains
     subroutine read_output_group()
       character(len=512) :: path
       real(dp) :: interval, progress
-      integer :: diag_every, ios
+      integer :: diag_every, ios, checkpoint_every
       logical :: xdmf
+      real(dp) :: checkpoint_wall
       character(len=256) :: iom
-      namelist /output/ path, interval, diag_every, progress, xdmf
+      namelist /output/ path, interval, diag_every, progress, xdmf, checkpoint_every, checkpoint_wall
       path = 'run.h5'
       interval = 0.0_dp
       diag_every = 1
       progress = 2.0_dp
       xdmf = .true.
+      checkpoint_every = 1
+      checkpoint_wall = 0.0_dp
       if (count(groups(1:ngroups) == 'output') == 1) then
         call group_records(occurrence('output', 0), rec)
         read (rec%line, nml=output, iostat=ios, iomsg=iom)
@@ -780,6 +847,8 @@ contains
           return
         end if
       end if
+      write (canon, nml=output, iostat=ios)
+      call add_canonical('output')
       if (len_trim(path) == 0) then
         call fail('&output: path: is empty; expected a file name')
       else if (.not. (ieee_is_finite(interval) .and. interval >= 0.0_dp)) then
@@ -788,7 +857,15 @@ contains
         call fail('&output: diag_every = '//itoa(diag_every)//' is out of range; expected >= 1')
       else if (.not. (ieee_is_finite(progress) .and. progress >= 0.0_dp)) then
         call fail('&output: progress = '//rtoa(progress)//' is out of range; expected seconds >= 0')
+      else if (checkpoint_every < 0) then
+        call fail('&output: checkpoint_every = '//itoa(checkpoint_every)//' is out of range; expected >= 0 '// &
+                  '(0: no checkpoint at frames)')
+      else if (.not. (ieee_is_finite(checkpoint_wall) .and. checkpoint_wall >= 0.0_dp)) then
+        call fail('&output: checkpoint_wall = '//rtoa(checkpoint_wall)//' is out of range; expected wall-clock '// &
+                  'seconds >= 0 (0: off)')
       end if
+      deck%checkpoint_every = checkpoint_every
+      deck%checkpoint_wall = checkpoint_wall
       deck%output_path = path
       deck%output_interval = interval
       if (interval == 0.0_dp) deck%output_interval = deck%t_end / 10.0_dp
@@ -836,6 +913,8 @@ contains
           return
         end if
       end if
+      write (canon, nml=numerics, iostat=ios)
+      call add_canonical('numerics')
       if (.not. (ieee_is_finite(alpha) .and. alpha >= 0.0_dp .and. alpha <= 100.0_dp)) then
         call fail('&numerics: alpha = '//rtoa(alpha)//' is out of range; expected 0 <= alpha <= 100')
       else if (.not. (ieee_is_finite(beta) .and. beta >= 0.0_dp .and. beta <= 100.0_dp)) then
@@ -935,6 +1014,8 @@ contains
           call nml_fail(occurrence('material', m), iom, jkey, ios_key, iom_key)
           return
         end if
+        write (canon, nml=material, iostat=ios)
+        call add_canonical('material #'//itoa(m))
         if (len_trim(name) == 0) then
           call fail('&material'//trim(tag)//': name: missing required value; expected a unique name')
           return
@@ -1251,6 +1332,8 @@ contains
         call nml_fail(occurrence('detonation', 0), iom, jkey, ios_key, iom_key)
         return
       end if
+      write (canon, nml=detonation, iostat=ios)
+      call add_canonical('detonation')
       deck%has_detonation = .true.
       if (lower(shape) /= 'point' .and. lower(shape) /= 'plane') then
         call fail('&detonation: shape = '''//trim(shape)//''' is not known; expected ''point'' or ''plane''')
@@ -1396,6 +1479,8 @@ contains
           call nml_fail(occurrence('region', r), iom, jkey, ios_key, iom_key)
           return
         end if
+        write (canon, nml=region, iostat=ios)
+        call add_canonical('region #'//itoa(r))
         ! every real given must be a number, whatever the shape makes of it
         call finite_or_unset('region', '&region'//trim(tag), [character(len=12) :: 'centre', 'centre', 'radius', &
                              'inner_radius'], [centre(1), centre(2), radius, inner_radius])
@@ -1933,6 +2018,118 @@ contains
     end subroutine check_size
 
   end subroutine read_deck
+
+  !> The first difference that matters between the deck of a run (old, as
+  !> stored in its output) and a deck given for its restart (new), as one
+  !> message naming the group and key; '' when there is none. A restart
+  !> continues the same run, so every key of every group must agree (defaults
+  !> filled in, values compared as read) but those that cannot change the
+  !> computed state: &run threads, title, memory_limit, and &output path,
+  !> progress, xdmf, checkpoint_every, checkpoint_wall; and t_end and max_steps,
+  !> which may extend or shorten the run (so long as the frame times stay).
+  function deck_difference(old, new) result(what)
+    type(deck_t), intent(in) :: old, new
+    character(len=:), allocatable :: what
+    character(len=*), parameter :: may = '(a restart continues the same run: only &run threads, title, t_end, '// &
+      'max_steps, memory_limit and &output path, progress, xdmf, checkpoint_every, checkpoint_wall may change)'
+    character(len=:), allocatable :: lo, ln, go, gn, ko, kn, vo, vn
+    integer :: po, pn
+    what = ''
+    if (old%nmat /= new%nmat) then
+      what = '&material: the run''s deck has '//itoa(old%nmat)//' &material groups, this one '//itoa(new%nmat)// &
+             '; expected the same groups '//may
+      return
+    else if (old%nregion /= new%nregion) then
+      what = '&region: the run''s deck has '//itoa(old%nregion)//' &region groups, this one '// &
+             itoa(new%nregion)//'; expected the same groups '//may
+      return
+    else if (old%has_detonation .neqv. new%has_detonation) then
+      what = '&detonation: the group is in one deck only; expected the run''s &detonation group '//may
+      return
+    end if
+    po = 1
+    pn = 1
+    do
+      call next_line(old%canonical, po, lo)
+      call next_line(new%canonical, pn, ln)
+      if (len(lo) == 0 .and. len(ln) == 0) exit
+      call split_line(lo, go, ko, vo)
+      call split_line(ln, gn, kn, vn)
+      if (go /= gn .or. ko /= kn) then
+        what = '&'//gn//': '//kn//': the deck''s groups do not line up with the run''s (&'//go//' '//ko// &
+               ' there); expected the run''s deck '//may
+        return
+      end if
+      if (vo == vn .or. free(go, ko)) cycle
+      what = '&'//gn//': '//kn//' = '//shown(vn)//' differs from the run''s '//shown(vo)//'; expected the '// &
+             'run''s value '//may
+      return
+    end do
+    if (old%output_interval /= new%output_interval) then
+      what = '&output: interval: the frames fall every '//rtoa(new%output_interval)//' s here, every '// &
+             rtoa(old%output_interval)//' s in the run (interval = 0 takes t_end/10); expected the run''s '// &
+             'frame times: give interval = '//rtoa(old%output_interval)
+    end if
+  contains
+    subroutine next_line(text, pos, line)
+      character(len=*), intent(in) :: text
+      integer, intent(inout) :: pos
+      character(len=:), allocatable, intent(out) :: line
+      integer :: k
+      line = ''
+      if (pos > len(text)) return
+      k = index(text(pos:), new_line('a'))
+      if (k == 0) then
+        line = text(pos:)
+        pos = len(text) + 1
+      else
+        line = text(pos:pos + k - 2)
+        pos = pos + k
+      end if
+    end subroutine next_line
+    subroutine split_line(line, group, key, value)
+      character(len=*), intent(in) :: line
+      character(len=:), allocatable, intent(out) :: group, key, value
+      integer :: a, b
+      a = index(line, achar(9))
+      b = index(line, achar(9), back=.true.)
+      if (a == 0 .or. b <= a) then
+        group = line
+        key = ''
+        value = ''
+        return
+      end if
+      group = line(1:a - 1)
+      key = line(a + 1:b - 1)
+      value = line(b + 1:)
+    end subroutine split_line
+    logical function free(group, key)
+      character(len=*), intent(in) :: group, key
+      select case (group)
+      case ('run')
+        free = any(key == [character(len=16) :: 'threads', 'title', 't_end', 'max_steps', 'memory_limit'])
+      case ('output')
+        free = any(key == [character(len=16) :: 'path', 'progress', 'xdmf', 'checkpoint_every', 'checkpoint_wall'])
+      case default
+        free = .false.
+      end select
+    end function free
+    !> A value as the namelist wrote it, blanks padding strings squeezed out, at most 80 characters.
+    function shown(value) result(text)
+      character(len=*), intent(in) :: value
+      character(len=:), allocatable :: text
+      integer :: i
+      text = ''
+      do i = 1, len(value)
+        if (value(i:i) == ' ' .and. i < len(value)) then
+          if (value(i + 1:i + 1) == ' ' .or. value(i + 1:i + 1) == '"' .or. value(i + 1:i + 1) == '''') cycle
+        end if
+        text = text//value(i:i)
+      end do
+      text = trim(adjustl(text))
+      if (len(text) > 80) text = text(1:77)//'...'
+    end function shown
+  end function deck_difference
 
   ! ------------------------------------------------------------------ helpers
 

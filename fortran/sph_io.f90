@@ -9,10 +9,12 @@ module sph_io
   use hdf5
   use sph_kinds, only: dp, ip
   use sph_particles, only: particle_set
+  use sph_strings, only: itoa
   implicit none
   private
   public :: io_file, io_create, io_write_frame, io_add_diagnostics, io_flush_diagnostics, io_close
   public :: io_set_attribute, io_set_real, diag_columns, ndiag, io_write_fault, io_bytes
+  public :: io_write_checkpoint, io_read_run, io_open_restart, io_resume
 
   integer, parameter :: ndiag = 25
   character(len=16), parameter :: diag_columns(ndiag) = [character(len=16) :: &
@@ -48,30 +50,14 @@ contains
     integer, intent(in) :: dim, n
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
-    integer :: err, c, k
+    integer :: err, c
     integer(hid_t) :: space, dset, plist
     integer(hsize_t) :: dims(1), maxdims(1), chunk(1)
     integer, allocatable :: conn(:)
 
     status = 0
     message = ''
-    io%path = path
-    io%dim = dim
-    io%n = n
-    io%xdmf = xdmf
-    io%nframes = 0
-    io%nbuf = 0
-    io%nrows = 0
-    k = index(path, '.', back=.true.)
-    if (k > index(path, '/', back=.true.)) then
-      io%xdmf_path = path(1:k - 1)//'.xmf'
-    else
-      io%xdmf_path = trim(path)//'.xmf'
-    end if
-    if (allocated(io%frame_t)) deallocate (io%frame_t)
-    allocate (io%frame_t(0))
-    if (allocated(io%rbuf)) deallocate (io%rbuf, io%ibuf, io%rbuf3)
-    allocate (io%rbuf(n), io%ibuf(n), io%rbuf3(3, n))
+    call io_init_file(io, path, xdmf, dim, n)
 
     call h5open_f(err)
     call h5eset_auto_f(0, err)
@@ -337,7 +323,539 @@ contains
     io%fid = -1
   end subroutine io_close
 
+  ! ------------------------------------------------------------- checkpoints
+
+  !> Write a checkpoint: the whole state a step starts from, so that a restart
+  !> continues bitwise as if never stopped. Two slots, /checkpoint/0 and
+  !> /checkpoint/1, take turns: the one not holding the newest checkpoint is
+  !> marked incomplete, overwritten in place (the file does not grow), then
+  !> marked complete with the next sequence number and flushed, so a kill while
+  !> writing leaves the previous checkpoint intact. The particle arrays are
+  !> stored in the solver's current (cell-sorted) order, with the input id of
+  !> each, because the next step's sort starts from that order; the run's
+  !> scalars (names, values) become attributes, stored as doubles (counters are
+  !> exact below 2**53). With them the slot records how many frames and
+  !> diagnostics rows the run had written: a restart drops what came after.
+  subroutine io_write_checkpoint(io, ps, names, values, status, message)
+    type(io_file), intent(inout) :: io
+    type(particle_set), intent(in) :: ps
+    character(len=*), intent(in) :: names(:)
+    real(dp), intent(in) :: values(:)
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    integer(hid_t) :: cg, g
+    integer :: err, slot, newest, k
+    real(dp) :: sequence
+    logical :: exists
+    status = 0
+    message = ''
+    if (io%fid < 0) return
+    call io_flush_diagnostics(io)
+    call h5lexists_f(io%fid, 'checkpoint', exists, err)
+    if (exists) then
+      call h5gopen_f(io%fid, 'checkpoint', cg, err)
+    else
+      call h5gcreate_f(io%fid, 'checkpoint', cg, err)
+    end if
+    if (err /= 0) then
+      status = 4
+      message = trim(io%path)//': /checkpoint: cannot write the checkpoint group; expected a writable file'
+      return
+    end if
+    call newest_slot(cg, newest, sequence)
+    slot = 0
+    if (newest == 0) slot = 1
+    call h5lexists_f(cg, achar(iachar('0') + slot), exists, err)
+    if (exists) then
+      call h5gopen_f(cg, achar(iachar('0') + slot), g, err)
+    else
+      call h5gcreate_f(cg, achar(iachar('0') + slot), g, err)
+    end if
+    call put_real_attribute(g, 'complete', 0.0_dp)
+    call h5fflush_f(io%fid, H5F_SCOPE_GLOBAL_F, err)
+
+    call put_reals(g, 'x', size(ps%x), ps%x)
+    call put_reals(g, 'v', size(ps%v), ps%v)
+    call put_reals(g, 'rho', ps%n, ps%rho)
+    call put_reals(g, 'e', ps%n, ps%e)
+    call put_reals(g, 'h', ps%n, ps%h)
+    call put_reals(g, 'm', ps%n, ps%mass)
+    call put_reals(g, 'dv', size(ps%dv), ps%dv)
+    call put_reals(g, 'drho', ps%n, ps%drho)
+    call put_reals(g, 'de', ps%n, ps%de)
+    call put_reals(g, 'dh', ps%n, ps%dh)
+    call put_reals(g, 't_light', ps%n, ps%t_light)
+    if (ps%has_stress) then
+      call put_reals(g, 'sigma', size(ps%sigma), ps%sigma)
+      call put_reals(g, 'dsigma', size(ps%dsigma), ps%dsigma)
+    end if
+    call put_ints(g, 'mat', ps%n, ps%mat)
+    call put_ints(g, 'id', ps%n, ps%id)
+    call put_ints(g, 'lit', ps%n, ps%lit)
+    call put_ints(g, 'wall', ps%n, ps%wall)
+    call put_ints(g, 'crossed', ps%n, ps%crossed)
+    do k = 1, size(names)
+      call put_real_attribute(g, trim(names(k)), values(k))
+    end do
+    call put_real_attribute(g, 'n', real(ps%n, dp))
+    call put_real_attribute(g, 'dim', real(ps%dim, dp))
+    call put_real_attribute(g, 'has_stress', merge(1.0_dp, 0.0_dp, ps%has_stress))
+    call put_real_attribute(g, 'frames', real(io%nframes, dp))
+    call put_real_attribute(g, 'diagnostics_rows', real(io%nrows, dp))
+    call put_real_attribute(g, 'sequence', sequence + 1.0_dp)
+    call h5fflush_f(io%fid, H5F_SCOPE_GLOBAL_F, err)
+    call put_real_attribute(g, 'complete', 1.0_dp)
+    call h5gclose_f(g, err)
+    call h5gclose_f(cg, err)
+    call h5fflush_f(io%fid, H5F_SCOPE_GLOBAL_F, err)
+    if (err /= 0) then
+      status = 4
+      message = trim(io%path)//': /checkpoint: the checkpoint could not be flushed to disk; expected a writable file'
+    end if
+  end subroutine io_write_checkpoint
+
+  !> The deck text stored in a run's output, and whether it holds a complete
+  !> checkpoint (its step and time). status 5: not the output of a pysph_f run
+  !> or no checkpoint, with the message saying which.
+  subroutine io_read_run(path, deck_text, step, t, status, message)
+    character(len=*), intent(in) :: path
+    character(len=:), allocatable, intent(out) :: deck_text
+    real(dp), intent(out) :: step, t
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    integer(hid_t) :: fid, cg, g
+    integer :: err, slot
+    real(dp) :: sequence
+    logical :: exists, ok
+    status = 0
+    message = ''
+    deck_text = ''
+    step = 0.0_dp
+    t = 0.0_dp
+    inquire (file=path, exist=exists)
+    if (.not. exists) then
+      status = 5
+      message = trim(path)//': no such file; expected the HDF5 output of a pysph_f run to restart'
+      return
+    end if
+    call h5open_f(err)
+    call h5eset_auto_f(0, err)
+    call h5fopen_f(trim(path), H5F_ACC_RDONLY_F, fid, err)
+    if (err /= 0) then
+      status = 5
+      message = trim(path)//': cannot open it as an HDF5 file; expected the output of a pysph_f run '// &
+                '(not one still being written)'
+      return
+    end if
+    call get_string_attribute(fid, 'deck', deck_text, ok)
+    if (.not. ok) then
+      status = 5
+      message = trim(path)//': /: no deck attribute; expected the HDF5 output of a pysph_f run'
+      call h5fclose_f(fid, err)
+      return
+    end if
+    slot = -1
+    call h5lexists_f(fid, 'checkpoint', exists, err)
+    if (exists) then
+      call h5gopen_f(fid, 'checkpoint', cg, err)
+      call newest_slot(cg, slot, sequence)
+      if (slot >= 0) then
+        call h5gopen_f(cg, achar(iachar('0') + slot), g, err)
+        call get_real_attribute(g, 'step', step, ok)
+        call get_real_attribute(g, 't', t, ok)
+        call h5gclose_f(g, err)
+      end if
+      call h5gclose_f(cg, err)
+    end if
+    call h5fclose_f(fid, err)
+    if (slot < 0) then
+      status = 5
+      message = trim(path)//': /checkpoint: the file holds no complete checkpoint; expected the output of a '// &
+                'run with &output checkpoint_every >= 1 (the default) or checkpoint_wall > 0 that passed a '// &
+                'checkpoint, or of one stopped by SIGINT or SIGTERM'
+    end if
+  end subroutine io_read_run
+
+  !> Open a run's output for its restart and read its newest checkpoint into
+  !> ps (allocated by the scene fill of the same deck: dim, n, has_stress must
+  !> match) and values (by names). Nothing in the file changes until io_resume.
+  subroutine io_open_restart(io, path, xdmf, ps, names, values, status, message)
+    type(io_file), intent(inout) :: io
+    character(len=*), intent(in) :: path
+    logical, intent(in) :: xdmf
+    type(particle_set), intent(inout) :: ps
+    character(len=*), intent(in) :: names(:)
+    real(dp), intent(out) :: values(:)
+    integer, intent(out) :: status
+    character(len=*), intent(out) :: message
+    integer(hid_t) :: cg, g
+    integer :: err, slot, k
+    real(dp) :: sequence, n_ck, dim_ck, stress_ck, frames, rows
+    logical :: ok, exists
+    status = 5
+    values = 0.0_dp
+    call io_init_file(io, path, xdmf, ps%dim, ps%n)
+    call h5open_f(err)
+    call h5eset_auto_f(0, err)
+    call h5fopen_f(trim(path), H5F_ACC_RDWR_F, io%fid, err)
+    if (err /= 0) then
+      message = trim(path)//': cannot open it for writing; expected a writable HDF5 output of a pysph_f run '// &
+                '(not one still being written)'
+      io%fid = -1
+      return
+    end if
+    call h5gopen_f(io%fid, 'frames', io%frames, err)
+    if (err == 0) call h5gopen_f(io%fid, 'diagnostics', io%diag, err)
+    slot = -1
+    call h5lexists_f(io%fid, 'checkpoint', exists, err)
+    if (exists) then
+      call h5gopen_f(io%fid, 'checkpoint', cg, err)
+      call newest_slot(cg, slot, sequence)
+    end if
+    if (slot < 0) then
+      message = trim(path)//': /checkpoint: the file holds no complete checkpoint; expected the output of a '// &
+                'run that passed a checkpoint'
+      return
+    end if
+    call h5gopen_f(cg, achar(iachar('0') + slot), g, err)
+    call get_real_attribute(g, 'n', n_ck, ok)
+    call get_real_attribute(g, 'dim', dim_ck, ok)
+    call get_real_attribute(g, 'has_stress', stress_ck, ok)
+    if (nint(n_ck) /= ps%n .or. nint(dim_ck) /= ps%dim .or. (stress_ck /= 0.0_dp .neqv. ps%has_stress)) then
+      message = trim(path)//': /checkpoint/'//achar(iachar('0') + slot)//': holds '//itoa(nint(n_ck))// &
+                ' particles in '//itoa(nint(dim_ck))//'D, the deck makes '//itoa(ps%n)//' in '// &
+                itoa(ps%dim)//'D; expected the deck of this run'
+      return
+    end if
+    ok = .true.
+    call get_reals(g, 'x', size(ps%x), ps%x, ok)
+    call get_reals(g, 'v', size(ps%v), ps%v, ok)
+    call get_reals(g, 'rho', ps%n, ps%rho, ok)
+    call get_reals(g, 'e', ps%n, ps%e, ok)
+    call get_reals(g, 'h', ps%n, ps%h, ok)
+    call get_reals(g, 'm', ps%n, ps%mass, ok)
+    call get_reals(g, 'dv', size(ps%dv), ps%dv, ok)
+    call get_reals(g, 'drho', ps%n, ps%drho, ok)
+    call get_reals(g, 'de', ps%n, ps%de, ok)
+    call get_reals(g, 'dh', ps%n, ps%dh, ok)
+    call get_reals(g, 't_light', ps%n, ps%t_light, ok)
+    if (ps%has_stress) then
+      call get_reals(g, 'sigma', size(ps%sigma), ps%sigma, ok)
+      call get_reals(g, 'dsigma', size(ps%dsigma), ps%dsigma, ok)
+    end if
+    call get_ints(g, 'mat', ps%n, ps%mat, ok)
+    call get_ints(g, 'id', ps%n, ps%id, ok)
+    call get_ints(g, 'lit', ps%n, ps%lit, ok)
+    call get_ints(g, 'wall', ps%n, ps%wall, ok)
+    call get_ints(g, 'crossed', ps%n, ps%crossed, ok)
+    do k = 1, size(names)
+      if (ok) call get_real_attribute(g, trim(names(k)), values(k), ok)
+    end do
+    if (ok) call get_real_attribute(g, 'frames', frames, ok)
+    if (ok) call get_real_attribute(g, 'diagnostics_rows', rows, ok)
+    call h5gclose_f(g, err)
+    call h5gclose_f(cg, err)
+    if (.not. ok) then
+      message = trim(path)//': /checkpoint/'//achar(iachar('0') + slot)//': a dataset or attribute is missing '// &
+                'or of the wrong size; expected a checkpoint written by this version of pysph_f'
+      return
+    end if
+    io%nframes = nint(frames)
+    io%nrows = int(rows, hsize_t)
+    io%has_stress = ps%has_stress
+    status = 0
+    message = ''
+  end subroutine io_open_restart
+
+  !> Continue a reopened run's output from its checkpoint: the frames and
+  !> diagnostics rows written after it (by the run that was stopped) are
+  !> removed, so the restarted run writes them again; a /fault group goes too.
+  subroutine io_resume(io)
+    type(io_file), intent(inout) :: io
+    character(len=16) :: name
+    integer(hid_t) :: g, dset
+    integer :: err, k, c
+    integer(hsize_t) :: newsize(1)
+    logical :: exists, ok
+    real(dp) :: t
+    k = io%nframes
+    do
+      write (name, '(i6.6)') k
+      call h5lexists_f(io%frames, trim(name), exists, err)
+      if (.not. exists) exit
+      call h5ldelete_f(io%frames, trim(name), err)
+      k = k + 1
+    end do
+    newsize = io%nrows
+    do c = 1, ndiag
+      call h5dopen_f(io%diag, trim(diag_columns(c)), dset, err)
+      if (err /= 0) cycle
+      call h5dset_extent_f(dset, newsize, err)
+      call h5dclose_f(dset, err)
+    end do
+    call h5lexists_f(io%fid, 'fault', exists, err)
+    if (exists) call h5ldelete_f(io%fid, 'fault', err)
+    call h5aexists_f(io%fid, 'fault', exists, err)
+    if (exists) call h5adelete_f(io%fid, 'fault', err)
+    deallocate (io%frame_t)
+    allocate (io%frame_t(io%nframes))
+    io%frame_t = 0.0_dp
+    do k = 1, io%nframes
+      write (name, '(i6.6)') k - 1
+      call h5gopen_f(io%frames, trim(name), g, err)
+      if (err /= 0) cycle
+      call get_real_attribute(g, 't', t, ok)
+      if (ok) io%frame_t(k) = t
+      call h5gclose_f(g, err)
+    end do
+    call h5fflush_f(io%fid, H5F_SCOPE_GLOBAL_F, err)
+    if (io%xdmf) call write_xdmf(io)
+  end subroutine io_resume
+
+  !> The complete slot with the highest sequence number (-1: none) under /checkpoint.
+  subroutine newest_slot(cg, slot, sequence)
+    integer(hid_t), intent(in) :: cg
+    integer, intent(out) :: slot
+    real(dp), intent(out) :: sequence
+    integer(hid_t) :: g
+    integer :: s, err
+    logical :: exists, ok
+    real(dp) :: complete, seq
+    slot = -1
+    sequence = 0.0_dp
+    do s = 0, 1
+      call h5lexists_f(cg, achar(iachar('0') + s), exists, err)
+      if (.not. exists) cycle
+      call h5gopen_f(cg, achar(iachar('0') + s), g, err)
+      if (err /= 0) cycle
+      call get_real_attribute(g, 'complete', complete, ok)
+      if (ok .and. complete == 1.0_dp) then
+        call get_real_attribute(g, 'sequence', seq, ok)
+        if (ok .and. seq > sequence) then
+          slot = s
+          sequence = seq
+        end if
+      end if
+      call h5gclose_f(g, err)
+    end do
+  end subroutine newest_slot
+
+  !> The buffers and names of an output file, as io_create sets them up.
+  subroutine io_init_file(io, path, xdmf, dim, n)
+    type(io_file), intent(inout) :: io
+    character(len=*), intent(in) :: path
+    logical, intent(in) :: xdmf
+    integer, intent(in) :: dim, n
+    integer :: k
+    io%path = path
+    io%dim = dim
+    io%n = n
+    io%xdmf = xdmf
+    io%nframes = 0
+    io%nbuf = 0
+    io%nrows = 0
+    k = index(path, '.', back=.true.)
+    if (k > index(path, '/', back=.true.)) then
+      io%xdmf_path = path(1:k - 1)//'.xmf'
+    else
+      io%xdmf_path = trim(path)//'.xmf'
+    end if
+    if (allocated(io%frame_t)) deallocate (io%frame_t)
+    allocate (io%frame_t(0))
+    if (allocated(io%rbuf)) deallocate (io%rbuf, io%ibuf, io%rbuf3)
+    allocate (io%rbuf(n), io%ibuf(n), io%rbuf3(3, n))
+  end subroutine io_init_file
+
   ! ------------------------------------------------------------- low level
+
+  !> A real attribute, created or overwritten in place.
+  subroutine put_real_attribute(loc, name, value)
+    integer(hid_t), intent(in) :: loc
+    character(len=*), intent(in) :: name
+    real(dp), intent(in) :: value
+    integer(hid_t) :: attr
+    integer(hsize_t) :: dims(1)
+    integer :: err
+    logical :: exists
+    call h5aexists_f(loc, name, exists, err)
+    if (.not. exists) then
+      call set_real_attribute(loc, name, value)
+      return
+    end if
+    dims = 1
+    call h5aopen_f(loc, name, attr, err)
+    call h5awrite_f(attr, H5T_NATIVE_DOUBLE, value, dims, err)
+    call h5aclose_f(attr, err)
+  end subroutine put_real_attribute
+
+  subroutine get_real_attribute(loc, name, value, ok)
+    integer(hid_t), intent(in) :: loc
+    character(len=*), intent(in) :: name
+    real(dp), intent(out) :: value
+    logical, intent(out) :: ok
+    integer(hid_t) :: attr
+    integer(hsize_t) :: dims(1)
+    integer :: err
+    value = 0.0_dp
+    call h5aexists_f(loc, name, ok, err)
+    if (.not. ok .or. err /= 0) then
+      ok = .false.
+      return
+    end if
+    dims = 1
+    call h5aopen_f(loc, name, attr, err)
+    call h5aread_f(attr, H5T_NATIVE_DOUBLE, value, dims, err)
+    call h5aclose_f(attr, err)
+    ok = err == 0
+  end subroutine get_real_attribute
+
+  !> A fixed-length string attribute (as io_set_attribute writes them), whatever its length.
+  subroutine get_string_attribute(loc, name, value, ok)
+    integer(hid_t), intent(in) :: loc
+    character(len=*), intent(in) :: name
+    character(len=:), allocatable, intent(out) :: value
+    logical, intent(out) :: ok
+    integer(hid_t) :: attr, atype
+    integer(size_t) :: nchar
+    integer(hsize_t) :: dims(1)
+    integer :: err, tclass
+    value = ''
+    call h5aexists_f(loc, name, ok, err)
+    if (.not. ok .or. err /= 0) then
+      ok = .false.
+      return
+    end if
+    call h5aopen_f(loc, name, attr, err)
+    call h5aget_type_f(attr, atype, err)
+    call h5tget_class_f(atype, tclass, err)
+    ok = tclass == H5T_STRING_F
+    if (ok) then
+      call h5tget_size_f(atype, nchar, err)
+      deallocate (value)
+      allocate (character(len=nchar) :: value)
+      dims = 1
+      call h5aread_f(attr, atype, value, dims, err)
+      ok = err == 0
+    end if
+    call h5tclose_f(atype, err)
+    call h5aclose_f(attr, err)
+  end subroutine get_string_attribute
+
+  !> A 1D double dataset of m values, created or overwritten in place.
+  subroutine put_reals(loc, name, m, q)
+    integer(hid_t), intent(in) :: loc
+    character(len=*), intent(in) :: name
+    integer, intent(in) :: m
+    real(dp), intent(in) :: q(m)
+    integer(hid_t) :: dset
+    integer(hsize_t) :: dims(1)
+    integer :: err
+    logical :: exists
+    dims = m
+    call h5lexists_f(loc, name, exists, err)
+    if (exists) then
+      if (dataset_size(loc, name) /= m) then
+        call h5ldelete_f(loc, name, err)
+        exists = .false.
+      end if
+    end if
+    if (.not. exists) then
+      call write_real_1d(loc, name, q)
+      return
+    end if
+    call h5dopen_f(loc, name, dset, err)
+    call h5dwrite_f(dset, H5T_NATIVE_DOUBLE, q, dims, err)
+    call h5dclose_f(dset, err)
+  end subroutine put_reals
+
+  subroutine put_ints(loc, name, m, q)
+    integer(hid_t), intent(in) :: loc
+    character(len=*), intent(in) :: name
+    integer, intent(in) :: m
+    integer(ip), intent(in) :: q(m)
+    integer(hid_t) :: dset
+    integer(hsize_t) :: dims(1)
+    integer :: err
+    logical :: exists
+    dims = m
+    call h5lexists_f(loc, name, exists, err)
+    if (exists) then
+      if (dataset_size(loc, name) /= m) then
+        call h5ldelete_f(loc, name, err)
+        exists = .false.
+      end if
+    end if
+    if (.not. exists) then
+      call write_int_1d(loc, name, q)
+      return
+    end if
+    call h5dopen_f(loc, name, dset, err)
+    call h5dwrite_f(dset, H5T_NATIVE_INTEGER, q, dims, err)
+    call h5dclose_f(dset, err)
+  end subroutine put_ints
+
+  !> Read m doubles of a 1D dataset; ok stays false once anything is missing or of another size.
+  subroutine get_reals(loc, name, m, q, ok)
+    integer(hid_t), intent(in) :: loc
+    character(len=*), intent(in) :: name
+    integer, intent(in) :: m
+    real(dp), intent(inout) :: q(m)
+    logical, intent(inout) :: ok
+    integer(hid_t) :: dset
+    integer(hsize_t) :: dims(1)
+    integer :: err
+    if (.not. ok) return
+    if (dataset_size(loc, name) /= m) then
+      ok = .false.
+      return
+    end if
+    dims = m
+    call h5dopen_f(loc, name, dset, err)
+    call h5dread_f(dset, H5T_NATIVE_DOUBLE, q, dims, err)
+    call h5dclose_f(dset, err)
+    ok = err == 0
+  end subroutine get_reals
+
+  subroutine get_ints(loc, name, m, q, ok)
+    integer(hid_t), intent(in) :: loc
+    character(len=*), intent(in) :: name
+    integer, intent(in) :: m
+    integer(ip), intent(inout) :: q(m)
+    logical, intent(inout) :: ok
+    integer(hid_t) :: dset
+    integer(hsize_t) :: dims(1)
+    integer :: err
+    if (.not. ok) return
+    if (dataset_size(loc, name) /= m) then
+      ok = .false.
+      return
+    end if
+    dims = m
+    call h5dopen_f(loc, name, dset, err)
+    call h5dread_f(dset, H5T_NATIVE_INTEGER, q, dims, err)
+    call h5dclose_f(dset, err)
+    ok = err == 0
+  end subroutine get_ints
+
+  !> Elements of a dataset (-1: none by that name).
+  integer function dataset_size(loc, name) result(m)
+    integer(hid_t), intent(in) :: loc
+    character(len=*), intent(in) :: name
+    integer(hid_t) :: dset, space
+    integer(hssize_t) :: npoints
+    integer :: err
+    logical :: exists
+    m = -1
+    call h5lexists_f(loc, name, exists, err)
+    if (.not. exists) return
+    call h5dopen_f(loc, name, dset, err)
+    if (err /= 0) return
+    call h5dget_space_f(dset, space, err)
+    call h5sget_simple_extent_npoints_f(space, npoints, err)
+    m = int(npoints)
+    call h5sclose_f(space, err)
+    call h5dclose_f(dset, err)
+  end function dataset_size
 
   subroutine set_real_attribute(loc, name, value)
     integer(hid_t), intent(in) :: loc

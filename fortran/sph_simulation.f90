@@ -4,7 +4,7 @@ module sph_simulation
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   use omp_lib, only: omp_get_num_procs, omp_get_wtime
   use sph_kinds, only: dp, ip, i8
-  use sph_deck, only: deck_t, max_message, wall_free_slip
+  use sph_deck, only: deck_t, max_message, wall_free_slip, read_deck, deck_difference
   use sph_particles, only: particle_set, particles_permute
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
   use sph_materials, only: materials_eos, is_soil
@@ -20,11 +20,22 @@ module sph_simulation
   use sph_diagnostics, only: energy_sums, phase_timers, timer_start, timer_stop, phase_names, nphase, &
                              ph_neighbours, ph_eos, ph_continuity, ph_stress, ph_momentum, ph_integrate, ph_output
   use sph_io, only: io_file, io_create, io_write_frame, io_add_diagnostics, io_close, io_set_real, ndiag, &
-                    io_write_fault
+                    io_write_fault, io_set_attribute, io_write_checkpoint, io_read_run, io_open_restart, io_resume
+  use sph_signals, only: signal_pending
   use sph_strings, only: itoa, rtoa
   implicit none
   private
   public :: simulation, simulation_init, simulation_advance, simulation_finish, single_step
+  public :: simulation_checkpoint, simulation_restart_deck
+
+  !> The run's scalars a checkpoint holds besides the particle arrays (pack_state
+  !> and unpack_state keep the order). Everything else a step reads is either in
+  !> the particle arrays or recomputed before use within the step.
+  integer, parameter :: nstate = 22
+  character(len=24), parameter :: state_names(nstate) = [character(len=24) :: &
+    'step', 't', 'dt', 'dt_prev', 'dt_cfl', 'next_frame', 'chemical', 'wall_work', 'damping_work', 'total0', &
+    'energy_error', 'max_abs_energy_error', 'dt_first', 'stress_rate_max', 'wall_depth', 'n_crossed', 'n_lit', &
+    'n_dt_over_cfl', 'n_h_capped', 'particle_steps', 'wall_seconds', 'restarts']
 
   type :: simulation
     type(deck_t) :: deck
@@ -72,18 +83,26 @@ module sph_simulation
     integer :: n_dt_over_cfl = 0           !< steps whose fixed dt exceeded the CFL limit
     integer(i8) :: particle_steps = 0
     real(dp) :: wall_start = 0.0_dp
+    ! checkpoints
+    logical :: frame_written = .false.     !< this step wrote a frame
+    integer :: checkpoint_step = -1        !< step of the newest checkpoint this session wrote
+    real(dp) :: checkpoint_time = 0.0_dp   !< and its wall-clock time (omp_get_wtime)
+    integer :: restarts = 0                !< times this run has been restarted
   end type simulation
 
 contains
 
   !> Build the scene of a validated deck, open the output. threads <= 0 takes
-  !> the deck's value (0 there: every core).
-  subroutine simulation_init(sim, deck, threads, status, message)
+  !> the deck's value (0 there: every core). restart: the output of this run
+  !> (deck from simulation_restart_deck), continued from its newest checkpoint
+  !> instead of created (status 5 when the checkpoint does not fit the scene).
+  subroutine simulation_init(sim, deck, threads, status, message, restart)
     type(simulation), intent(inout) :: sim
     type(deck_t), intent(in) :: deck
     integer, intent(in) :: threads
     integer, intent(out) :: status
     character(len=max_message), intent(out) :: message
+    character(len=*), intent(in), optional :: restart
     integer :: a
 
     status = 0
@@ -133,14 +152,175 @@ contains
     sim%next_frame = sim%t
     sim%done = .false.
     sim%wall_start = omp_get_wtime()
-    if (sim%write_output) then
+    sim%checkpoint_time = sim%wall_start
+    sim%checkpoint_step = -1
+    if (present(restart)) then
+      sim%write_output = .true.
+      call resume(sim, restart, status, message)
+    else if (sim%write_output) then
       call io_create(sim%out, trim(deck%output_path), deck%xdmf, deck%dim, sim%ps%n, deck%text, &
                      trim(deck%title), status, message)
     end if
   end subroutine simulation_init
 
+  !> The deck a restart of the run in run_path continues with: the one stored
+  !> in the run's output, or (deck_path /= '') the given one, which must agree
+  !> with it in everything but the keys deck_difference lets change; its output
+  !> is run_path. status 2: a deck refused or differing, 5: the file cannot be
+  !> restarted (missing, not a pysph_f run, no complete checkpoint).
+  subroutine simulation_restart_deck(run_path, deck_path, deck, status, message)
+    character(len=*), intent(in) :: run_path, deck_path
+    type(deck_t), intent(out) :: deck
+    integer, intent(out) :: status
+    character(len=max_message), intent(out) :: message
+    type(deck_t) :: stored
+    character(len=:), allocatable :: text, what
+    real(dp) :: step, t
+    call io_read_run(run_path, text, step, t, status, message)
+    if (status /= 0) return
+    call read_deck(run_path//' (the run''s deck)', stored, status, message, text=text)
+    if (status /= 0) then
+      status = 5
+      message = trim(message)//'; expected the deck stored in the run to read as it did when the run began'
+      return
+    end if
+    if (len_trim(deck_path) == 0) then
+      deck = stored
+    else
+      call read_deck(deck_path, deck, status, message)
+      if (status /= 0) then
+        status = 2
+        return
+      end if
+      what = deck_difference(stored, deck)
+      if (len(what) > 0) then
+        status = 2
+        message = trim(deck_path)//': '//what//'; the run is '//trim(run_path)
+        return
+      end if
+    end if
+    deck%output_path = run_path
+  end subroutine simulation_restart_deck
+
+  !> Put the newest checkpoint of the run in path in place of the scene just
+  !> built, and reopen the output after it (see io_resume).
+  subroutine resume(sim, path, status, message)
+    type(simulation), intent(inout) :: sim
+    character(len=*), intent(in) :: path
+    integer, intent(out) :: status
+    character(len=max_message), intent(out) :: message
+    real(dp) :: values(nstate)
+    real(dp), allocatable :: mass0(:)
+    integer(ip), allocatable :: mat0(:)
+    logical, allocatable :: seen(:)
+    integer :: i, k
+    associate (ps => sim%ps)
+      ! the scene in input order: a checkpoint of this run holds the same particles in another order
+      allocate (mass0, source=ps%mass)
+      allocate (mat0, source=ps%mat)
+      call io_open_restart(sim%out, path, sim%deck%xdmf, ps, state_names, values, status, message)
+      if (status /= 0) then
+        call io_close(sim%out)
+        return
+      end if
+      allocate (seen(ps%n))
+      seen = .false.
+      do i = 1, ps%n
+        k = ps%id(i)
+        if (k >= 1 .and. k <= ps%n) then
+          if (.not. seen(k) .and. ps%mass(i) == mass0(k) .and. ps%mat(i) == mat0(k)) then
+            seen(k) = .true.
+            cycle
+          end if
+        end if
+        status = 5
+        message = trim(path)//': /checkpoint: particle '//itoa(k)//' at position '//itoa(i)//' is not one the '// &
+                  'deck makes (its id, mass or material differ); expected the checkpoint of this deck''s run'
+        call io_close(sim%out)
+        return
+      end do
+    end associate
+    call unpack_state(sim, values)
+    sim%checkpoint_step = sim%step
+    sim%restarts = sim%restarts + 1
+    call io_resume(sim%out)
+    ! the deck it continues with (the stored one, or one that may change only what deck_difference allows)
+    call io_set_attribute(sim%out, 'deck', sim%deck%text)
+    call io_set_attribute(sim%out, 'title', trim(sim%deck%title))
+    call io_set_real(sim%out, 'restarts', real(sim%restarts, dp))
+  end subroutine resume
+
+  !> Write a checkpoint of the run as it stands between two steps (a no-op
+  !> without output, or when this step's checkpoint is already written).
+  subroutine simulation_checkpoint(sim, status, message)
+    type(simulation), intent(inout) :: sim
+    integer, intent(out) :: status
+    character(len=max_message), intent(out) :: message
+    real(dp) :: values(nstate)
+    status = 0
+    message = ''
+    if (.not. sim%write_output .or. sim%out%fid < 0) return
+    if (sim%checkpoint_step == sim%step) return
+    call pack_state(sim, values)
+    call io_write_checkpoint(sim%out, sim%ps, state_names, values, status, message)
+    if (status /= 0) return
+    sim%checkpoint_step = sim%step
+    sim%checkpoint_time = omp_get_wtime()
+  end subroutine simulation_checkpoint
+
+  !> A checkpoint is due after a step that wrote every checkpoint_every-th
+  !> frame, or checkpoint_wall seconds after the last one.
+  logical function checkpoint_due(sim) result(due)
+    type(simulation), intent(in) :: sim
+    due = .false.
+    if (.not. sim%write_output .or. sim%done) return
+    associate (every => sim%deck%checkpoint_every, wall => sim%deck%checkpoint_wall)
+      if (sim%frame_written .and. every > 0) due = mod(sim%out%nframes, every) == 0
+      if (wall > 0.0_dp) due = due .or. omp_get_wtime() - sim%checkpoint_time >= wall
+    end associate
+  end function checkpoint_due
+
+  subroutine pack_state(sim, values)
+    type(simulation), intent(in) :: sim
+    real(dp), intent(out) :: values(nstate)
+    values = [real(sim%step, dp), sim%t, sim%dt, sim%dt_prev, sim%dt_cfl, sim%next_frame, sim%chemical, &
+              sim%wall_work, sim%damping_work, sim%total0, sim%energy_error, sim%max_abs_energy_error, &
+              sim%dt_first, sim%stress_rate_max, sim%wall_depth, real(sim%n_crossed, dp), real(sim%n_lit, dp), &
+              real(sim%n_dt_over_cfl, dp), real(sim%n_h_capped, dp), real(sim%particle_steps, dp), &
+              omp_get_wtime() - sim%wall_start, real(sim%restarts, dp)]
+  end subroutine pack_state
+
+  subroutine unpack_state(sim, values)
+    type(simulation), intent(inout) :: sim
+    real(dp), intent(in) :: values(nstate)
+    sim%step = nint(values(1))
+    sim%t = values(2)
+    sim%dt = values(3)
+    sim%dt_prev = values(4)
+    sim%dt_cfl = values(5)
+    sim%next_frame = values(6)
+    sim%chemical = values(7)
+    sim%wall_work = values(8)
+    sim%damping_work = values(9)
+    sim%total0 = values(10)
+    sim%energy_error = values(11)
+    sim%max_abs_energy_error = values(12)
+    sim%dt_first = values(13)
+    sim%stress_rate_max = values(14)
+    sim%wall_depth = values(15)
+    sim%n_crossed = nint(values(16))
+    sim%n_lit = nint(values(17))
+    sim%n_dt_over_cfl = nint(values(18))
+    sim%n_h_capped = int(values(19), i8)
+    sim%particle_steps = int(values(20), i8)
+    sim%wall_start = omp_get_wtime() - values(21)
+    sim%restarts = nint(values(22))
+    sim%done = .false.
+  end subroutine unpack_state
+
   !> Advance by up to max_steps steps (0: no limit) or max_seconds of wall time
-  !> (0: no limit), stopping at the end of the run.
+  !> (0: no limit), stopping at the end of the run or when a signal is pending.
+  !> Checkpoints are written here when due (checkpoint_due).
   subroutine simulation_advance(sim, max_steps, max_seconds, status, message)
     type(simulation), intent(inout) :: sim
     integer, intent(in) :: max_steps
@@ -157,6 +337,12 @@ contains
       call single_step(sim, status, message)
       if (status /= 0) return
       k = k + 1
+      if (checkpoint_due(sim)) then
+        call simulation_checkpoint(sim, status, message)
+        if (status /= 0) return
+      end if
+      ! SIGINT or SIGTERM (sph_signals): stop between two steps; the caller checkpoints
+      if (signal_pending() /= 0) exit
       if (max_steps > 0 .and. k >= max_steps) exit
       if (max_seconds > 0.0_dp .and. omp_get_wtime() - t0 >= max_seconds) exit
     end do
@@ -173,6 +359,7 @@ contains
 
     status = 0
     message = ''
+    sim%frame_written = .false.
     associate (ps => sim%ps, d => sim%deck, nt => sim%nthreads)
       call timer_start(sim%timers)
 
@@ -567,6 +754,7 @@ contains
       end if
       if (frame_due) then
         if (sim%write_output) call io_write_frame(sim%out, sim%step, sim%t, ps)
+        sim%frame_written = .true.
         do while (sim%next_frame <= sim%t + 1.0e-9_dp * max(sim%dt_prev, tiny(1.0_dp)))
           sim%next_frame = sim%next_frame + sim%deck%output_interval
         end do

@@ -257,6 +257,8 @@ OUT_OF_RANGE = {
     ("output", "interval"): ["-1", "-1e-9"],
     ("output", "diag_every"): ["0", "-3"],
     ("output", "progress"): ["-1"],
+    ("output", "checkpoint_every"): ["-1", "-2147483647"],
+    ("output", "checkpoint_wall"): ["-1", "-1e-9"],
     ("numerics", "alpha"): ["-1", "101", "1e300"],
     ("numerics", "beta"): ["-0.1", "1000"],
     ("numerics", "eps_phi"): ["0", "-1", "2"],

@@ -163,6 +163,71 @@ contains
     message = msg
   end subroutine sim_open
 
+  !> Open a run for its restart: the run whose output is run_path, continued
+  !> from its newest checkpoint into the same file. deck_path '': the deck
+  !> stored in the run; else that deck, which must agree with the run's but for
+  !> the keys a restart may change. status: 0 open, 2 deck refused or differing,
+  !> 5 the file cannot be restarted (no checkpoint, not a pysph_f run), as sphf exits.
+  subroutine sim_restart(run_path, deck_path, threads, status, message, n, dim, step)
+    use sph_deck, only: deck_t, max_message
+    use sph_session, only: active, active_open
+    use sph_simulation, only: simulation_init, simulation_finish, simulation_restart_deck
+    character(len=*), intent(in) :: run_path, deck_path
+    integer(c_int), intent(in) :: threads
+    integer(c_int), intent(out) :: status, n, dim, step
+    character(len=2048), intent(out) :: message
+    type(deck_t) :: deck
+    character(len=max_message) :: msg
+    integer :: st
+    !f2py threadsafe
+    n = 0
+    dim = 0
+    step = 0
+    if (active_open) then
+      call simulation_finish(active)
+      active_open = .false.
+    end if
+    if (allocated(active)) deallocate (active)
+    call simulation_restart_deck(trim(run_path), trim(deck_path), deck, st, msg)
+    if (st == 0) then
+      allocate (active)
+      call simulation_init(active, deck, int(threads), st, msg, restart=trim(run_path))
+      if (st == 0) then
+        active_open = .true.
+        n = active%ps%n
+        dim = active%ps%dim
+        step = active%step
+      else if (st /= 5) then
+        st = 4
+      end if
+    end if
+    status = st
+    message = msg
+  end subroutine sim_restart
+
+  !> Write a checkpoint of the open run now (it stands between two steps
+  !> whenever sim_advance has returned); step: the step it holds.
+  subroutine sim_checkpoint(status, message, step)
+    use sph_deck, only: max_message
+    use sph_session, only: active, active_open
+    use sph_simulation, only: simulation_checkpoint
+    integer(c_int), intent(out) :: status, step
+    character(len=2048), intent(out) :: message
+    character(len=max_message) :: msg
+    integer :: st
+    !f2py threadsafe
+    step = 0
+    if (.not. active_open) then
+      status = 1
+      message = 'no run is open; call sim_open first'
+      return
+    end if
+    call simulation_checkpoint(active, st, msg)
+    status = st
+    message = msg
+    step = active%step
+  end subroutine sim_checkpoint
+
   !> Advance the open run by up to max_steps (0: any) or max_seconds (0: any).
   subroutine sim_advance(max_steps, max_seconds, status, message)
     use sph_deck, only: max_message

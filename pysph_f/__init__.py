@@ -12,11 +12,11 @@ this package builds and edits input decks, runs them in-process or through the
 """
 from .deck import Deck, DeckError, DeckReport, check_file, deck_help
 from .results import Results, open_results
-from .run import RunError, run, run_sphf, sphf_path
+from .run import RestartError, RunError, RunInterrupted, restart, run, run_sphf, sphf_path
 from .riemann import RiemannState, exact_riemann
 
 __all__ = [
     "Deck", "DeckError", "DeckReport", "check_file", "deck_help", "Results", "open_results", "RunError", "run", "run_sphf",
-    "sphf_path", "RiemannState", "exact_riemann",
+    "sphf_path", "RiemannState", "exact_riemann", "RestartError", "RunInterrupted", "restart",
 ]
 __version__ = "0.1.0"

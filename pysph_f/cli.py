@@ -1,4 +1,4 @@
-"""The pysph-f command line: run, plot, check, keys."""
+"""The pysph-f command line: run, restart, plot, check, keys."""
 from __future__ import annotations
 
 import argparse
@@ -6,18 +6,27 @@ import sys
 from pathlib import Path
 
 from .deck import Deck, DeckError, check_file, deck_help
-from .run import RunError, run
+from .run import RestartError, RunError, RunInterrupted, run
 
 
 def _cmd_run(args) -> int:
     try:
-        res = run(args.deck, threads=args.threads, output=args.output, progress=not args.quiet)
+        if getattr(args, "restart", None):
+            res = run(args.deck, threads=args.threads, progress=not args.quiet, restart=args.restart)
+        else:
+            res = run(args.deck, threads=args.threads, output=args.output, progress=not args.quiet)
     except DeckError as exc:
         print(f"pysph-f: error: {exc}", file=sys.stderr)
         return 2
+    except RestartError as exc:
+        print(f"pysph-f: error: {exc}", file=sys.stderr)
+        return 5
     except RunError as exc:
         print(f"pysph-f: error: {exc}", file=sys.stderr)
         return 3
+    except RunInterrupted as exc:
+        print(f"pysph-f: {exc}", file=sys.stderr)
+        return 20 if exc.step >= 0 else 4
     print(f"pysph-f: wrote {res.path} ({res.nframes} frames, {res.n} particles, "
           f"{float(res.attrs.get('wall_seconds', 0)):.2f} s wall)")
     if args.plot:
@@ -84,6 +93,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--plot", action="store_true", help="write a PNG of the last frame beside the output")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_run)
+    p = sub.add_parser("restart", help="continue a run from the newest checkpoint in its output")
+    p.add_argument("restart", metavar="RUN.h5", help="the run's HDF5 output (written on into)")
+    p.add_argument("--deck", help="a deck agreeing with the run's but for threads, t_end, ... (default: the run's)")
+    p.add_argument("--threads", type=int, default=0, help="OpenMP threads (default: deck, else all cores)")
+    p.add_argument("--plot", action="store_true", help="write a PNG of the last frame beside the output")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_run, output=None)
     p = sub.add_parser("plot", help="plot a run's output")
     p.add_argument("run", help="the HDF5 output file")
     p.add_argument("--frame", type=int, default=-1)

@@ -22,7 +22,7 @@ module sph_deck
   public :: deck_difference
 
   integer, parameter :: max_message = 2048
-  integer, parameter :: canon_len = 4096, canon_records = 256   !< the namelist write-back of one group
+  integer, parameter :: canon_len = 1024, canon_records = 256   !< the namelist write-back of one group
   integer, parameter :: max_groups = 256
   integer, parameter :: max_keys = 4096
   real(dp), parameter :: max_run_steps = 1.0e9_dp   !< longer runs must say so with &run max_steps
@@ -395,13 +395,18 @@ contains
     !> a long value may run on into the next records.
     subroutine add_canonical(group)
       character(len=*), intent(in) :: group
-      integer :: r, j
+      integer :: r, j, used
       character(len=:), allocatable :: key, value
       key = ''
       value = ''
+      used = size(canon)
       do r = 1, size(canon)
         if (len_trim(canon(r)) == 0) cycle
-        if (adjustl(canon(r)) == '/' .or. canon(r)(1:1) == '&') cycle
+        if (adjustl(canon(r)) == '/') then
+          used = r     ! the end of the group: the records after it are blank
+          exit
+        end if
+        if (canon(r)(1:1) == '&') cycle
         j = index(canon(r), '=')
         if (j > 2 .and. canon(r)(1:1) == ' ' .and. is_name_start(canon(r)(2:2))) then
           if (verify(canon(r)(2:j - 1), 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_') == 0) then
@@ -414,7 +419,7 @@ contains
         if (len(key) > 0) value = value//' '//trim(adjustl(canon(r)))
       end do
       if (len(key) > 0) call canonical_put(group, key, value)
-      canon = ''
+      canon(1:used) = ''
     end subroutine add_canonical
 
     !> One line of deck%canonical: group, key, value (its trailing comma dropped).
@@ -1590,6 +1595,19 @@ contains
                     '''; expected a density above it')
           return
         end if
+        ! the wall word first: what p and e may be depends on it
+        select case (lower(wall))
+        case ('none')
+          deck%regions(r)%wall = 0
+        case ('no_slip')
+          deck%regions(r)%wall = wall_no_slip
+        case ('free_slip')
+          deck%regions(r)%wall = wall_free_slip
+        case default
+          call fail('&region'//trim(tag)//': wall = '''//trim(wall)//''' is not known; expected ''none'', '// &
+                    '''no_slip'' or ''free_slip''')
+          return
+        end select
         if (p /= unset_real .and. e /= unset_real) then
           call fail('&region'//trim(tag)//': p, e: both are given; expected one of them')
           return
@@ -1642,18 +1660,6 @@ contains
           call fail('&region'//trim(tag)//': jitter = '//rtoa(jitter)//' is out of range; expected 0 <= jitter < 0.5')
           return
         end if
-        select case (lower(wall))
-        case ('none')
-          deck%regions(r)%wall = 0
-        case ('no_slip')
-          deck%regions(r)%wall = wall_no_slip
-        case ('free_slip')
-          deck%regions(r)%wall = wall_free_slip
-        case default
-          call fail('&region'//trim(tag)//': wall = '''//trim(wall)//''' is not known; expected ''none'', '// &
-                    '''no_slip'' or ''free_slip''')
-          return
-        end select
         if (.not. all(ieee_is_finite(wall_normal(1:dim)))) then
           call fail('&region'//trim(tag)//': wall_normal: expected finite components')
           return

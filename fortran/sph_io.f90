@@ -511,6 +511,7 @@ contains
     if (exists) then
       call h5gopen_f(io%fid, 'checkpoint', cg, err)
       call newest_slot(cg, slot, sequence)
+      if (slot < 0) call h5gclose_f(cg, err)
     end if
     if (slot < 0) then
       message = trim(path)//': /checkpoint: the file holds no complete checkpoint; expected the output of a '// &
@@ -525,6 +526,8 @@ contains
       message = trim(path)//': /checkpoint/'//achar(iachar('0') + slot)//': holds '//itoa(nint(n_ck))// &
                 ' particles in '//itoa(nint(dim_ck))//'D, the deck makes '//itoa(ps%n)//' in '// &
                 itoa(ps%dim)//'D; expected the deck of this run'
+      call h5gclose_f(g, err)
+      call h5gclose_f(cg, err)
       return
     end if
     ok = .true.

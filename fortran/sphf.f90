@@ -13,7 +13,7 @@ program sphf
   use sph_kinds, only: dp
   use sph_deck, only: deck_t, read_deck, deck_help, max_message, bytes_text
   use sph_scene, only: scene_count
-  use sph_strings, only: itoa
+  use sph_strings, only: itoa, rtoa
   use sph_simulation, only: simulation, simulation_init, simulation_advance, simulation_finish, &
                             simulation_checkpoint, simulation_restart_deck
   use sph_signals, only: signals_install, signal_pending, signal_name
@@ -112,8 +112,8 @@ program sphf
   end if
   if (.not. quiet) write (error_unit, '(a,i0,a,i0,a)') 'sphf: ', sim%ps%n, ' particles, ', sim%nthreads, &
     ' threads, output '//trim(deck%output_path)
-  if (.not. quiet .and. len_trim(restart_path) > 0) write (error_unit, '(a,i0,a,es12.5,a)') &
-    'sphf: restarted from the checkpoint at step ', sim%step, ', t = ', sim%t, ' s'
+  if (.not. quiet .and. len_trim(restart_path) > 0) write (error_unit, '(a)') &
+    'sphf: restarted from the checkpoint at step '//itoa(sim%step)//', t = '//trim(rtoa(sim%t))//' s'
   ! from here SIGINT and SIGTERM stop the run between two steps with a checkpoint (status 20)
   call signals_install()
   wall0 = omp_get_wtime()
@@ -155,9 +155,9 @@ program sphf
           ' but the checkpoint could not be written: '//trim(message)
         stop 4, quiet=.true.
       end if
-      write (error_unit, '(a,i0,a,es12.5,a)') 'sphf: stopped by '//signal_name(signal_pending())//' at step ', &
-        sim%step, ', t = ', sim%t, ' s; checkpoint written to '//trim(deck%output_path)//'; continue with: sphf '// &
-        '--restart '//trim(deck%output_path)
+      write (error_unit, '(a)') 'sphf: stopped by '//signal_name(signal_pending())//' at step '//itoa(sim%step)// &
+        ', t = '//trim(rtoa(sim%t))//' s; checkpoint written to '//trim(deck%output_path)//'; continue with: '// &
+        'sphf --restart '//trim(deck%output_path)
       stop 20, quiet=.true.
     end if
     wall = omp_get_wtime() - wall0

@@ -55,9 +55,10 @@ contains
   !> With beta_burn the fraction is max(F1, F2), F2 = (1 - rho0/rho)/(1 - rho0/rho_CJ)
   !> the compression burn (Wilkins' beta burn): explosive compressed ahead of its
   !> lighting time lights then (adding E0) and pushes back in proportion.
-  subroutine burn_update(n, t, mat, nmat, mats, t_light, h, rho, ramp, velocity, beta_burn, lit, e, e_half, &
+  subroutine burn_update(n, t, mat, wall, nmat, mats, t_light, h, rho, ramp, velocity, beta_burn, lit, e, e_half, &
                          mass, released, burn, n_lit)
     integer, intent(in) :: n, nmat
+    integer(ip), intent(in) :: wall(n)   !< only real particles burn (images take their source's burn)
     real(dp), intent(in) :: t, t_light(n), h(n), rho(n), ramp, velocity, mass(n)
     logical, intent(in) :: beta_burn
     integer(ip), intent(in) :: mat(n)
@@ -70,6 +71,7 @@ contains
     real(dp) :: speed, f2
     n_lit = 0
     do i = 1, n
+      if (wall(i) /= 0) cycle
       if (mats(mat(i))%model /= model_jwl) then
         burn(i) = 1.0_dp
         cycle

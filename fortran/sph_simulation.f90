@@ -373,7 +373,7 @@ contains
     character(len=max_message), intent(out) :: message
     integer :: imin
     logical :: modified
-    real(dp) :: dt_rho
+    real(dp) :: dt_rho, dt_wave
 
     status = 0
     message = ''
@@ -409,7 +409,7 @@ contains
 
       ! detonation: light the explosive the front has reached (adds E0)
       if (d%has_detonation) then
-        call burn_update(ps%n, sim%t, ps%mat, d%nmat, d%materials, ps%t_light, ps%h, ps%rho, d%det_ramp, &
+        call burn_update(ps%n, sim%t, ps%mat, ps%wall, d%nmat, d%materials, ps%t_light, ps%h, ps%rho, d%det_ramp, &
                          d%det_velocity, d%det_beta_burn, ps%lit, ps%e, ps%e_half, ps%mass, sim%chemical, ps%burn, &
                          sim%n_lit)
       end if
@@ -502,6 +502,7 @@ contains
       ! (unless it integrates its law in substeps, soil_stress_advance)
       if (ps%has_stress .and. sim%stress_rate_max > 0.0_dp .and. .not. d%stress_substeps) &
         sim%dt_cfl = min(sim%dt_cfl, d%cfl / sim%stress_rate_max)
+      dt_wave = sim%dt_cfl
       ! and so may a density
       call density_time_step(ps%n, ps%rho, ps%drho, ps%wall, d%cfl, dt_rho)
       sim%dt_cfl = min(sim%dt_cfl, dt_rho)
@@ -510,10 +511,11 @@ contains
       if (d%dt > 0.0_dp) then
         sim%dt = d%dt
         if (sim%dt > sim%dt_cfl) then
-          if (sim%step == 0 .and. sim%dt > sim%dt_cfl / d%cfl) then
+          ! refused when above the wave (CFL) limit at C = 1; above the density or stress-rate limits it is counted
+          if (sim%step == 0 .and. sim%dt > dt_wave / d%cfl) then
             status = 2
             message = trim(d%file)//': &run: dt = '//rtoa(d%dt)//' is far above the stability limit '// &
-                      rtoa(sim%dt_cfl / d%cfl)//' s (CFL number 1 at t = 0); expected dt <= '//rtoa(sim%dt_cfl)
+                      rtoa(dt_wave / d%cfl)//' s (CFL number 1 at t = 0); expected dt <= '//rtoa(dt_wave)
             return
           end if
           sim%n_dt_over_cfl = sim%n_dt_over_cfl + 1

@@ -114,13 +114,13 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         # symmetry planes x = 0 and y = 0 by mirror images: each region is a pool of particles
         # that become, every step, the images of the real particles within reach of its plane
         # (the plane is the box's face x = 0 or y = 0; where the pool sits does not matter, so it
-        # waits above the container); 1.6 times the reach's lattice count for compression and
+        # waits above the container); 1.1 times the reach's lattice count for compression and
         # the images across both planes
         z_pool = 2 * dx + wall
         depth = SAND_DEPTH + wall + 2 * dx
-        deck.add("region", lo=[-reach, 0.0, z_pool], hi=[0.0, R + wall, z_pool + 1.6 * depth], material="sand",
+        deck.add("region", lo=[-reach, 0.0, z_pool], hi=[0.0, R + wall, z_pool + 1.1 * depth], material="sand",
                  spacing=dx, wall="symmetry", wall_normal=[1.0, 0.0, 0.0])
-        deck.add("region", lo=[0.0, -reach, z_pool], hi=[R + wall, 0.0, z_pool + 1.6 * depth], material="sand",
+        deck.add("region", lo=[0.0, -reach, z_pool], hi=[R + wall, 0.0, z_pool + 1.1 * depth], material="sand",
                  spacing=dx, wall="symmetry", wall_normal=[0.0, 1.0, 0.0])
     deck.add("detonation", shape="point", points=[0.0, 0.0, z_init])
     return deck

@@ -1,7 +1,15 @@
 #!/usr/bin/env bash
 # First command of the README: install what is missing, build, and run the
-# flagship case at a small default resolution (for now the 1D C4 slab),
-# with a progress bar; writes c4_slab.h5 (+ .xmf for ParaView) and c4_slab.png here.
+# flagship case, the paper's 3D landmine, at its coarsest (12.5 mm, quarter
+# container, Drucker-Prager sand; about 2 minutes on 2 cores) with a progress bar.
+# Writes landmine.h5 (+ .xmf for ParaView), landmine.png (ejecta height and width
+# against the experiment, Table 3) and landmine_midplane.png here.
+# The previous flagship, the 1D C4 slab (10 s): pass --slab.
 set -euo pipefail
 source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/install.sh"
-"$VENV/bin/pysph-f" run "$ROOT/cases/c4_slab_1d/deck.nml" --output c4_slab.h5 --plot "$@"
+if [[ "${1:-}" == "--slab" ]]; then
+  shift
+  "$VENV/bin/pysph-f" run "$ROOT/cases/c4_slab_1d/deck.nml" --output c4_slab.h5 --plot "$@"
+else
+  "$VENV/bin/python" "$ROOT/cases/landmine_3d/run_landmine.py" --quickstart "$@"
+fi

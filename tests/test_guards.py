@@ -37,9 +37,12 @@ def _fault(workdir):
 
 def test_density_guard(workdir):
     """A near-vacuum gas beside a dense one: the light particles' density is driven
-    through zero by the standard continuity equation (status 11)."""
+    through zero by the standard continuity equation (status 11). With a CFL step the
+    density limit (dt <= C rho/|drho/dt|) keeps it positive; a fixed dt, which the
+    solver takes as given (counted when above the CFL), does not."""
     deck = _gas()
     deck.set("run", "t_end", 0.5)
+    deck.set("run", "dt", 5e-5)
     deck.add("numerics", continuity="standard", alpha=0.0, beta=0.0)
     deck.add("region", lo=[0.0], hi=[0.5], material="gas", spacing=0.01, rho=1000.0, p=1e5)
     deck.add("region", lo=[0.5], hi=[1.0], material="gas", spacing=0.01, rho=1e-3, p=1e-6, v=[50.0])

@@ -1,6 +1,7 @@
 """The 3D landmine (the paper's Sec. 5) at its coarsest: the 12.5 mm quarter with the
-Drucker-Prager sand, to 0.18 ms (about a minute on 2 cores; 29048 particles, 278 steps).
-The case's own figures (both models, 12.5 mm, quarter and full) are in the README."""
+Drucker-Prager sand, to 0.18 ms (about a minute and a half on 2 cores; 9480 real particles,
+208 steps). The case's own figures (both models, resolutions, quarter and full) are in the
+README."""
 from __future__ import annotations
 
 import numpy as np
@@ -16,7 +17,8 @@ DX = 0.0125
 def quarter_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("landmine") / "landmine_dp_q.h5"
     deck = landmine_deck("drucker_prager", DX, output=str(out), quarter=True, threads=2)
-    assert deck.check() == 29048
+    regions = deck.regions()
+    assert [r["particles"] for r in regions[:2]] == [9472, 8]      # sand, charge (quarter)
     return pysph_f.run(deck, threads=2, progress=False)
 
 
@@ -28,20 +30,21 @@ def test_coarse_quarter_runs_clean(quarter_run):
     assert all(np.isfinite(fr[k]).all() for k in ("x", "v", "rho", "p", "e", "h", "sigma"))
     assert d["wall_crossed"].max() == 0
     assert np.abs(d["energy_error"]).max() < 0.02
-    # the walls are fixed: the work booked for them (the symmetry planes are mirrors) stays a
-    # small part of the released energy (0.3 %; 16 to 38 % before the mirror rules)
+    # the container is fixed and the symmetry planes are mirror images (no wall): the work
+    # booked for the walls stays a small part of the released energy (16 to 38 % with the
+    # planes as dummies at rest)
     assert abs(d["wall_work"][-1]) < 0.02 * d["chemical"][-1]
     assert d["lit"].max() == 8                           # the whole (quarter) charge burnt
 
 
 def test_coarse_quarter_dome_rises_and_spreads(quarter_run):
     ej = ejecta(quarter_run, DX, quarter=True)
-    assert ej.height[-1] > 0.02                          # the dome rose (88 mm at 12.5 mm)
+    assert 0.05 < ej.height[-1] < 0.3                    # the dome rose (185 mm at 12.5 mm; experiment 115)
     late = ej.t >= 0.10e-3 - 1e-9
     assert np.all(np.diff(ej.height[late]) > 0) and np.all(np.diff(ej.width[late]) > 0)
     table = at_times(ej, TABLE3_TIMES)
     assert np.all(np.diff(table["height"]) > 0) and np.all(np.diff(table["width"]) > 0)
-    # the width is of the paper's order (Table 3: 180 to 200 mm at 0.18 ms; 248 mm here)
+    # the width is of the paper's order (Table 3: 180 to 200 mm at 0.18 ms; 218 mm here)
     assert 0.1 < table["width"][-1] < 0.4
 
 

@@ -128,8 +128,33 @@ def report(work: Path, out: Path) -> None:
             res = Results(h5)
             plot_surfaces(res, r, out / f"surface_{r['name']}.png")
             plot_midplane(res, r, out / f"midplane_{r['name']}.png")
+    for model in SOIL_MODELS:
+        runs = sorted((r for r in rows if r["model"] == model and r["quarter"] and r["initiation"] == "top"
+                       and r.get("stress_substeps", True)), key=lambda r: -r["dx_mm"])
+        if len(runs) > 1:
+            plot_resolution(runs, t3, out / f"resolution_{model}.png")
+            lines += ["", f"Resolution study ({model}, quarter, top initiation): results/resolution_{model}.png"]
     (out / "table3.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+
+
+def plot_resolution(runs: list[dict], t3: dict, path: Path) -> None:
+    """Height and width against time for each spacing (the paper's Fig. 12), wall time in
+    the legend, with the experiment's points."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, key, col in ((axes[0], "frames_height_mm", 0), (axes[1], "frames_width_mm", 1)):
+        for r in runs:
+            ax.plot(r["frames_t_ms"], r[key], "-", label=f"dx {r['dx_mm']:g} mm ({r['wall_s']:.0f} s, "
+                    f"{r['threads']} threads)")
+        ts = sorted(t3["experiment"])
+        ax.plot(ts, [t3["experiment"][t][col] for t in ts], "ks", label="experiment")
+        paper = PAPER_COLUMN[runs[0]["model"]]
+        ax.plot(ts, [t3[paper][t][col] for t in ts], "r^", label=paper)
+        ax.set(xlabel="t (ms)", ylabel=("height" if col == 0 else "width") + " (mm)", title=runs[0]["model"])
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def plot_ejecta(row: dict, t3: dict, path: Path) -> None:
@@ -232,6 +257,30 @@ def fr_time(res: Results, t_ms: float) -> float:
     return float(res.times[res.frame_at(t_ms * 1e-3)]) * 1e3
 
 
+def quickstart(here: Path, threads: int) -> None:
+    """Run the flagship at its coarsest and leave its file and two pictures in ``here``."""
+    dx_mm = 12.5
+    deck = landmine_deck("drucker_prager", dx_mm * 1e-3, output=str(here / "landmine.h5"), threads=threads)
+    t0 = time.perf_counter()
+    res = pysph_f.run(deck)
+    wall = time.perf_counter() - t0
+    ej = ejecta(res, dx_mm * 1e-3)
+    at = at_times(ej)
+    row = {"name": "landmine (12.5 mm quarter, Drucker-Prager)", "dx_mm": dx_mm, "quarter": True,
+           "frames_t_ms": [t * 1e3 for t in ej.t], "frames_height_mm": [h * 1e3 for h in ej.height],
+           "frames_width_mm": [w * 1e3 for w in ej.width]}
+    plot_ejecta(row, table3(), here / "landmine.png")
+    plot_midplane(res, row, here / "landmine_midplane.png")
+    exp = table3()["experiment"]
+    print(f"landmine: {res.n} particles, {int(res.attrs['steps'])} steps, {wall:.0f} s wall")
+    for t, h, w in zip(at["t"], at["height"], at["width"]):
+        he, we = exp[round(t * 1e3, 2)]
+        print(f"  t = {t * 1e3:.2f} ms: height {h * 1e3:6.1f} mm (experiment {he:6.1f}), "
+              f"width {w * 1e3:6.1f} mm (experiment {we:6.1f})")
+    print(f"wrote {here / 'landmine.h5'}, {here / 'landmine.xmf'}, {here / 'landmine.png'}, "
+          f"{here / 'landmine_midplane.png'} (12.5 mm is the coarsest of the resolution study: see the README)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--dx", type=float, default=12.5, help="particle spacing in mm (paper: 4.17)")
@@ -242,7 +291,14 @@ def main() -> None:
     ap.add_argument("--dt-limit", action="store_true",
                     help="hypoplastic: the global stress-rate step limit instead of substeps")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
+    ap.add_argument("--quickstart", action="store_true",
+                    help="the README's first command: the 12.5 mm quarter (Drucker-Prager) into the current "
+                         "directory as landmine.h5/.xmf, landmine.png (ejecta against Table 3) and "
+                         "landmine_midplane.png")
     args = ap.parse_args()
+    if args.quickstart:
+        quickstart(Path.cwd(), args.threads)
+        return
     work, out = HERE / "work", HERE / "results"
     work.mkdir(exist_ok=True)
     out.mkdir(exist_ok=True)

@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""Benchmark: the landmine scene (quarter container by its symmetry planes) for a fixed
+number of steps from t = 0, both soil models, three sizes, on 1 and 2 threads, through
+the sphf executable.
+
+Prints and writes (results/landmine.md) microseconds per particle-step, total and per
+phase, neighbours per particle, the parallel efficiency on 2 threads and the peak memory
+per particle. Every particle the solver holds counts in "per particle-step" (real,
+container dummies, images and the parked pool alike), so the figure is the cost of the
+scene, not of its busy part. Not a test: nothing here asserts a time.
+
+    python benchmarks/bench_landmine.py [--steps 20] [--dx 12.5 8.34 5.6] [--model drucker_prager]
+"""
+from __future__ import annotations
+
+import argparse
+import tempfile
+from pathlib import Path
+
+import pysph_f
+from bench_gas_box import PHASES, run_sphf, run_sphf_baseline
+from pysph_f.landmine import SOIL_MODELS, landmine_deck
+
+HERE = Path(__file__).resolve().parent
+ALL_PHASES = PHASES + ("stress", "other")
+
+
+def measure(model: str, dx_mm: float, steps: int, threads: int, tmp: Path) -> dict:
+    deck = landmine_deck(model, dx_mm * 1e-3, output="lm.h5", quarter=True, frames=1)
+    deck.set("run", "max_steps", steps)
+    path = tmp / f"lm_{model}_{dx_mm:g}_{threads}.nml"
+    deck.save(path)
+    peak = run_sphf(path, threads)
+    res = pysph_f.Results(tmp / "lm.h5")
+    a = res.attrs
+    psteps = float(a["particle_steps"])
+    row = {"model": model, "dx_mm": dx_mm, "n": res.n, "threads": threads, "steps": int(a["steps"]),
+           "wall_s": float(a["wall_seconds"]), "neighbours": float(a["mean_neighbours"]), "peak_bytes": peak}
+    row["core_us"] = 1e6 * row["wall_s"] * threads / psteps
+    for ph in ALL_PHASES:
+        row[f"phase_{ph}"] = 1e6 * float(a.get(f"seconds_{ph}", 0.0)) * threads / psteps
+    return row
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--dx", type=float, nargs="+", default=[12.5, 8.34, 5.6], help="spacings in mm")
+    ap.add_argument("--model", choices=SOIL_MODELS, action="append", help="default: both")
+    args = ap.parse_args()
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        base = run_sphf_baseline(tmp)
+        for model in args.model or SOIL_MODELS:
+            for dx in args.dx:
+                pair = [measure(model, dx, args.steps, t, tmp) for t in (1, 2)]
+                pair[1]["speedup"] = pair[0]["wall_s"] / pair[1]["wall_s"]
+                rows += pair
+    lines = [f"# Landmine scene (quarter), {args.steps} steps from t = 0", "",
+             "Produced by `python benchmarks/bench_landmine.py`. core-us = wall x threads / particle-steps, "
+             "every particle held counting (real, dummies, images, parked pool); per-phase columns in the "
+             f"same unit. Memory: peak resident set of sphf less that of a tiny run ({base / 2**20:.1f} MiB), "
+             "per particle.", "",
+             "| model | dx (mm) | particles | threads | wall (s) | core-us/p-step | "
+             + " | ".join(ALL_PHASES) + " | neighbours/particle | bytes/particle | speed-up 1->2 |",
+             "|---" * (10 + len(ALL_PHASES)) + "|"]
+    for r in rows:
+        lines.append(f"| {r['model']} | {r['dx_mm']:g} | {r['n']} | {r['threads']} | {r['wall_s']:.2f} | "
+                     f"{r['core_us']:.2f} | " + " | ".join(f"{r[f'phase_{p}']:.2f}" for p in ALL_PHASES)
+                     + f" | {r['neighbours']:.1f} | {(r['peak_bytes'] - base) / r['n']:.0f} | "
+                     + (f"{r['speedup']:.2f}x" if "speedup" in r else "") + " |")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    (HERE / "results").mkdir(exist_ok=True)
+    (HERE / "results" / "landmine.md").write_text(text)
+
+
+if __name__ == "__main__":
+    main()

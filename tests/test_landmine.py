@@ -22,6 +22,26 @@ def quarter_run(tmp_path_factory):
     return pysph_f.run(deck, threads=2, progress=False)
 
 
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("landmine") / "landmine_dp_full.h5"
+    deck = landmine_deck("drucker_prager", DX, output=str(out), quarter=False, threads=2)
+    return pysph_f.run(deck, threads=2, progress=False)
+
+
+def test_coarse_quarter_equals_full_container(quarter_run, full_run):
+    """The quarter by its symmetry planes (mirror images) and the whole container: ejecta
+    height and width within 2 % at 0.10, 0.14 and 0.18 ms (measured: the same to 0.1 mm),
+    the same number of steps, four times the quarter's released energy."""
+    q, f = (at_times(ejecta(r, DX, quarter=r is quarter_run), TABLE3_TIMES) for r in (quarter_run, full_run))
+    for key in ("height", "width"):
+        np.testing.assert_allclose(q[key][1:], f[key][1:], rtol=0.02, err_msg=key)
+    dq, df = quarter_run.diagnostics, full_run.diagnostics
+    assert len(dq["t"]) == len(df["t"])
+    assert 4 * dq["chemical"][-1] == pytest.approx(df["chemical"][-1], rel=1e-9)
+    assert 4 * dq["kinetic"][-1] == pytest.approx(df["kinetic"][-1], rel=0.02)
+
+
 def test_coarse_quarter_runs_clean(quarter_run):
     res = quarter_run
     d = res.diagnostics

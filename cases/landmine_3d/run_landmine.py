@@ -47,17 +47,21 @@ def table3() -> dict[str, dict[float, tuple[float, float]]]:
     return out
 
 
-def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps: bool = True) -> str:
+def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps: bool = True,
+             t_end_ms: float = 0.18) -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
+    if abs(t_end_ms - 0.18) > 1e-9:
+        tail += f"_to{t_end_ms:g}ms"
     return f"{model}_{dx_mm:g}mm_{'quarter' if quarter else 'full'}_{initiation}{tail}"
 
 
 def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: int, work: Path, out: Path,
-            substeps: bool = True) -> dict:
-    name = run_name(model, dx_mm, quarter, initiation, substeps)
+            substeps: bool = True, t_end_ms: float = 0.18) -> dict:
+    name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms)
     dx = dx_mm * 1e-3
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
-                         threads=threads, stress_substeps=substeps)
+                         threads=threads, stress_substeps=substeps, t_end=t_end_ms * 1e-3,
+                         frames=max(1, round(t_end_ms / 0.01)))
     deck.save(work / f"{name}.nml")
     t0 = time.perf_counter()
     res = pysph_f.run(deck)
@@ -97,6 +101,7 @@ def relative_errors(row: dict, ref: dict[float, tuple[float, float]]) -> list[fl
 
 def report(work: Path, out: Path) -> None:
     rows = [json.loads(p.read_text()) for p in sorted(out.glob("*.json"))]
+    rows = [r for r in rows if "_to" not in r["name"]]   # runs stopped early are compared elsewhere
     if not rows:
         raise SystemExit(f"no results in {out}; run a case first")
     t3 = table3()
@@ -120,11 +125,15 @@ def report(work: Path, out: Path) -> None:
         lines.append(f"| {r['name']} | {r['particles']} | {r['steps']} | {r['threads']} | {r['wall_s']:.0f} | "
                      f"{vals} | {np.mean(errs):.1%} | {max(herrs):.1%} | {r['max_energy_error']:.1e} | "
                      f"{r['wall_crossed']} |")
-        plot_ejecta(r, t3, out / f"ejecta_{r['name']}.png")
-        if "energy_frames" in r:
+        # a run's pictures are drawn again only when its results are newer than them
+        stamp = (out / f"{r['name']}.json").stat().st_mtime
+        fresh = lambda png: png.exists() and png.stat().st_mtime > stamp   # noqa: E731
+        if not fresh(out / f"ejecta_{r['name']}.png"):
+            plot_ejecta(r, t3, out / f"ejecta_{r['name']}.png")
+        if "energy_frames" in r and not fresh(out / f"energy_{r['name']}.png"):
             plot_energy(r, out / f"energy_{r['name']}.png")
         h5 = work / f"{r['name']}.h5"
-        if h5.exists():
+        if h5.exists() and not (fresh(out / f"surface_{r['name']}.png") and fresh(out / f"midplane_{r['name']}.png")):
             res = Results(h5)
             plot_surfaces(res, r, out / f"surface_{r['name']}.png")
             plot_midplane(res, r, out / f"midplane_{r['name']}.png")
@@ -225,15 +234,15 @@ def plot_surfaces(res: Results, row: dict, path: Path) -> None:
 
 
 def plot_midplane(res: Results, row: dict, path: Path, times_ms=(0.01, 0.05, 0.10, 0.18)) -> None:
-    """Speed and density of the real particles within dx/2 of the vertical mid-plane y = 0
-    (the quarter's symmetry plane: the particles nearest it), mirrored to x < 0."""
+    """Speed and density of the real particles within dx of the vertical mid-plane y = 0
+    (in the quarter, its symmetry plane: the layer nearest it, mirrored to x < 0)."""
     dx = row["dx_mm"] * 1e-3
     fig, axes = plt.subplots(2, len(times_ms), figsize=(4 * len(times_ms), 6.5), squeeze=False)
     for c, tm in enumerate(times_ms):
         fr = res.frame(res.frame_at(tm * 1e-3))
         real = fr["wall"] == 0
-        y0 = dx / 2 if row["quarter"] else 0.0
-        sel = real & (np.abs(fr["x"][:, 1] - y0) < dx / 2 + 1e-9) & (fr["x"][:, 2] > -0.2)
+        # the layer of particles next to the plane y = 0 (the lattice has them at y = +-dx/2)
+        sel = real & (np.abs(fr["x"][:, 1]) < dx) & (fr["x"][:, 2] > -0.2)
         x, z = fr["x"][sel, 0], fr["x"][sel, 2]
         if row["quarter"]:
             x, z = np.concatenate([x, -x]), np.concatenate([z, z])
@@ -290,6 +299,8 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--dt-limit", action="store_true",
                     help="hypoplastic: the global stress-rate step limit instead of substeps")
+    ap.add_argument("--t-end", type=float, default=0.18, help="end time in ms (other than 0.18: *_to<t>ms, "
+                    "kept out of table3.md)")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     ap.add_argument("--quickstart", action="store_true",
                     help="the README's first command: the 12.5 mm quarter (Drucker-Prager) into the current "
@@ -305,7 +316,7 @@ def main() -> None:
     if not args.report:
         for model in args.model or SOIL_MODELS:
             run_one(model, args.dx, not args.full, args.initiation, args.threads, work, out,
-                    substeps=not args.dt_limit)
+                    substeps=not args.dt_limit, t_end_ms=args.t_end)
     report(work, out)
 
 

@@ -105,10 +105,7 @@ contains
       vsum = 0.0_dp
       do k = start(i), start(i + 1) - 1
         j = list(k)
-        if (wall(j) < 0) cycle
-        if (wall(j) > 0) then
-          if (.not. image(wall(j))) cycle
-        end if
+        if (.not. is_material(wall(j), image)) cycle
         d = x(:, i) - x(:, j)
         call min_image(dim, lper, d)
         w = kernel_w(dim, sqrt(sum(d * d)), 0.5_dp * (h(i) + h(j)))
@@ -122,6 +119,15 @@ contains
     end do
     !$omp end parallel do
   end subroutine wall_velocity_mirror
+
+  !> A neighbour that is material for a dummy's averages: a real particle or a
+  !> mirror image (symmetry regions), not another dummy nor a parked particle.
+  pure logical function is_material(w, image)
+    integer(ip), intent(in) :: w
+    logical, intent(in) :: image(:)
+    is_material = w == 0
+    if (w > 0) is_material = image(w)
+  end function is_material
 
   !> The stress a dummy carries when walls 'extrapolate' (after Adami, Hu &
   !> Adams 2012, for a stress tensor): the Shepard average over its real
@@ -156,10 +162,7 @@ contains
       ssum = 0.0_dp
       do k = start(i), start(i + 1) - 1
         j = list(k)
-        if (wall(j) < 0) cycle
-        if (wall(j) > 0) then
-          if (.not. image(wall(j))) cycle
-        end if
+        if (.not. is_material(wall(j), image)) cycle
         d = x(:, i) - x(:, j)
         call min_image(dim, lper, d)
         w = kernel_w(dim, sqrt(sum(d * d)), 0.5_dp * (h(i) + h(j)))

@@ -184,11 +184,13 @@ contains
 
   !> Build the neighbour rows (r < grow (h_i + h_j)) for particles already sorted
   !> by neighbours_sort. The rows list neighbours in a fixed cell order, so they
-  !> do not depend on the thread count.
-  subroutine neighbours_build(nl, dim, n, x, h, grow, nthreads)
+  !> do not depend on the thread count. rowless(i): i is found as a neighbour but
+  !> needs no row of its own (a mirror image, whose state is its source's).
+  subroutine neighbours_build(nl, dim, n, x, h, grow, nthreads, rowless)
     type(neighbour_list), intent(inout) :: nl
     integer, intent(in) :: dim, n, nthreads
     real(dp), intent(in) :: x(dim, n), h(n), grow
+    logical, intent(in), optional :: rowless(n)
     integer(ip), allocatable :: counts(:), buf(:)
     integer(i8), allocatable :: local(:)
     integer(i8) :: used
@@ -215,7 +217,13 @@ contains
     !$omp do schedule(static, 512)
     do i = 1, n
       local(i) = used + 1
-      if (nl%cell_of(i) <= nl%ncells) call scan_particle(i, buf, used)
+      if (nl%cell_of(i) <= nl%ncells) then
+        if (.not. present(rowless)) then
+          call scan_particle(i, buf, used)
+        else if (.not. rowless(i)) then
+          call scan_particle(i, buf, used)
+        end if
+      end if
       counts(i) = int(used + 1 - local(i), ip)
     end do
     !$omp end do

@@ -35,6 +35,14 @@ contains
     !$omp reduction(+:n_fallback)
     do i = 1, n
       m = 0.0_dp
+      if (start(i + 1) == start(i)) then
+        ! no row (parked, or a mirror image that takes its source's): not a fallback
+        lmat(:, :, i) = 0.0_dp
+        do a = 1, dim
+          lmat(a, a, i) = 1.0_dp
+        end do
+        cycle
+      end if
       do k = start(i), start(i + 1) - 1
         j = list(k)
         d = x(:, i) - x(:, j)

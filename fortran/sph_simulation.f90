@@ -804,7 +804,13 @@ contains
       call particles_permute(ps, sim%nl%perm)
       ! list for the predicted h (exact criterion r < h_i + h_j)
       ps%h_half = ps%h + 0.5_dp * sim%dt_prev * ps%dh
-      call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads)
+      if (sim%sym%nplane > 0) then
+        ! mirror images are neighbours, but need no rows: nothing is computed for them
+        call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads, &
+                              rowless=ps%image_src /= 0 .and. ps%wall > 0)
+      else
+        call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads)
+      end if
     end associate
   end subroutine find_neighbours
 

@@ -33,11 +33,12 @@ module sph_simulation
   !> The run's scalars a checkpoint holds besides the particle arrays (pack_state
   !> and unpack_state keep the order). Everything else a step reads is either in
   !> the particle arrays or recomputed before use within the step.
-  integer, parameter :: nstate = 22
+  integer, parameter :: nstate = 25
   character(len=24), parameter :: state_names(nstate) = [character(len=24) :: &
     'step', 't', 'dt', 'dt_prev', 'dt_cfl', 'next_frame', 'chemical', 'wall_work', 'damping_work', 'total0', &
     'energy_error', 'max_abs_energy_error', 'dt_first', 'stress_rate_max', 'wall_depth', 'n_crossed', 'n_lit', &
-    'n_dt_over_cfl', 'n_h_capped', 'particle_steps', 'wall_seconds', 'restarts']
+    'n_dt_over_cfl', 'n_h_capped', 'particle_steps', 'wall_seconds', 'restarts', 'n_substepped', 'max_substeps', &
+    'dt_by']
 
   type :: simulation
     type(deck_t) :: deck
@@ -72,6 +73,8 @@ module sph_simulation
     integer :: n_floored = 0               !< hypoplastic stresses floored this step
     integer :: n_density_floored = 0       !< densities at their material's floor this step
     integer :: n_substepped = 0            !< hypoplastic stresses integrated in substeps this step
+    integer :: dt_by = 0                   !< what set dt: 1 waves (CFL), 2 hypoplastic stress rate, 3 density
+                                           !< rate, 4 detonation front, 5 the deck's fixed dt, 6 a frame or t_end
     integer :: max_substeps = 0            !< the most substeps one took this step
     real(dp), allocatable :: lgrad(:, :, :)   !< soil velocity gradient of the step, for the substeps
     type(symmetry_planes) :: sym           !< symmetry planes by mirror images (wall = 'symmetry' regions)
@@ -305,7 +308,8 @@ contains
               sim%wall_work, sim%damping_work, sim%total0, sim%energy_error, sim%max_abs_energy_error, &
               sim%dt_first, sim%stress_rate_max, sim%wall_depth, real(sim%n_crossed, dp), real(sim%n_lit, dp), &
               real(sim%n_dt_over_cfl, dp), real(sim%n_h_capped, dp), real(sim%particle_steps, dp), &
-              omp_get_wtime() - sim%wall_start, real(sim%restarts, dp)]
+              omp_get_wtime() - sim%wall_start, real(sim%restarts, dp), real(sim%n_substepped, dp), &
+              real(sim%max_substeps, dp), real(sim%dt_by, dp)]
   end subroutine pack_state
 
   subroutine unpack_state(sim, values)
@@ -333,6 +337,9 @@ contains
     sim%particle_steps = int(values(20), i8)
     sim%wall_start = omp_get_wtime() - values(21)
     sim%restarts = nint(values(22))
+    sim%n_substepped = nint(values(23))   ! counts of the last step, written in the next row
+    sim%max_substeps = nint(values(24))
+    sim%dt_by = nint(values(25))
     sim%done = .false.
   end subroutine unpack_state
 
@@ -498,17 +505,26 @@ contains
 
       ! time step: CFL (eq. 20) or fixed, landing exactly on frames and t_end
       call cfl_time_step(ps%dim, ps%n, ps%h, ps%c, ps%v, ps%phimax, ps%wall, d%alpha, d%beta, d%cfl, sim%dt_cfl, imin)
+      sim%dt_by = 1
       ! a hypoplastic stress may change by at most a fraction C of itself a step
       ! (unless it integrates its law in substeps, soil_stress_advance)
-      if (ps%has_stress .and. sim%stress_rate_max > 0.0_dp .and. .not. d%stress_substeps) &
+      if (ps%has_stress .and. sim%stress_rate_max > 0.0_dp .and. .not. d%stress_substeps) then
+        if (d%cfl / sim%stress_rate_max < sim%dt_cfl) sim%dt_by = 2
         sim%dt_cfl = min(sim%dt_cfl, d%cfl / sim%stress_rate_max)
+      end if
       dt_wave = sim%dt_cfl
       ! and so may a density
       call density_time_step(ps%n, ps%rho, ps%drho, ps%wall, d%cfl, dt_rho)
+      if (dt_rho < sim%dt_cfl) sim%dt_by = 3
       sim%dt_cfl = min(sim%dt_cfl, dt_rho)
       ! the detonation front is a signal too: it may not skip particles
-      if (d%has_detonation) call limit_by_front(sim)
+      if (d%has_detonation) then
+        dt_rho = sim%dt_cfl
+        call limit_by_front(sim)
+        if (sim%dt_cfl < dt_rho) sim%dt_by = 4
+      end if
       if (d%dt > 0.0_dp) then
+        sim%dt_by = 5
         sim%dt = d%dt
         if (sim%dt > sim%dt_cfl) then
           ! refused when above the wave (CFL) limit at C = 1; above the density or stress-rate limits it is counted
@@ -837,9 +853,11 @@ contains
     target = min(sim%next_frame, sim%deck%t_end)
     remaining = target - sim%t
     if (remaining <= sim%dt * (1.0_dp + 1.0e-6_dp)) then
+      if (remaining < sim%dt) sim%dt_by = 6
       sim%dt = remaining
     else if (sim%deck%dt <= 0.0_dp .and. remaining < 2.0_dp * sim%dt) then
       sim%dt = 0.5_dp * remaining    ! two even steps rather than a sliver
+      sim%dt_by = 6
     end if
   end subroutine land_on_events
 
@@ -866,7 +884,7 @@ contains
                real(sim%n_lit, dp), real(sim%n_kgc_fallback, dp), omp_get_wtime() - sim%wall_start, &
                sim%damping_work, real(sim%n_crossed, dp), sim%wall_depth, real(sim%n_mapped, dp), &
                real(sim%n_floored, dp), real(sim%n_density_floored, dp), real(sim%n_substepped, dp), &
-               real(sim%max_substeps, dp)]
+               real(sim%max_substeps, dp), real(sim%dt_by, dp)]
         if (sim%write_output) call io_add_diagnostics(sim%out, row)
       end if
       if (frame_due) then

@@ -38,6 +38,11 @@ def _soil(case: str, output: str = "soil.h5") -> pysph_f.Deck:
     layer pushed by a moving no-slip plate against a free-slip wall."""
     if case in ("drucker_prager", "hypoplastic"):
         return sand_collapse_deck(case, 0.01, output=output, t_end=0.03, settle_time=0.01, frames=6, threads=1)
+    if case == "landmine":
+        # the blast in hypoplastic sand: detonation, modified continuity, KGC, stress substeps,
+        # density floor, mirror images across two planes
+        from pysph_f.landmine import landmine_deck
+        return landmine_deck("hypoplastic", 0.0125, output=output, t_end=8e-6, frames=2, threads=1)
     if case == "symmetry":
         # half a hypoplastic column on its symmetry plane (mirror images, KGC, twins of the floor)
         dx = 0.005
@@ -170,7 +175,7 @@ def test_restart_c4_slab_is_bitwise(steps, slab_reference, workdir):
     assert _differences(ref, "slab.h5") == []
 
 
-@pytest.mark.parametrize("case", ["drucker_prager", "hypoplastic", "moving_wall", "symmetry"])
+@pytest.mark.parametrize("case", ["drucker_prager", "hypoplastic", "moving_wall", "symmetry", "landmine"])
 def test_restart_soil_is_bitwise(case, workdir):
     """Soil with walls and gravity, stopped in the settle phase and again after
     the plates went (or while a plate moves), restarted each time: bitwise the
@@ -186,6 +191,9 @@ def test_restart_soil_is_bitwise(case, workdir):
             assert f["diagnostics/damping_work"][-1] < 0             # the settle phase was damped
         elif case == "moving_wall":
             assert f["diagnostics/wall_work"][-1] != 0               # the plate did work
+        elif case == "landmine":
+            assert f["diagnostics/substepped"][()].max() > 0         # stresses were substepped
+            assert f["diagnostics/lit"][-1] == 8                     # the charge burnt
     deck = _soil(case, "soil.h5")
     first = _stop_after(deck, max(steps // 5, 1))
     # the second stop, from the restart, by the same low-level calls

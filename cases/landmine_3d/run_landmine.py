@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import re
 import time
 from pathlib import Path
 
@@ -101,7 +102,7 @@ def relative_errors(row: dict, ref: dict[float, tuple[float, float]]) -> list[fl
 
 def report(work: Path, out: Path) -> None:
     rows = [json.loads(p.read_text()) for p in sorted(out.glob("*.json"))]
-    rows = [r for r in rows if "_to" not in r["name"]]   # runs stopped early are compared elsewhere
+    rows = [r for r in rows if not re.search(r"_to[0-9]", r["name"])]   # runs stopped early: compared elsewhere
     if not rows:
         raise SystemExit(f"no results in {out}; run a case first")
     t3 = table3()

@@ -61,8 +61,13 @@ contains
     character(len=*), intent(out) :: message
     integer :: i, k, a, slot, combo, nslot, mask
     integer, allocatable :: slots(:)
-    real(dp) :: hmax, dist
+    real(dp) :: hmax, dist, tile
     logical :: near(3)
+    ! per plane: the largest h of the real particles near it, on tiles of side tile
+    ! over its two in-plane axes (the products' h is large only near the charge)
+    integer :: lat(2, 3), ntile(2, 3)
+    real(dp) :: lat_lo(2, 3)
+    real(dp), allocatable :: tile_h(:, :, :)
     status = 0
     message = ''
     if (sym%nplane == 0) return
@@ -95,10 +100,12 @@ contains
       ps%image_src(i) = 0
       ps%image_flip(i) = 0
     end do
+    ! hmax over real particles and walls (a wall dummy may read an image too)
     hmax = 0.0_dp
     do i = 1, ps%n
-      if (ps%wall(i) == 0) hmax = max(hmax, ps%h(i))
+      if (consumer(i)) hmax = max(hmax, ps%h(i))
     end do
+    call tile_hmax()
     slot = 0
     do i = 1, ps%n
       if (ps%wall(i) /= 0) cycle
@@ -106,7 +113,7 @@ contains
       do k = 1, sym%nplane
         dist = ps%x(sym%axis(k), i) - sym%coordinate(k)
         ! 10 % over the reach: h grows in the predictor after the search
-        near(k) = dist < reach_margin * (ps%h(i) + hmax)
+        near(k) = dist < reach_margin * (ps%h(i) + local_hmax(k, i))
         if (near(k)) mask = ior(mask, ishft(1, k - 1))
       end do
       if (mask == 0) cycle
@@ -124,6 +131,70 @@ contains
         'symmetry regions hold ', nslot, ' particles; expected deeper symmetry regions (wall = ''symmetry'')'
     end if
   contains
+    !> tile_h(:, :, k): the largest h of the particles an image across plane k can
+    !> serve (real ones and fixed dummies closer than 2.2 hmax to it), per tile of
+    !> side 2.2 hmax over the plane's in-plane axes. A consumer i of an image of s
+    !> is closer than h_i + h_s <= 2.2 hmax to it, so across the plane it lies in
+    !> s's tile or a neighbouring one.
+    subroutine tile_hmax()
+      integer :: j, b, m, kk, t(2)
+      real(dp) :: hi_(2)
+      tile = 2.0_dp * reach_margin * hmax
+      do kk = 1, sym%nplane
+        m = 0
+        lat(:, kk) = 0
+        do b = 1, ps%dim
+          if (b == sym%axis(kk)) cycle
+          m = m + 1
+          lat(m, kk) = b
+        end do
+        ntile(:, kk) = 1
+        lat_lo(:, kk) = 0.0_dp
+        do b = 1, m
+          lat_lo(b, kk) = huge(1.0_dp)
+          hi_(b) = -huge(1.0_dp)
+          do j = 1, ps%n
+            if (.not. consumer(j)) cycle
+            lat_lo(b, kk) = min(lat_lo(b, kk), ps%x(lat(b, kk), j))
+            hi_(b) = max(hi_(b), ps%x(lat(b, kk), j))
+          end do
+          if (hi_(b) >= lat_lo(b, kk)) ntile(b, kk) = min(1024, int((hi_(b) - lat_lo(b, kk)) / tile) + 1)
+        end do
+      end do
+      allocate (tile_h(maxval(ntile(1, 1:sym%nplane)), maxval(ntile(2, 1:sym%nplane)), sym%nplane))
+      tile_h = 0.0_dp
+      do kk = 1, sym%nplane
+        do j = 1, ps%n
+          if (.not. consumer(j)) cycle
+          if (ps%x(sym%axis(kk), j) - sym%coordinate(kk) >= tile) cycle
+          t = tile_of(kk, j)
+          tile_h(t(1), t(2), kk) = max(tile_h(t(1), t(2), kk), ps%h(j))
+        end do
+      end do
+    end subroutine tile_hmax
+    !> A particle that may read an image: real, or a dummy of a wall (not a pool slot).
+    logical function consumer(j)
+      integer, intent(in) :: j
+      consumer = ps%wall(j) == 0
+      if (ps%wall(j) > 0) consumer = .not. sym%is_image(ps%wall(j))
+    end function consumer
+    function tile_of(k, j) result(t)
+      integer, intent(in) :: k, j
+      integer :: t(2), b
+      t = 1
+      do b = 1, 2
+        if (lat(b, k) == 0) cycle
+        t(b) = min(ntile(b, k), max(1, int((ps%x(lat(b, k), j) - lat_lo(b, k)) / tile) + 1))
+      end do
+    end function tile_of
+    real(dp) function local_hmax(k, j)
+      integer, intent(in) :: k, j
+      integer :: t(2), lo(2), hi(2)
+      t = tile_of(k, j)
+      lo = max(1, t - 1)
+      hi = min(ntile(:, k), t + 1)
+      local_hmax = maxval(tile_h(lo(1):hi(1), lo(2):hi(2), k))
+    end function local_hmax
     subroutine place_image(g, s, combo)
       integer, intent(in) :: g, s, combo
       integer :: kk

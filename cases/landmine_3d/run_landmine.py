@@ -138,6 +138,22 @@ def report(work: Path, out: Path) -> None:
             res = Results(h5)
             plot_surfaces(res, r, out / f"surface_{r['name']}.png")
             plot_midplane(res, r, out / f"midplane_{r['name']}.png")
+    lines += ["", "Cost per phase (core-microseconds per particle-step, every particle held counting: real, "
+              "dummies, images, parked pool; from the runs' seconds_* attributes):", "",
+              "| run | particles | steps | threads | total | neighbours | continuity | momentum | stress | other |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        h5 = work / f"{r['name']}.h5"
+        if not h5.exists():
+            continue
+        a = Results(h5).attrs
+        unit = 1e6 * float(a["threads"]) / float(a["particle_steps"])
+        ph = {k[8:]: float(a[k]) * unit for k in a if k.startswith("seconds_")}
+        rest = sum(v for k, v in ph.items() if k not in ("neighbours", "continuity", "momentum", "stress"))
+        lines.append(f"| {r['name']} | {int(a['n'])} | {int(a['steps'])} | {int(a['threads'])} | "
+                     f"{float(a['wall_seconds']) * unit:.1f} | {ph.get('neighbours', 0):.1f} | "
+                     f"{ph.get('continuity', 0):.1f} | {ph.get('momentum', 0):.1f} | {ph.get('stress', 0):.1f} | "
+                     f"{rest:.1f} |")
     for model in SOIL_MODELS:
         runs = sorted((r for r in rows if r["model"] == model and r["quarter"] and r["initiation"] == "top"
                        and r.get("stress_substeps", True)), key=lambda r: -r["dx_mm"])

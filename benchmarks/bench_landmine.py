@@ -4,8 +4,9 @@ number of steps from t = 0, both soil models, three sizes, on 1 and 2 threads, t
 the sphf executable.
 
 Prints and writes (results/landmine.md) microseconds per particle-step, total and per
-phase, neighbours per particle, the parallel efficiency on 2 threads and the peak memory
-per particle. Every particle the solver holds counts in "per particle-step" (real,
+phase, neighbours per particle, the parallel efficiency on 2 threads and the peak memory:
+the whole resident set of sphf per particle (an upper bound), and the slope between
+consecutive sizes (what one more particle costs). Every particle the solver holds counts in "per particle-step" (real,
 container dummies, images and the parked pool alike), so the figure is the cost of the
 scene, not of its busy part. Not a test: nothing here asserts a time.
 
@@ -18,7 +19,7 @@ import tempfile
 from pathlib import Path
 
 import pysph_f
-from bench_gas_box import PHASES, run_sphf, run_sphf_baseline
+from bench_gas_box import PHASES, run_sphf
 from pysph_f.landmine import SOIL_MODELS, landmine_deck
 
 HERE = Path(__file__).resolve().parent
@@ -51,7 +52,6 @@ def main() -> None:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        base = run_sphf_baseline(tmp)
         for model in args.model or SOIL_MODELS:
             for dx in args.dx:
                 pair = [measure(model, dx, args.steps, t, tmp) for t in (1, 2)]
@@ -60,15 +60,21 @@ def main() -> None:
     lines = [f"# Landmine scene (quarter), {args.steps} steps from t = 0", "",
              "Produced by `python benchmarks/bench_landmine.py`. core-us = wall x threads / particle-steps, "
              "every particle held counting (real, dummies, images, parked pool); per-phase columns in the "
-             f"same unit. Memory: peak resident set of sphf less that of a tiny run ({base / 2**20:.1f} MiB), "
-             "per particle.", "",
+             "same unit. Memory: peak resident set of sphf per particle, and its slope against the previous "
+             "size of the same model and threads.", "",
              "| model | dx (mm) | particles | threads | wall (s) | core-us/p-step | "
-             + " | ".join(ALL_PHASES) + " | neighbours/particle | bytes/particle | speed-up 1->2 |",
-             "|---" * (10 + len(ALL_PHASES)) + "|"]
+             + " | ".join(ALL_PHASES) + " | neighbours/particle | RSS bytes/particle | slope bytes/particle | "
+             "speed-up 1->2 |",
+             "|---" * (11 + len(ALL_PHASES)) + "|"]
+    previous: dict = {}
     for r in rows:
+        prev = previous.get((r["model"], r["threads"]))
+        slope = (f"{(r['peak_bytes'] - prev['peak_bytes']) / (r['n'] - prev['n']):.0f}"
+                 if prev and r["n"] != prev["n"] else "")
+        previous[(r["model"], r["threads"])] = r
         lines.append(f"| {r['model']} | {r['dx_mm']:g} | {r['n']} | {r['threads']} | {r['wall_s']:.2f} | "
                      f"{r['core_us']:.2f} | " + " | ".join(f"{r[f'phase_{p}']:.2f}" for p in ALL_PHASES)
-                     + f" | {r['neighbours']:.1f} | {(r['peak_bytes'] - base) / r['n']:.0f} | "
+                     + f" | {r['neighbours']:.1f} | {r['peak_bytes'] / r['n']:.0f} | {slope} | "
                      + (f"{r['speedup']:.2f}x" if "speedup" in r else "") + " |")
     text = "\n".join(lines) + "\n"
     print(text)

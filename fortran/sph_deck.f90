@@ -165,10 +165,8 @@ contains
     call k('numerics', 'kgc', 'logical', '-', 'F', 'kernel gradient correction (eq. 21-22) in every rate pass')
     call k('numerics', 'kgc_det_min', 'real', '-', '0.1', 'below this det of the KGC moment the gradient is left '// &
            'uncorrected (counted)')
-    call k('numerics', 'stress_substeps', 'logical', '-', 'F', 'hypoplastic: F cuts the global dt to '// &
-           'cfl |sigma|/|dsigma/dt|; T lets a particle whose stress would change by more than cfl of itself '// &
-           'in a step integrate its law in RK2 substeps, gradient frozen (for blast loading; a grain landing '// &
-           'stress-free on a wall needs F)')
+    call k('numerics', 'stress_substeps', 'logical', '-', 'F', 'hypoplastic: T integrates a stress that would '// &
+           'change by over cfl of itself in a step in RK2 substeps; F cuts the global dt to cfl |sigma|/|dsigma/dt|')
     call k('numerics', 'wall_stress', 'string', '-', "'extrapolate'", "stress of a dummy: 'extrapolate' "// &
            "(Shepard average of the material beside it with its weight gradient) or 'mirror' (the paper's "// &
            "sigma_j = sigma_i per pair)")
@@ -224,11 +222,10 @@ contains
     call k('region', 'v', 'real(dim)', 'm/s', '0', 'initial velocity')
     call k('region', 'h_factor', 'real', '-', '1.5', 'initial smoothing length h = h_factor * spacing')
     call k('region', 'jitter', 'real', '-', '0', 'random displacement of each particle, as a fraction of spacing, < 0.5')
-    call k('region', 'wall', 'string', '-', "'none'", "dummy particles of a wall: 'no_slip' or 'free_slip'; "// &
-           "'symmetry': a symmetry plane (the box's face on the wall_normal side, axis-aligned normal) by "// &
-           "mirror images, the box's lattice their pool; 'none': real particles")
+    call k('region', 'wall', 'string', '-', "'none'", "'no_slip' or 'free_slip': dummy particles of a wall; "// &
+           "'symmetry': a mirror-image plane at the box face wall_normal points to (the box: a pool); 'none': real")
     call k('region', 'wall_normal', 'real(dim)', '-', 'required*', 'normal of a plane wall into the material '// &
-           '(*free_slip)')
+           '(*free_slip, symmetry: axis-aligned)')
     call k('region', 'wall_velocity', 'real(dim)', 'm/s', '0', 'velocity of a moving wall from t = 0 on')
     call k('region', 'wall_remove_time', 'real', 's', 'never', 'time at which the wall is taken away '// &
            '(0: at the end of the settle phase)')

@@ -42,6 +42,7 @@ TABLE3_TIMES = (0.03e-3, 0.10e-3, 0.14e-3, 0.18e-3)
 WALL_LAYERS = 3
 SOIL_MODELS = ("drucker_prager", "hypoplastic")
 PRODUCTS_RHO_MIN = 1.601      # kg/m3, C4's rho0 / 1000
+SAND_RHO_MIN = 21.0           # kg/m3, Table 2's rho0 / 100
 H_MAX_FACTOR = 6.0            # the smoothing length cap, in spacings
 
 
@@ -95,7 +96,10 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         # the products' density floor, a thousandth of rho0 (about the air they would meet): a
         # products particle vented alone into the sand takes its density rate from the sand's
         # masses and would reach zero density in finite time (at 12.5 mm it did at 0.12 ms)
-        "material": [{"name": "sand", "model": model, "preset": "sand"},
+        # and the sand's, a hundredth of its bulk density: the dome's top breaks into spray whose
+        # parcels spread until their density reaches zero in finite time (at 6.25 mm one did at
+        # 0.154 ms, and the density-rate limit then collapsed the step)
+        "material": [{"name": "sand", "model": model, "preset": "sand", "rho_min": SAND_RHO_MIN},
                      {"name": "c4", "model": "jwl", "preset": "C4", "rho_min": PRODUCTS_RHO_MIN}],
     }
     deck = Deck.from_dict(groups)

@@ -283,6 +283,22 @@ def fr_time(res: Results, t_ms: float) -> float:
     return float(res.times[res.frame_at(t_ms * 1e-3)]) * 1e3
 
 
+def measure(h5: Path, dx_mm: float, quarter: bool) -> None:
+    """Height and width of every frame of a run, and at the Table 3 times up to its last frame."""
+    res = Results(h5)
+    ej = ejecta(res, dx_mm * 1e-3, quarter=quarter)
+    d = res.diagnostics
+    print(f"{h5}: {res.nframes} frames to t = {res.times[-1] * 1e3:.3f} ms, {len(d['t'])} steps"
+          + (f", stopped by a guard: {res.attrs['fault']}" if "fault" in res.attrs else ""))
+    for t, h, w in zip(ej.t, ej.height, ej.width):
+        print(f"  t = {t * 1e3:.3f} ms: H = {h * 1e3:6.1f} mm, W = {w * 1e3:6.1f} mm")
+    reached = [t for t in TABLE3_TIMES if t <= res.times[-1] + 1e-12]
+    if reached:
+        at = at_times(ej, reached)
+        print("  Table 3 times: " + "; ".join(f"{t * 1e3:.2f} ms H {h * 1e3:.1f} W {w * 1e3:.1f}"
+                                             for t, h, w in zip(at["t"], at["height"], at["width"])))
+
+
 def quickstart(here: Path, threads: int) -> None:
     """Run the flagship at its coarsest and leave its file and two pictures in ``here``."""
     dx_mm = 12.5
@@ -319,6 +335,8 @@ def main() -> None:
     ap.add_argument("--t-end", type=float, default=0.18, help="end time in ms (other than 0.18: *_to<t>ms, "
                     "kept out of table3.md)")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
+    ap.add_argument("--measure", metavar="H5", help="print the ejecta height and width of an existing run's "
+                    "frames (also one a guard stopped) and at the Table 3 times it reached; needs --dx")
     ap.add_argument("--quickstart", action="store_true",
                     help="the README's first command: the 12.5 mm quarter (Drucker-Prager) into the current "
                          "directory as landmine.h5/.xmf, landmine.png (ejecta against Table 3) and "
@@ -326,6 +344,9 @@ def main() -> None:
     args = ap.parse_args()
     if args.quickstart:
         quickstart(Path.cwd(), args.threads)
+        return
+    if args.measure:
+        measure(Path(args.measure), args.dx, not args.full)
         return
     work, out = HERE / "work", HERE / "results"
     work.mkdir(exist_ok=True)

@@ -31,7 +31,7 @@ contains
     integer(i8) :: k
     real(dp) :: d(dim), r, hij, fac, m(dim, dim), det
     n_fallback = 0
-    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, a, b, d, r, hij, fac, m, det) &
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) private(j, k, a, b, d, r, hij, fac, m, det) &
     !$omp reduction(+:n_fallback)
     do i = 1, n
       m = 0.0_dp
@@ -115,7 +115,7 @@ contains
     integer(i8) :: k
     real(dp) :: rmin, rmax
     logical :: mixed
-    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, rmin, rmax, mixed)
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) private(j, k, rmin, rmax, mixed)
     do i = 1, n
       rmin = rho(i)
       rmax = rho(i)
@@ -170,7 +170,7 @@ contains
     integer :: i, j
     integer(i8) :: k
     real(dp) :: d(dim), vij(dim), r, hij, fac, f, sum_i, rho_j, m_j
-    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, vij, r, hij, fac, f, sum_i, rho_j, m_j)
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) private(j, k, d, vij, r, hij, fac, f, sum_i, rho_j, m_j)
     do i = 1, n
       sum_i = 0.0_dp
       if (wall(i) /= 0) then
@@ -241,7 +241,7 @@ contains
     ax = axes_of_dim(dim)
     si = 0.0_dp
     sj = 0.0_dp
-    !$omp parallel do num_threads(nthreads) schedule(static) &
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
     !$omp private(j, a, b, k, d, vij, gradw, acc, f, r, r2, hij, fac, vdotx, phi, pi_ij, pterm, energy, phim, &
     !$omp power, rho_j, p_j, c_j, spair, dummy, m_j) firstprivate(si, sj)
     do i = 1, n
@@ -384,7 +384,7 @@ contains
     integer :: i, j
     integer(i8) :: k
     real(dp) :: d(dim), sum_i
-    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, sum_i)
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) private(j, k, d, sum_i)
     do i = 1, n
       sum_i = mass(i) * kernel_w(dim, 0.0_dp, h(i))
       do k = start(i), start(i + 1) - 1

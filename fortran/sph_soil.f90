@@ -59,7 +59,7 @@ contains
     logical :: slip
     ax = axes_of_dim(dim)
     rate_max = 0.0_dp
-    !$omp parallel do num_threads(nthreads) schedule(static) &
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
     !$omp private(j, a, b, model, k, d, gradw, vji, r, hij, vol, lg, slip) reduction(max:rate_max)
     do i = 1, n
       dsigma(:, i) = 0.0_dp

@@ -97,7 +97,7 @@ contains
     integer(i8) :: k
     real(dp) :: d(dim), w, wsum, vsum(dim), rel(dim), nn(dim)
     ! dummies read only real particles' velocities, so the loop has no race
-    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, w, wsum, vsum, rel, nn)
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) private(j, k, d, w, wsum, vsum, rel, nn)
     do i = 1, n
       if (wall(i) <= 0) cycle
       if (.not. free_slip(wall(i))) cycle
@@ -153,7 +153,7 @@ contains
     integer(i8) :: k
     real(dp) :: d(dim), w, wsum, psum, ssum(6), shift, nn(3), s33(3, 3), rr(3, 3)
     ax = axes_of_dim(dim)
-    !$omp parallel do num_threads(nthreads) schedule(static) private(j, k, d, w, wsum, psum, ssum, shift, nn, s33, rr)
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) private(j, k, d, w, wsum, psum, ssum, shift, nn, s33, rr)
     do i = 1, n
       if (wall(i) <= 0) cycle
       if (image(wall(i))) cycle

@@ -755,13 +755,7 @@ contains
     integer :: err
     logical :: exists
     dims = m
-    call h5lexists_f(loc, name, exists, err)
-    if (exists) then
-      if (dataset_size(loc, name) /= m) then
-        call h5ldelete_f(loc, name, err)
-        exists = .false.
-      end if
-    end if
+    exists = reusable_dataset(loc, name, m)
     if (.not. exists) then
       call write_real_1d(loc, name, q)
       return
@@ -770,6 +764,22 @@ contains
     call h5dwrite_f(dset, H5T_NATIVE_DOUBLE, q, dims, err)
     call h5dclose_f(dset, err)
   end subroutine put_reals
+
+  !> True when loc has a dataset name of m values to overwrite in place; one of
+  !> another size is deleted (false).
+  logical function reusable_dataset(loc, name, m) result(exists)
+    integer(hid_t), intent(in) :: loc
+    character(len=*), intent(in) :: name
+    integer, intent(in) :: m
+    integer :: err
+    call h5lexists_f(loc, name, exists, err)
+    if (exists) then
+      if (dataset_size(loc, name) /= m) then
+        call h5ldelete_f(loc, name, err)
+        exists = .false.
+      end if
+    end if
+  end function reusable_dataset
 
   subroutine put_ints(loc, name, m, q)
     integer(hid_t), intent(in) :: loc
@@ -781,13 +791,7 @@ contains
     integer :: err
     logical :: exists
     dims = m
-    call h5lexists_f(loc, name, exists, err)
-    if (exists) then
-      if (dataset_size(loc, name) /= m) then
-        call h5ldelete_f(loc, name, err)
-        exists = .false.
-      end if
-    end if
+    exists = reusable_dataset(loc, name, m)
     if (.not. exists) then
       call write_int_1d(loc, name, q)
       return

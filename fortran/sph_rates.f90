@@ -190,7 +190,6 @@ contains
         m_j = mass(j)
         if (wall(j) > 0 .and. .not. image(max(wall(j), 1_ip))) then
           rho_j = rho(i)
-          m_j = mass(j)
           if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(mass(j), rho(j), rho(i))
           if (free_slip(wall(j))) vij = 2.0_dp * sum(vij * normal(:, wall(j))) * normal(:, wall(j))
         end if
@@ -236,9 +235,13 @@ contains
     integer(i8) :: k
     real(dp) :: d(dim), vij(dim), gradw(dim), acc(dim), f(dim), r, r2, hij, fac, vdotx, phi, pi_ij
     real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair, m_j
+    real(dp) :: refl(3, 3, nreg)
     logical :: dummy
 
     ax = axes_of_dim(dim)
+    do a = 1, nreg
+      call reflection33(normal(:, a), ax, refl(:, :, a))
+    end do
     si = 0.0_dp
     sj = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
@@ -275,7 +278,6 @@ contains
         if (dummy) then
           rho_j = rho(i)
           c_j = c(i)
-          m_j = mass(j)
           if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(mass(j), rho(j), rho(i))
           if (mirror) then
             p_j = p(i)
@@ -286,7 +288,7 @@ contains
               ! wall exerts no shear traction (sj = si made it a no-slip wall for
               ! the stress: the quarter landmine's axis jet ran at half the speed
               ! of the whole container's)
-              if (free_slip(wall(j))) call reflect33(sj, normal(:, wall(j)), ax)
+              if (free_slip(wall(j))) sj = matmul(refl(:, :, wall(j)), matmul(sj, refl(:, :, wall(j))))
             end if
           else
             p_j = p(j)
@@ -336,13 +338,13 @@ contains
     m = rho_i * (m_w / rho_w)
   end function dummy_mass
 
-  !> s := R s R with R = I - 2 n n, n the unit normal in dim coordinates on the
-  !> 3D axes ax (the stress seen in a mirror across the plane of normal n).
-  pure subroutine reflect33(s, normal, ax)
-    real(dp), intent(inout) :: s(3, 3)
+  !> R = I - 2 n n on the 3D axes ax, n the unit normal in dim coordinates: a
+  !> stress s seen in a mirror across the plane of normal n is R s R.
+  pure subroutine reflection33(normal, ax, r)
     real(dp), intent(in) :: normal(:)
     integer, intent(in) :: ax(:)
-    real(dp) :: n3(3), r(3, 3)
+    real(dp), intent(out) :: r(3, 3)
+    real(dp) :: n3(3)
     integer :: a
     n3 = 0.0_dp
     n3(ax) = normal
@@ -351,8 +353,7 @@ contains
       r(a, a) = 1.0_dp
       r(:, a) = r(:, a) - 2.0_dp * n3 * n3(a)
     end do
-    s = matmul(r, matmul(s, r))
-  end subroutine reflect33
+  end subroutine reflection33
 
   !> The deviator of a Voigt stress as a full 3x3 matrix.
   pure subroutine deviator33(s6, s33)

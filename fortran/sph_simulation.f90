@@ -380,7 +380,7 @@ contains
     character(len=max_message), intent(out) :: message
     integer :: imin
     logical :: modified
-    real(dp) :: dt_rho, dt_wave
+    real(dp) :: dt_rho, dt_wave, dt_before_front
 
     status = 0
     message = ''
@@ -519,9 +519,9 @@ contains
       sim%dt_cfl = min(sim%dt_cfl, dt_rho)
       ! the detonation front is a signal too: it may not skip particles
       if (d%has_detonation) then
-        dt_rho = sim%dt_cfl
+        dt_before_front = sim%dt_cfl
         call limit_by_front(sim)
-        if (sim%dt_cfl < dt_rho) sim%dt_by = 4
+        if (sim%dt_cfl < dt_before_front) sim%dt_by = 4
       end if
       if (d%dt > 0.0_dp) then
         sim%dt_by = 5

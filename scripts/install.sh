@@ -25,6 +25,10 @@ if [ ${#missing[@]} -gt 0 ]; then
     echo "pysph_f: installing ${missing[*]} with apt-get" >&2
     apt-get update -qq
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
+  elif command -v apt-get >/dev/null 2>&1 && sudo -n true >/dev/null 2>&1; then
+    echo "pysph_f: installing ${missing[*]} with sudo apt-get" >&2
+    sudo -n apt-get update -qq
+    sudo -n env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
   else
     echo "pysph_f: missing system packages: ${missing[*]}" >&2
     echo "pysph_f: run:  sudo apt-get install -y ${missing[*]}" >&2

@@ -98,11 +98,16 @@ def test_half_sand_column_equals_the_whole(model, workdir):
     assert half.diagnostics["wall_crossed"].max() == 0
 
 
-def test_symmetry_plane_refusals():
+def test_symmetry_plane_refusals(workdir):
     deck = _blast(True)
     deck.add("region", lo=[0.1, 0.2], hi=[0.12, 0.3], material="gas", spacing=0.002, wall="symmetry",
+             wall_normal=[1.0, 0.0])
+    with pytest.raises(pysph_f.RunError, match="a second symmetry plane on axis 1 at 0.1"):
+        pysph_f.run(deck, output="bad.h5", progress=False)
+    deck = _blast(True)
+    deck.add("region", lo=[0.0, 0.2], hi=[0.02, 0.3], material="gas", spacing=0.002, wall="symmetry",
              wall_normal=[-1.0, 0.0])
-    with pytest.raises(Exception, match="symmetry"):
+    with pytest.raises(pysph_f.RunError, match="symmetry' with a negative normal"):
         pysph_f.run(deck, output="bad.h5", progress=False)
     deck = _blast(True)
     deck.set("region", "wall_normal", [1.0, 1.0], index=4)

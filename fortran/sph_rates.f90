@@ -169,8 +169,15 @@ contains
     real(dp), intent(out) :: drho(n)
     integer :: i, j
     integer(i8) :: k
-    real(dp) :: d(dim), vij(dim), r, hij, fac, f, sum_i, rho_j, m_j
-    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) private(j, k, d, vij, r, hij, fac, f, sum_i, rho_j, m_j)
+    integer :: a
+    real(dp) :: d(3), g(3), vij(3), r, hij, fac, f, sum_i, rho_j, m_j
+    ! fixed-size locals and explicit loops: a runtime-size temporary in the pair
+    ! loop (matmul(lmat(:, :, i), d)) is a malloc per pair, which serialises the threads
+    d = 0.0_dp
+    g = 0.0_dp
+    vij = 0.0_dp
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
+    !$omp private(j, k, a, r, hij, fac, f, sum_i, rho_j, m_j) firstprivate(d, g, vij)
     do i = 1, n
       sum_i = 0.0_dp
       if (wall(i) /= 0) then
@@ -179,24 +186,29 @@ contains
       end if
       do k = start(i), start(i + 1) - 1
         j = list(k)
-        d = x(:, i) - x(:, j)
-        call min_image(dim, lper, d)
-        r = sqrt(sum(d * d))
+        d(1:dim) = x(:, i) - x(:, j)
+        call min_image(dim, lper, d(1:dim))
+        r = sqrt(sum(d(1:dim) * d(1:dim)))
         hij = 0.5_dp * (h(i) + h(j))
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
         fac = kernel_dwdr(dim, r, hij) / r
-        vij = v(:, i) - v(:, j)
+        vij(1:dim) = v(:, i) - v(:, j)
         rho_j = rho(j)
         m_j = mass(j)
         if (wall(j) > 0 .and. .not. image(max(wall(j), 1_ip))) then
           rho_j = rho(i)
           if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(mass(j), rho(j), rho(i))
-          if (free_slip(wall(j))) vij = 2.0_dp * sum(vij * normal(:, wall(j))) * normal(:, wall(j))
+          if (free_slip(wall(j))) vij(1:dim) = 2.0_dp * sum(vij(1:dim) * normal(:, wall(j))) * normal(:, wall(j))
         end if
         f = 1.0_dp
         if (modified) f = (rho(i) * log_k(i) + rho_j) / ((1.0_dp + log_k(i)) * rho_j)
-        if (kgc) d = matmul(lmat(:, :, i), d)
-        sum_i = sum_i + m_j * f * fac * sum(vij * d)
+        if (kgc) then
+          do a = 1, dim
+            g(a) = sum(lmat(a, 1:dim, i) * d(1:dim))
+          end do
+          d(1:dim) = g(1:dim)
+        end if
+        sum_i = sum_i + m_j * f * fac * sum(vij(1:dim) * d(1:dim))
       end do
       drho(i) = sum_i
     end do
@@ -233,8 +245,9 @@ contains
     real(dp), intent(out) :: dv(dim, n), de(n), phimax(n), wall_power(n)
     integer :: i, j, a, b, ax(dim)
     integer(i8) :: k
-    real(dp) :: d(dim), vij(dim), gradw(dim), acc(dim), f(dim), r, r2, hij, fac, vdotx, phi, pi_ij
-    real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair, m_j
+    ! fixed-size locals and explicit loops (see continuity_rate: no temporaries in the pair loop)
+    real(dp) :: d(3), vij(3), gradw(3), g(3), lsum(3, 3), acc(3), f(3), r, r2, hij, fac, vdotx, phi, pi_ij
+    real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair, m_j, rs(3, 3)
     real(dp) :: refl(3, 3, nreg)
     logical :: dummy
 
@@ -244,9 +257,17 @@ contains
     end do
     si = 0.0_dp
     sj = 0.0_dp
+    d = 0.0_dp
+    vij = 0.0_dp
+    gradw = 0.0_dp
+    g = 0.0_dp
+    lsum = 0.0_dp
+    acc = 0.0_dp
+    f = 0.0_dp
+    rs = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
-    !$omp private(j, a, b, k, d, vij, gradw, acc, f, r, r2, hij, fac, vdotx, phi, pi_ij, pterm, energy, phim, &
-    !$omp power, rho_j, p_j, c_j, spair, dummy, m_j) firstprivate(si, sj)
+    !$omp private(j, a, b, k, r, r2, hij, fac, vdotx, phi, pi_ij, pterm, energy, phim, &
+    !$omp power, rho_j, p_j, c_j, spair, dummy, m_j) firstprivate(si, sj, d, vij, gradw, g, lsum, acc, f, rs)
     do i = 1, n
       acc = 0.0_dp
       energy = 0.0_dp
@@ -262,16 +283,26 @@ contains
       if (has_stress) call deviator33(sigma(:, i), si)
       do k = start(i), start(i + 1) - 1
         j = list(k)
-        d = x(:, i) - x(:, j)
-        call min_image(dim, lper, d)
-        r2 = sum(d * d)
+        d(1:dim) = x(:, i) - x(:, j)
+        call min_image(dim, lper, d(1:dim))
+        r2 = sum(d(1:dim) * d(1:dim))
         r = sqrt(r2)
         hij = 0.5_dp * (h(i) + h(j))
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
         fac = kernel_dwdr(dim, r, hij) / r
-        gradw = fac * d
-        if (kgc) gradw = 0.5_dp * matmul(lmat(:, :, i) + lmat(:, :, j), gradw)
-        vij = v(:, i) - v(:, j)
+        gradw(1:dim) = fac * d(1:dim)
+        if (kgc) then
+          do b = 1, dim
+            do a = 1, dim
+              lsum(a, b) = lmat(a, b, i) + lmat(a, b, j)
+            end do
+          end do
+          do a = 1, dim
+            g(a) = sum(lsum(a, 1:dim) * gradw(1:dim))
+          end do
+          gradw(1:dim) = 0.5_dp * g(1:dim)
+        end if
+        vij(1:dim) = v(:, i) - v(:, j)
         dummy = wall(j) > 0
         if (dummy) dummy = .not. image(wall(j))
         m_j = mass(j)
@@ -288,20 +319,20 @@ contains
               ! wall exerts no shear traction (sj = si made it a no-slip wall for
               ! the stress: the quarter landmine's axis jet ran at half the speed
               ! of the whole container's)
-              if (free_slip(wall(j))) sj = matmul(refl(:, :, wall(j)), matmul(sj, refl(:, :, wall(j))))
+              if (free_slip(wall(j))) call reflect33(refl(:, :, wall(j)), sj, rs)
             end if
           else
             p_j = p(j)
             if (has_stress) call deviator33(sigma(:, j), sj)
           end if
-          if (free_slip(wall(j))) vij = 2.0_dp * sum(vij * normal(:, wall(j))) * normal(:, wall(j))
+          if (free_slip(wall(j))) vij(1:dim) = 2.0_dp * sum(vij(1:dim) * normal(:, wall(j))) * normal(:, wall(j))
         else
           rho_j = rho(j)
           p_j = p(j)
           c_j = c(j)
           if (has_stress) call deviator33(sigma(:, j), sj)
         end if
-        vdotx = sum(vij * d)
+        vdotx = sum(vij(1:dim) * d(1:dim))
         pi_ij = 0.0_dp
         if (vdotx < 0.0_dp) then
           phi = hij * vdotx / (r2 + (eps_phi * hij)**2)
@@ -309,7 +340,7 @@ contains
           phim = max(phim, abs(phi))
         end if
         pterm = m_j * ((p(i) + p_j) / (rho(i) * rho_j) + pi_ij)
-        f = -pterm * gradw
+        f(1:dim) = -pterm * gradw(1:dim)
         if (has_stress) then
           spair = m_j / (rho(i) * rho_j)
           do a = 1, dim
@@ -318,12 +349,12 @@ contains
             end do
           end do
         end if
-        acc = acc + f
-        energy = energy - 0.5_dp * sum(vij * f)
+        acc(1:dim) = acc(1:dim) + f(1:dim)
+        energy = energy - 0.5_dp * sum(vij(1:dim) * f(1:dim))
         ! the total-energy rate of this pair, m_i (v_i . f + de), is work done by the wall
-        if (dummy) power = power + mass(i) * (sum(v(:, i) * f) - 0.5_dp * sum(vij * f))
+        if (dummy) power = power + mass(i) * (sum(v(:, i) * f(1:dim)) - 0.5_dp * sum(vij(1:dim) * f(1:dim)))
       end do
-      dv(:, i) = acc
+      dv(:, i) = acc(1:dim)
       de(i) = energy
       phimax(i) = phim
       wall_power(i) = power
@@ -354,6 +385,25 @@ contains
       r(:, a) = r(:, a) - 2.0_dp * n3 * n3(a)
     end do
   end subroutine reflection33
+
+  !> s := r s r for a symmetric reflection r (the image's stress across a plane);
+  !> work: scratch. The products in matmul's order, without its temporaries.
+  pure subroutine reflect33(r, s, work)
+    real(dp), intent(in) :: r(3, 3)
+    real(dp), intent(inout) :: s(3, 3)
+    real(dp), intent(out) :: work(3, 3)
+    integer :: a, b
+    do b = 1, 3
+      do a = 1, 3
+        work(a, b) = sum(s(a, :) * r(:, b))
+      end do
+    end do
+    do b = 1, 3
+      do a = 1, 3
+        s(a, b) = sum(r(a, :) * work(:, b))
+      end do
+    end do
+  end subroutine reflect33
 
   !> The deviator of a Voigt stress as a full 3x3 matrix.
   pure subroutine deviator33(s6, s33)

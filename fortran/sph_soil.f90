@@ -55,12 +55,17 @@ contains
     real(dp), intent(out) :: lgrad(3, 3, n)   !< the velocity gradient, for soil_stress_advance
     integer :: i, j, a, b, ax(dim), model
     integer(i8) :: k
-    real(dp) :: d(dim), gradw(dim), vji(dim), r, hij, vol, lg(3, 3)
-    logical :: slip
+    ! fixed-size locals and explicit loops: a runtime-size temporary in the pair
+    ! loop is a malloc per pair, which serialises the threads
+    real(dp) :: d(3), gradw(3), g(3), vji(3), r, hij, vol, lg(3, 3)
     ax = axes_of_dim(dim)
     rate_max = 0.0_dp
+    d = 0.0_dp
+    gradw = 0.0_dp
+    g = 0.0_dp
+    vji = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
-    !$omp private(j, a, b, model, k, d, gradw, vji, r, hij, vol, lg, slip) reduction(max:rate_max)
+    !$omp private(j, a, b, model, k, r, hij, vol, lg) firstprivate(d, gradw, g, vji) reduction(max:rate_max)
     do i = 1, n
       dsigma(:, i) = 0.0_dp
       lgrad(:, :, i) = 0.0_dp
@@ -70,20 +75,26 @@ contains
       lg = 0.0_dp
       do k = start(i), start(i + 1) - 1
         j = list(k)
-        d = x(:, i) - x(:, j)
-        call min_image(dim, lper, d)
-        r = sqrt(sum(d * d))
+        d(1:dim) = x(:, i) - x(:, j)
+        call min_image(dim, lper, d(1:dim))
+        r = sqrt(sum(d(1:dim) * d(1:dim)))
         hij = 0.5_dp * (h(i) + h(j))
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
-        gradw = kernel_dwdr(dim, r, hij) / r * d
-        if (kgc) gradw = matmul(lmat(:, :, i), gradw)
+        gradw(1:dim) = kernel_dwdr(dim, r, hij) / r * d(1:dim)
+        if (kgc) then
+          do a = 1, dim
+            g(a) = sum(lmat(a, 1:dim, i) * gradw(1:dim))
+          end do
+          gradw(1:dim) = g(1:dim)
+        end if
         if (wall(j) > 0 .and. .not. image(max(wall(j), 1_ip))) then
-          slip = free_slip(wall(j))
           vol = mass(j) / rho(i)
-          vji = -pair_velocity(dim, v(:, i), v(:, j), slip, normal(:, wall(j)))
+          vji(1:dim) = v(:, i) - v(:, j)
+          if (free_slip(wall(j))) vji(1:dim) = sum(vji(1:dim) * normal(:, wall(j))) * normal(:, wall(j))
+          vji(1:dim) = -vji(1:dim)
         else
           vol = mass(j) / rho(j)
-          vji = v(:, j) - v(:, i)
+          vji(1:dim) = v(:, j) - v(:, i)
         end if
         do b = 1, dim
           do a = 1, dim

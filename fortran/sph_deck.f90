@@ -75,6 +75,7 @@ module sph_deck
     logical :: stress_substeps = .false.
     character(len=16) :: initial_density = 'deck'
     character(len=16) :: wall_stress = 'extrapolate'
+    character(len=16) :: momentum_form = 'paper'
     ! detonation (programmed burn)
     logical :: has_detonation = .false.
     logical :: det_plane = .false.
@@ -170,6 +171,9 @@ contains
     call k('numerics', 'wall_stress', 'string', '-', "'extrapolate'", "stress of a dummy: 'extrapolate' "// &
            "(Shepard average of the material beside it with its weight gradient) or 'mirror' (the paper's "// &
            "sigma_j = sigma_i per pair)")
+    call k('numerics', 'momentum_form', 'string', '-', "'paper'", "pair stress term: 'paper' "// &
+           "((sigma_i + sigma_j)/(rho_i rho_j), eq. 8b) or 'standard' (sigma_i/rho_i^2 + sigma_j/rho_j^2); "// &
+           "both conserve momentum and energy")
     call k('numerics', 'initial_density', 'string', '-', "'deck'", &
            "'deck': rho as given; 'summation': rho = sum m W at t = 0 (smooths initial jumps; no free surfaces)")
     call k('material', 'name', 'string', '-', 'required', 'unique name that regions refer to')
@@ -202,6 +206,10 @@ contains
     call k('material', 'c4', 'real', '-', 'preset', 'hypoplastic c4')
     call k('material', 'p_min', 'real', 'Pa', '1', 'hypoplastic floor: a stress with tr > -3 p_min becomes -p_min I')
     call k('material', 'k0', 'real', '-', '1 - sin phi', 'lateral stress ratio of the geostatic initial stress')
+    call k('material', 'lockup_density', 'real', 'kg/m3', '0 (none)', 'soil: the density at which the grains '// &
+           'lock up (about the solid density); above it p gains lockup_modulus (rho/lockup_density - 1)')
+    call k('material', 'lockup_modulus', 'real', 'Pa', '0', 'soil: bulk modulus of the locked-up grains '// &
+           '(> 0 with lockup_density)')
     call k('region', 'shape', 'string', '-', "'box'", "'box': the axis-aligned box lo..hi; 'cylinder' (3D): "// &
            "a vertical cylinder (or annulus) clipped by the box lo..hi, which also gives its z range")
     call k('region', 'lo', 'real(dim)', 'm', 'required', 'lower corner (x; x z; or x y z)')
@@ -885,14 +893,14 @@ contains
     subroutine read_numerics_group()
       real(dp) :: alpha, beta, eps_phi, h_max, h_limit
       integer :: max_neighbours
-      character(len=16) :: continuity, initial_density, wall_stress
+      character(len=16) :: continuity, initial_density, wall_stress, momentum_form
       real(dp) :: ratio_threshold, kgc_det_min
       logical :: kgc, stress_substeps
       integer :: ios
       character(len=256) :: iom
       character(len=80) :: modified_pairs(16)
       namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, modified_pairs, &
-        initial_density, wall_stress, h_limit, max_neighbours, stress_substeps
+        initial_density, wall_stress, h_limit, max_neighbours, stress_substeps, momentum_form
       h_limit = 0.0_dp
       max_neighbours = 1000
       alpha = 1.0_dp
@@ -907,6 +915,7 @@ contains
       stress_substeps = .false.
       initial_density = 'deck'
       wall_stress = 'extrapolate'
+      momentum_form = 'paper'
       if (count(groups(1:ngroups) == 'numerics') == 1) then
         call group_records(occurrence('numerics', 0), rec)
         read (rec%line, nml=numerics, iostat=ios, iomsg=iom)
@@ -948,6 +957,11 @@ contains
         call fail("&numerics: wall_stress = '"//trim(wall_stress)//"' is not known; expected 'extrapolate' "// &
                   "or 'mirror'")
       end if
+      deck%momentum_form = lower(momentum_form)
+      if (deck%momentum_form /= 'paper' .and. deck%momentum_form /= 'standard') then
+        call fail("&numerics: momentum_form = '"//trim(momentum_form)//"' is not known; expected 'paper' "// &
+                  "or 'standard'")
+      end if
       deck%alpha = alpha
       deck%beta = beta
       deck%eps_phi = eps_phi
@@ -974,6 +988,7 @@ contains
       character(len=32) :: name, model, preset
       real(dp) :: rho0, gamma, a, b, r1, r2, w, e0, d, rho_min
       real(dp) :: young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0
+      real(dp) :: lockup_density, lockup_modulus
       character(len=16) :: dilatancy
       real(dp), parameter :: deg = acos(-1.0_dp) / 180.0_dp
       integer :: ios, m, j
@@ -982,7 +997,7 @@ contains
       type(material_t) :: base
       logical :: known
       namelist /material/ name, model, preset, rho0, rho_min, gamma, a, b, r1, r2, w, e0, d, young, poisson, &
-        friction_angle, dilatancy_angle, cohesion, dilatancy, c1, c2, c3, c4, p_min, k0
+        friction_angle, dilatancy_angle, cohesion, dilatancy, c1, c2, c3, c4, p_min, k0, lockup_density, lockup_modulus
       allocate (deck%materials(deck%nmat))
       do m = 1, deck%nmat
         tag = ' #'//itoa(m)
@@ -1010,6 +1025,8 @@ contains
         c3 = unset_real
         c4 = unset_real
         p_min = unset_real
+        lockup_density = unset_real
+        lockup_modulus = unset_real
         k0 = unset_real
         call group_records(occurrence('material', m), rec)
         read (rec%line, nml=material, iostat=ios, iomsg=iom)
@@ -1036,8 +1053,10 @@ contains
                              'b', 'r1', 'r2', 'w', 'e0', 'd'], [rho0, rho_min, gamma, a, b, r1, r2, w, e0, d])
         if (status /= 0) return
         call finite_or_unset('material', '&material'//trim(tag), [character(len=16) :: 'young', 'poisson', &
-                             'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0'], &
-                             [young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0])
+                             'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0', &
+                             'lockup_density', 'lockup_modulus'], &
+                             [young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0, &
+                              lockup_density, lockup_modulus])
         if (status /= 0) return
         if (len_trim(dilatancy) > 0 .and. model_id(lower(model)) /= model_drucker_prager) then
           call fail('&material'//trim(tag)//': dilatancy: does not apply to model '''//trim(lower(model))// &
@@ -1046,8 +1065,10 @@ contains
         end if
         if (model_id(lower(model)) /= model_drucker_prager .and. model_id(lower(model)) /= model_hypoplastic) then
           call not_for_model('&material'//trim(tag), trim(lower(model)), [character(len=16) :: 'young', 'poisson', &
-                             'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0'], &
-                             [young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0])
+                             'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0', &
+                             'lockup_density', 'lockup_modulus'], &
+                             [young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0, &
+                              lockup_density, lockup_modulus])
           if (status /= 0) return
         else
           call not_for_model('&material'//trim(tag), trim(lower(model)), [character(len=8) :: 'gamma', 'a', 'b', &
@@ -1168,6 +1189,8 @@ contains
           if (c3 /= unset_real) base%hypo(3) = c3
           if (c4 /= unset_real) base%hypo(4) = c4
           call take(p_min, base%p_min)
+          call take(lockup_density, base%lockup_rho)
+          call take(lockup_modulus, base%lockup_k)
           base%k0 = 1.0_dp - sin(base%phi)
           call take(k0, base%k0)
           select case (lower(dilatancy))
@@ -1221,6 +1244,18 @@ contains
             end if
             if (status /= 0) return
           end if
+          if (.not. (ieee_is_finite(base%lockup_rho) .and. (base%lockup_rho == 0.0_dp .or. &
+                     base%lockup_rho > base%rho0))) then
+            call fail('&material'//trim(tag)//': lockup_density = '//rtoa(base%lockup_rho)//' is out of range; '// &
+                      'expected 0 (none) or a density above rho0 = '//rtoa(base%rho0)//' in kg/m3')
+          else if (base%lockup_rho > 0.0_dp .and. .not. positive(base%lockup_k)) then
+            call fail('&material'//trim(tag)//': lockup_modulus = '//rtoa(base%lockup_k)//' is out of range; '// &
+                      'expected a bulk modulus > 0 in Pa with lockup_density')
+          else if (base%lockup_rho == 0.0_dp .and. base%lockup_k /= 0.0_dp) then
+            call fail('&material'//trim(tag)//': lockup_modulus: has no effect without lockup_density; '// &
+                      'expected lockup_density > rho0 with it')
+          end if
+          if (status /= 0) return
           deck%has_soil = .true.
         end select
         if (rho_min /= unset_real) then
@@ -2303,7 +2338,7 @@ contains
     case ('output%path')
       cap = 512
     case ('numerics%continuity', 'numerics%initial_density', 'region%shape', 'detonation%shape', &
-          'numerics%wall_stress', 'material%dilatancy', 'region%wall', 'region%stress')
+          'numerics%wall_stress', 'numerics%momentum_form', 'material%dilatancy', 'region%wall', 'region%stress')
       cap = 16
     case ('numerics%modified_pairs')
       cap = 80

@@ -6,7 +6,7 @@ module sph_materials
   implicit none
   private
   public :: material_t, model_ideal_gas, model_jwl, model_drucker_prager, model_hypoplastic
-  public :: model_name, model_id, materials_eos, is_explosive, is_soil, soil_sound_speed
+  public :: model_name, model_id, materials_eos, is_explosive, is_soil, soil_sound_speed, lockup_pressure
 
   integer, parameter :: model_ideal_gas = 1, model_jwl = 2, model_drucker_prager = 3, model_hypoplastic = 4
 
@@ -30,6 +30,8 @@ module sph_materials
     real(dp) :: hypo(4) = 0.0_dp                     !< c1..c4 (tension-positive stress)
     real(dp) :: p_min = 1.0_dp                       !< hypoplastic isotropic floor, Pa
     real(dp) :: k0 = 0.0_dp                          !< lateral earth pressure at rest of geostatic stress
+    real(dp) :: lockup_rho = 0.0_dp                  !< soil: density at which the grains lock up (0: never)
+    real(dp) :: lockup_k = 0.0_dp                    !< soil: bulk modulus of the locked-up grains, Pa
     real(dp) :: bulk = 0.0_dp, shear = 0.0_dp        !< derived: K, G
     real(dp) :: alpha_phi = 0.0_dp, k_c = 0.0_dp, a_psi = 0.0_dp   !< derived Drucker-Prager fit
   end type material_t
@@ -96,12 +98,24 @@ contains
     end if
   end function soil_sound_speed
 
+  !> The lock-up pressure of compacted soil, K_l (rho/rho_l - 1) above rho_l, else 0.
+  !> Neither soil model has a volumetric limit: under the products' gigapascals
+  !> the Table 2 sand (K = 13 MPa) compacts to 2.5 times its density, which dry
+  !> sand cannot (grains 2650 kg/m3, quartz K = 37 GPa), and the thinned layer lets
+  !> the products through it (a particle pair closer than 2h/3 repels less the
+  !> closer it gets). Locked-up grains resist like the solid they are.
+  elemental real(dp) function lockup_pressure(rho_l, k_l, rho) result(p)
+    real(dp), intent(in) :: rho_l, k_l, rho
+    p = 0.0_dp
+    if (rho_l > 0.0_dp .and. rho > rho_l) p = k_l * (rho / rho_l - 1.0_dp)
+  end function lockup_pressure
+
   !> Pressure and sound speed of every particle from its material's EOS.
   !> burn(i) scales the pressure of explosive products (0 unlit, 1 fully burnt).
   !> n_floor counts the particles whose pressure is not positive where it should
   !> be (gas, burnt products; floored to 0 for products, which carry no tension),
   !> n_c_floor those whose c^2 came out negative (floored to 0).
-  !> Soil: p = -tr(sigma)/3 and its wave speed.
+  !> Soil: p = -tr(sigma)/3 (plus the lock-up pressure) and its wave speed.
   subroutine materials_eos(nmat, mats, n, mat, rho, e, burn, sigma, p, c, n_floor, n_c_floor, nthreads)
     integer, intent(in) :: nmat, n, nthreads
     type(material_t), intent(in) :: mats(nmat)
@@ -145,6 +159,11 @@ contains
       case (model_drucker_prager, model_hypoplastic)
         p(i) = -(sigma(1, i) + sigma(2, i) + sigma(3, i)) / 3.0_dp
         c(i) = soil_sound_speed(mats(k), rho(i), sigma(:, i))
+        if (mats(k)%lockup_rho > 0.0_dp .and. rho(i) > mats(k)%lockup_rho) then
+          ! the locked-up grains add their pressure and their stiffness dp/drho
+          p(i) = p(i) + lockup_pressure(mats(k)%lockup_rho, mats(k)%lockup_k, rho(i))
+          c(i) = sqrt(c(i)**2 + mats(k)%lockup_k / mats(k)%lockup_rho)
+        end if
       case default
         p(i) = 0.0_dp
         c(i) = 0.0_dp

@@ -229,7 +229,7 @@ contains
   !> pairs on i goes to wall_power(i), so the balance can book it.
   subroutine momentum_energy_rate(dim, n, x, v, mass, rho, p, c, h, lper, alpha, beta, eps_phi, start, list, &
                                   kgc, lmat, has_stress, sigma, wall, mat, nmat, keep_mass, mirror, nreg, &
-                                  free_slip, image, normal, &
+                                  free_slip, image, normal, standard_form, &
                                   dv, de, phimax, wall_power, nthreads)
     integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), p(n), c(n), h(n), lper(3)
@@ -242,6 +242,8 @@ contains
     logical, intent(in) :: keep_mass(nmat)
     logical, intent(in) :: free_slip(nreg)
     logical, intent(in) :: image(nreg)   !< symmetry regions: their images are ordinary neighbours
+    !> sigma_i/rho_i^2 + sigma_j/rho_j^2 instead of (sigma_i + sigma_j)/(rho_i rho_j)
+    logical, intent(in) :: standard_form
     real(dp), intent(out) :: dv(dim, n), de(n), phimax(n), wall_power(n)
     integer :: i, j, a, b, ax(dim)
     integer(i8) :: k
@@ -339,15 +341,27 @@ contains
           pi_ij = (-alpha * 0.5_dp * (c(i) + c_j) * phi + beta * phi * phi) / (0.5_dp * (rho(i) + rho_j))
           phim = max(phim, abs(phi))
         end if
-        pterm = m_j * ((p(i) + p_j) / (rho(i) * rho_j) + pi_ij)
+        if (standard_form) then
+          pterm = m_j * (p(i) / rho(i)**2 + p_j / rho_j**2 + pi_ij)
+        else
+          pterm = m_j * ((p(i) + p_j) / (rho(i) * rho_j) + pi_ij)
+        end if
         f(1:dim) = -pterm * gradw(1:dim)
         if (has_stress) then
-          spair = m_j / (rho(i) * rho_j)
-          do a = 1, dim
-            do b = 1, dim
-              f(a) = f(a) + spair * (si(ax(a), ax(b)) + sj(ax(a), ax(b))) * gradw(b)
+          if (standard_form) then
+            do a = 1, dim
+              do b = 1, dim
+                f(a) = f(a) + m_j * (si(ax(a), ax(b)) / rho(i)**2 + sj(ax(a), ax(b)) / rho_j**2) * gradw(b)
+              end do
             end do
-          end do
+          else
+            spair = m_j / (rho(i) * rho_j)
+            do a = 1, dim
+              do b = 1, dim
+                f(a) = f(a) + spair * (si(ax(a), ax(b)) + sj(ax(a), ax(b))) * gradw(b)
+              end do
+            end do
+          end if
         end if
         acc(1:dim) = acc(1:dim) + f(1:dim)
         energy = energy - 0.5_dp * sum(vij(1:dim) * f(1:dim))

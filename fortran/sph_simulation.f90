@@ -483,7 +483,7 @@ contains
                                 d%alpha, d%beta, d%eps_phi, sim%nl%start, sim%nl%list, d%kgc, ps%lmat, &
                                 ps%has_stress, ps%sigma, ps%wall, ps%mat, d%nmat, sim%keep_mass, &
                                 d%wall_stress == 'mirror', sim%nreg, &
-                                sim%free_slip, sim%image, sim%wall_normal, &
+                                sim%free_slip, sim%image, sim%wall_normal, d%momentum_form == 'standard', &
                                 ps%dv, ps%de, ps%phimax, ps%wall_power, nt)
       if (d%gravity /= 0.0_dp .or. sim%t < 0.0_dp) call body_forces(ps%dim, ps%n, ps%wall, d%gravity, &
                                                                  settle_damping(sim), ps%v, ps%dv)

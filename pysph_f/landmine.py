@@ -43,12 +43,15 @@ WALL_LAYERS = 3
 SOIL_MODELS = ("drucker_prager", "hypoplastic")
 PRODUCTS_RHO_MIN = 1.601      # kg/m3, C4's rho0 / 1000
 SAND_RHO_MIN = 21.0           # kg/m3, Table 2's rho0 / 100
+SAND_LOCKUP_DENSITY = 2650.0  # kg/m3, the sand's solid (quartz grain) density
+SAND_LOCKUP_MODULUS = 37.0e9  # Pa, the bulk modulus of quartz
 H_MAX_FACTOR = 6.0            # the smoothing length cap, in spacings
 
 
 def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: bool = True,
                   t_end: float = 0.18e-3, initiation: str = "top", frames: int = 18, threads: int = 0,
-                  dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR, stress_substeps: bool = True) -> Deck:
+                  dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR, stress_substeps: bool = True,
+                  lockup: bool = False) -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
@@ -102,6 +105,8 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         "material": [{"name": "sand", "model": model, "preset": "sand", "rho_min": SAND_RHO_MIN},
                      {"name": "c4", "model": "jwl", "preset": "C4", "rho_min": PRODUCTS_RHO_MIN}],
     }
+    if lockup:
+        groups["material"][0].update(lockup_density=SAND_LOCKUP_DENSITY, lockup_modulus=SAND_LOCKUP_MODULUS)
     deck = Deck.from_dict(groups)
     # sand, with the charge cut out of it afterwards
     deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [-SAND_DEPTH],

@@ -108,7 +108,7 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
   checkpoint_wall = 0 /
 &numerics alpha = 1, beta = 2, eps_phi = 0.1, h_max = 1, continuity = 'standard', ratio_threshold = 10,
   kgc = F, kgc_det_min = 0.1, initial_density = 'deck', wall_stress = 'extrapolate', modified_pairs = 'gas hx',
-  h_limit = 0, max_neighbours = 1000, stress_substeps = F /
+  h_limit = 0, max_neighbours = 1000, stress_substeps = F, momentum_form = 'paper' /
 &material name = 'gas', model = 'ideal_gas', rho0 = 1.0, gamma = 1.4, rho_min = 0 /
 &region shape = 'box', lo = 0 0 0, hi = 0.1 0.1 0.1, material = 'gas', spacing = 0.02, rho = 1.0,
   p = 1.0, v = 0 0 0, h_factor = 1.5, jitter = 0.1 /
@@ -121,7 +121,8 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
 &detonation shape = 'plane', points = 0.45 0.05 0.05, normal = 1 0 0, time = 0, velocity = 0, ramp = 0,
   beta_burn = F /
 &material name = 'soil', model = 'drucker_prager', preset = 'sand', young = 2e7, poisson = 0.25,
-  friction_angle = 30, dilatancy_angle = 1, cohesion = 0, dilatancy = 'paper', k0 = 0.5 /
+  friction_angle = 30, dilatancy_angle = 1, cohesion = 0, dilatancy = 'paper', k0 = 0.5,
+  lockup_density = 2650, lockup_modulus = 3.7e10 /
 &material name = 'hsoil', model = 'hypoplastic', preset = 'sand', c1 = -55.6, c2 = -171.2,
   c3 = -540.9, c4 = -170.9, p_min = 1, friction_angle = 30, k0 = 0.5 /
 &region lo = 0.6 0 0, hi = 0.7 0.1 0.1, material = 'soil', spacing = 0.02, stress = 'geostatic', surface = 0.1 /

@@ -292,6 +292,7 @@ BAD_WORDS = {
     ("output", "path"): ["''"],
     ("detonation", "shape"): ["'line'", "''"],
     ("numerics", "wall_stress"): ["'reflect'", "''"],
+    ("numerics", "momentum_form"): ["'monaghan'", "''"],
     ("region", "wall"): ["'sideways'", "''"],
     ("region", "stress"): ["'lithostatic'", "''"],
 }
@@ -300,7 +301,8 @@ STRING_CAPACITY = {("run", "title"): 128, ("output", "path"): 512, ("numerics", 
                    ("numerics", "initial_density"): 16, ("material", "name"): 32, ("material", "model"): 32,
                    ("material", "preset"): 32, ("region", "shape"): 16, ("region", "material"): 32,
                    ("detonation", "shape"): 16, ("numerics", "wall_stress"): 16, ("material", "dilatancy"): 16,
-                   ("region", "wall"): 16, ("region", "stress"): 16, ("numerics", "modified_pairs"): 80}
+                   ("region", "wall"): 16, ("region", "stress"): 16, ("numerics", "modified_pairs"): 80,
+                   ("numerics", "momentum_form"): 16}
 
 
 @dataclass

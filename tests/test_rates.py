@@ -8,8 +8,9 @@ api = _core.core_api
 GAMMA = 1.4
 
 
-def rates(x, v, rho, e, h, m, alpha=1.0, beta=2.0, threads=2, kgc=False):
-    drho, dv, de, dh, p, status = api.gas_rates(x.T, v.T, rho, e, h, m, GAMMA, alpha, beta, 0.1, int(kgc), threads)
+def rates(x, v, rho, e, h, m, alpha=1.0, beta=2.0, threads=2, kgc=False, standard=False):
+    drho, dv, de, dh, p, status = api.gas_rates(x.T, v.T, rho, e, h, m, GAMMA, alpha, beta, 0.1, int(kgc), threads,
+                                                int(standard))
     assert status == 0
     return drho, dv.T, de, dh, p
 
@@ -40,11 +41,32 @@ def test_pair_forces_are_equal_and_opposite():
     assert np.linalg.norm(np.cross(dv[0], xij)) < 1e-12 * np.linalg.norm(dv[0]) * np.linalg.norm(xij)
 
 
+def test_standard_momentum_form_pair_force():
+    """momentum_form = 'standard': the pair term m_j (p_i/rho_i^2 + p_j/rho_j^2) grad W,
+    against the paper's m_j (p_i + p_j)/(rho_i rho_j) grad W, at rest (no viscosity)."""
+    x = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]])
+    v = np.zeros((2, 3))
+    rho = np.array([1.0, 0.1])
+    e = np.array([2.0, 5.0])
+    h = np.array([0.25, 0.25])
+    m = np.array([1.0, 0.3])
+    p = (GAMMA - 1.0) * rho * e
+    w, dwdr = api.kernel_values(3, [0.3], 0.25)
+    for standard, coeff in ((False, (p[0] + p[1]) / (rho[0] * rho[1])),
+                            (True, p[0] / rho[0] ** 2 + p[1] / rho[1] ** 2)):
+        dv = rates(x, v, rho, e, h, m, standard=standard)[1]
+        # grad_i W_ij = x_ij / r dW/dr with x_ij = x_0 - x_1 = -0.3 e_x
+        np.testing.assert_allclose(dv[0, 0], -m[1] * coeff * dwdr[0] * (-1.0), rtol=1e-13)
+        np.testing.assert_allclose(m[0] * dv[0], -m[1] * dv[1], rtol=1e-14, atol=1e-14)
+
+
+@pytest.mark.parametrize("standard", [False, True])
 @pytest.mark.parametrize("dim", [1, 2, 3])
-def test_momentum_and_energy_conserved_to_round_off(dim):
-    """sum m dv = 0 and d/dt sum m (v^2/2 + e) = 0 for any particle set (no walls, no gravity)."""
+def test_momentum_and_energy_conserved_to_round_off(dim, standard):
+    """sum m dv = 0 and d/dt sum m (v^2/2 + e) = 0 for any particle set (no walls, no gravity),
+    in both momentum forms."""
     x, v, rho, e, h, m = cloud(dim, 600, dim)
-    drho, dv, de, dh, p = rates(x, v, rho, e, h, m)
+    drho, dv, de, dh, p = rates(x, v, rho, e, h, m, standard=standard)
     force = m[:, None] * dv
     assert np.max(np.abs(force.sum(axis=0))) < 1e-13 * np.abs(force).sum()
     power = np.sum(m[:, None] * v * dv) + np.sum(m * de)

@@ -368,12 +368,13 @@ contains
 
   !> Rates of an ideal gas: continuity, momentum, energy (with viscosity) and
   !> smoothing length, for particles given in any order, returned in that order.
-  subroutine gas_rates(dim, n, x, v, rho, e, h, m, gamma, alpha, beta, eps_phi, kgc, threads, &
+  !> standard /= 0: the momentum pair term p_i/rho_i^2 + p_j/rho_j^2 (else the paper's).
+  subroutine gas_rates(dim, n, x, v, rho, e, h, m, gamma, alpha, beta, eps_phi, kgc, threads, standard, &
                        drho, dv, de, dh, p, status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
     use sph_rates, only: continuity_rate, momentum_energy_rate, smoothing_length_rate, kgc_matrices
     use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed
-    integer(c_int), intent(in) :: dim, n, threads, kgc
+    integer(c_int), intent(in) :: dim, n, threads, kgc, standard
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), e(n), h(n), m(n)
     real(c_double), intent(in) :: gamma, alpha, beta, eps_phi
     real(c_double), intent(out) :: drho(n), dv(dim, n), de(n), dh(n), p(n)
@@ -418,7 +419,7 @@ contains
     call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
                               nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, no_wall, 1, [.false.], &
                               .true., 1, [.false.], [.false.], &
-                              no_normal, dvs, des, phim, power, int(threads))
+                              no_normal, standard /= 0, dvs, des, phim, power, int(threads))
     do i = 1, n
       k = nl%perm(i)
       drho(k) = drs(i)

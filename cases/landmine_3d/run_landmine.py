@@ -49,20 +49,26 @@ def table3() -> dict[str, dict[float, tuple[float, float]]]:
 
 
 def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps: bool = True,
-             t_end_ms: float = 0.18) -> str:
+             t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper") -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
+    if lockup:
+        tail += "_lockup"
+    if momentum_form != "paper":
+        tail += f"_{momentum_form}"
     if abs(t_end_ms - 0.18) > 1e-9:
         tail += f"_to{t_end_ms:g}ms"
     return f"{model}_{dx_mm:g}mm_{'quarter' if quarter else 'full'}_{initiation}{tail}"
 
 
 def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: int, work: Path, out: Path,
-            substeps: bool = True, t_end_ms: float = 0.18) -> dict:
-    name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms)
+            substeps: bool = True, t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
+            frame_ms: float = 0.01) -> dict:
+    name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form)
     dx = dx_mm * 1e-3
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
                          threads=threads, stress_substeps=substeps, t_end=t_end_ms * 1e-3,
-                         frames=max(1, round(t_end_ms / 0.01)))
+                         frames=max(1, round(t_end_ms / frame_ms)), lockup=lockup)
+    deck.set("numerics", "momentum_form", momentum_form)
     deck.save(work / f"{name}.nml")
     t0 = time.perf_counter()
     res = pysph_f.run(deck)
@@ -71,7 +77,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     at = at_times(ej)
     d = res.diagnostics
     row = {"name": name, "model": model, "dx_mm": dx_mm, "quarter": quarter, "initiation": initiation,
-           "stress_substeps": substeps,
+           "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
            "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
            "width_mm": [w * 1e3 for w in at["width"]],
@@ -101,8 +107,8 @@ def relative_errors(row: dict, ref: dict[float, tuple[float, float]]) -> list[fl
 
 
 def report(work: Path, out: Path) -> None:
-    rows = [json.loads(p.read_text()) for p in sorted(out.glob("*.json"))]
-    rows = [r for r in rows if not re.search(r"_to[0-9]", r["name"])]   # runs stopped early: compared elsewhere
+    every = [json.loads(p.read_text()) for p in sorted(out.glob("*.json"))]
+    rows = [r for r in every if not re.search(r"_to[0-9]", r["name"])]   # runs stopped early: compared elsewhere
     if not rows:
         raise SystemExit(f"no results in {out}; run a case first")
     t3 = table3()
@@ -155,8 +161,10 @@ def report(work: Path, out: Path) -> None:
                      f"{ph.get('continuity', 0):.1f} | {ph.get('momentum', 0):.1f} | {ph.get('stress', 0):.1f} | "
                      f"{rest:.1f} |")
     for model in SOIL_MODELS:
-        runs = sorted((r for r in rows if r["model"] == model and r["quarter"] and r["initiation"] == "top"
-                       and r.get("stress_substeps", True)), key=lambda r: -r["dx_mm"])
+        # the scene as the README describes it (runs that end early too: a shorter curve)
+        runs = sorted((r for r in every if r["model"] == model and r["quarter"] and r["initiation"] == "top"
+                       and r.get("stress_substeps", True) and not r.get("lockup", False)
+                       and r.get("momentum_form", "paper") == "paper"), key=lambda r: -r["dx_mm"])
         if len(runs) > 1:
             plot_resolution(runs, t3, out / f"resolution_{model}.png")
             lines += ["", f"Resolution study ({model}, quarter, top initiation): results/resolution_{model}.png"]
@@ -334,6 +342,11 @@ def main() -> None:
                     help="hypoplastic: the global stress-rate step limit instead of substeps")
     ap.add_argument("--t-end", type=float, default=0.18, help="end time in ms (other than 0.18: *_to<t>ms, "
                     "kept out of table3.md)")
+    ap.add_argument("--lockup", action="store_true", help="the sand locks up at its grain density (2650 kg/m3, "
+                    "K = 37 GPa): &material lockup_density, lockup_modulus; named *_lockup")
+    ap.add_argument("--momentum-form", choices=("paper", "standard"), default="paper",
+                    help="&numerics momentum_form; 'standard' runs are named *_standard")
+    ap.add_argument("--frame-every", type=float, default=0.01, help="frame interval in ms (default 0.01)")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     ap.add_argument("--measure", metavar="H5", help="print the ejecta height and width of an existing run's "
                     "frames (also one a guard stopped) and at the Table 3 times it reached; needs --dx")
@@ -354,7 +367,8 @@ def main() -> None:
     if not args.report:
         for model in args.model or SOIL_MODELS:
             run_one(model, args.dx, not args.full, args.initiation, args.threads, work, out,
-                    substeps=not args.dt_limit, t_end_ms=args.t_end)
+                    substeps=not args.dt_limit, t_end_ms=args.t_end, lockup=args.lockup,
+                    momentum_form=args.momentum_form, frame_ms=args.frame_every)
     report(work, out)
 
 

@@ -6,11 +6,11 @@ a file without a checkpoint and a deck that differs from the run's where it
 matters; a SIGKILL leaves every finished frame readable."""
 from __future__ import annotations
 
+import io
 import os
 import shutil
 import signal
 import subprocess
-import threading
 import time
 
 import h5py
@@ -319,13 +319,24 @@ def test_python_run_interrupted_checkpoints_and_restarts(signum, slab_reference,
     between two steps, writes a checkpoint, closes the file and raises
     RunInterrupted (a KeyboardInterrupt); pysph_f.restart finishes it bitwise."""
     ref, _ = slab_reference
-    timer = threading.Timer(1.0, os.kill, (os.getpid(), signum))
-    timer.start()
-    try:
-        with pytest.raises(pysph_f.RunInterrupted) as info:
-            pysph_f.run(_slab("run.h5"), progress=False, chunk_seconds=0.05)
-    finally:
-        timer.cancel()
+
+    class SignalOnFirstLine(io.StringIO):
+        """A terminal-like progress stream that signals the process at the first
+        progress line, after the first chunk of steps (a timer raced the run: on a
+        fast machine, or a starved timer thread, the run could end first)."""
+        sent = False
+
+        def isatty(self) -> bool:
+            return True
+
+        def write(self, text: str) -> int:
+            if not self.sent:
+                self.sent = True
+                os.kill(os.getpid(), signum)
+            return super().write(text)
+
+    with pytest.raises(pysph_f.RunInterrupted) as info:
+        pysph_f.run(_slab("run.h5"), progress=True, stream=SignalOnFirstLine(), chunk_seconds=0.05)
     exc = info.value
     assert isinstance(exc, KeyboardInterrupt)
     assert exc.signal == ("SIGINT" if signum == signal.SIGINT else "SIGTERM") and exc.step > 0

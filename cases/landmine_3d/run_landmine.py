@@ -62,7 +62,10 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
 
 def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: int, work: Path, out: Path,
             substeps: bool = True, t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
-            frame_ms: float = 0.01) -> dict:
+            frame_ms: float = 0.01, extend_from_ms: float | None = None) -> dict:
+    """One run; with extend_from_ms, the finished run to that end time (same flags) is
+    continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
+    the run made to t_end_ms from the start) and renamed to the longer run's name."""
     name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form)
     dx = dx_mm * 1e-3
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
@@ -70,9 +73,18 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
                          frames=max(1, round(t_end_ms / frame_ms)), lockup=lockup)
     deck.set("numerics", "momentum_form", momentum_form)
     deck.save(work / f"{name}.nml")
-    t0 = time.perf_counter()
-    res = pysph_f.run(deck)
-    wall = time.perf_counter() - t0
+    if extend_from_ms is not None:
+        old = run_name(model, dx_mm, quarter, initiation, substeps, extend_from_ms, lockup, momentum_form)
+        if not (work / f"{old}.h5").exists():
+            raise SystemExit(f"{work / old}.h5: no such run to extend; expected the run made with the same "
+                             f"flags and --t-end {extend_from_ms:g}")
+        (work / f"{old}.h5").rename(work / f"{name}.h5")
+        (work / f"{old}.xmf").unlink(missing_ok=True)
+        (out / f"{old}.json").unlink(missing_ok=True)
+        res = pysph_f.run(deck, restart=str(work / f"{name}.h5"))
+    else:
+        res = pysph_f.run(deck)
+    wall = float(res.attrs["wall_seconds"])     # summed over the run and its restarts
     ej = ejecta(res, dx, quarter=quarter)
     at = at_times(ej)
     d = res.diagnostics
@@ -347,6 +359,8 @@ def main() -> None:
     ap.add_argument("--momentum-form", choices=("paper", "standard"), default="paper",
                     help="&numerics momentum_form; 'standard' runs are named *_standard")
     ap.add_argument("--frame-every", type=float, default=0.01, help="frame interval in ms (default 0.01)")
+    ap.add_argument("--extend-from", type=float, metavar="T_MS", help="continue the finished run made with the "
+                    "same flags and --t-end T_MS to this --t-end (from its checkpoint), renamed to the longer run")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     ap.add_argument("--measure", metavar="H5", help="print the ejecta height and width of an existing run's "
                     "frames (also one a guard stopped) and at the Table 3 times it reached; needs --dx")
@@ -368,7 +382,7 @@ def main() -> None:
         for model in args.model or SOIL_MODELS:
             run_one(model, args.dx, not args.full, args.initiation, args.threads, work, out,
                     substeps=not args.dt_limit, t_end_ms=args.t_end, lockup=args.lockup,
-                    momentum_form=args.momentum_form, frame_ms=args.frame_every)
+                    momentum_form=args.momentum_form, frame_ms=args.frame_every, extend_from_ms=args.extend_from)
     report(work, out)
 
 

@@ -110,3 +110,22 @@ def test_hypoplastic_coarse_quarter():
     assert row["max_energy_error"] < 0.02
     assert np.all(np.diff(row["height_mm"]) > 0) and np.all(np.diff(row["width_mm"]) > 0)
     assert 20.0 < row["height_mm"][-1] < 300.0
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("model", ["drucker_prager", "hypoplastic"])
+def test_table3_acceptance_at_the_papers_resolution(model):
+    """The issue's acceptance at dx = 4.17 mm (quarter, to 0.18 ms; hours on 2 cores: about
+    an hour and a half for Drucker-Prager): the mean relative error over H and W at 0.10,
+    0.14 and 0.18 ms at most 12 % (the paper's own: 10.4 % and 8.5 %) and no height off by
+    more than 20 %; clean (no NaN, no wall crossing, energy within 2 %)."""
+    mod, case = _case_runner()
+    work, out = case / "work", case / "results"
+    work.mkdir(exist_ok=True)
+    out.mkdir(exist_ok=True)
+    row = mod.run_one(model, 4.17, True, "top", 2, work, out)
+    assert row["wall_crossed"] == 0 and not row["nan"]
+    assert row["max_energy_error"] < 0.02
+    errors = mod.relative_errors(row, mod.table3()["experiment"])
+    assert np.mean(errors) <= 0.12, errors
+    assert max(errors[0::2]) <= 0.20, errors

@@ -75,10 +75,14 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     deck.save(work / f"{name}.nml")
     if extend_from_ms is not None:
         old = run_name(model, dx_mm, quarter, initiation, substeps, extend_from_ms, lockup, momentum_form)
-        if not (work / f"{old}.h5").exists():
+        # the frame times must stay those of the run, to the bit (t_end/frames may round otherwise)
+        deck.set("output", "interval", pysph_f.Deck.load(work / f"{old}.nml").get("output", "interval"))
+        deck.save(work / f"{name}.nml")
+        if (work / f"{old}.h5").exists():
+            (work / f"{old}.h5").rename(work / f"{name}.h5")
+        elif not (work / f"{name}.h5").exists():   # (a first attempt may have renamed it already)
             raise SystemExit(f"{work / old}.h5: no such run to extend; expected the run made with the same "
                              f"flags and --t-end {extend_from_ms:g}")
-        (work / f"{old}.h5").rename(work / f"{name}.h5")
         (work / f"{old}.xmf").unlink(missing_ok=True)
         (out / f"{old}.json").unlink(missing_ok=True)
         res = pysph_f.run(deck, restart=str(work / f"{name}.h5"))

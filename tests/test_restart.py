@@ -322,8 +322,8 @@ def test_python_run_interrupted_checkpoints_and_restarts(signum, slab_reference,
 
     class SignalOnFirstLine(io.StringIO):
         """A terminal-like progress stream that signals the process at the first
-        progress line, after the first chunk of steps (a timer raced the run: on a
-        fast machine, or a starved timer thread, the run could end first)."""
+        progress line, after the first chunk of steps (deterministic, where a timer
+        could fire after a fast run had ended)."""
         sent = False
 
         def isatty(self) -> bool:
@@ -335,8 +335,15 @@ def test_python_run_interrupted_checkpoints_and_restarts(signum, slab_reference,
                 os.kill(os.getpid(), signum)
             return super().write(text)
 
-    with pytest.raises(pysph_f.RunInterrupted) as info:
-        pysph_f.run(_slab("run.h5"), progress=True, stream=SignalOnFirstLine(), chunk_seconds=0.05)
+    # a shell starts background jobs with SIGINT ignored, and Python keeps it so: give
+    # SIGINT its usual KeyboardInterrupt for this test (the suite run in the background
+    # otherwise failed here, the run never interrupted)
+    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(pysph_f.RunInterrupted) as info:
+            pysph_f.run(_slab("run.h5"), progress=True, stream=SignalOnFirstLine(), chunk_seconds=0.05)
+    finally:
+        signal.signal(signal.SIGINT, previous_int)
     exc = info.value
     assert isinstance(exc, KeyboardInterrupt)
     assert exc.signal == ("SIGINT" if signum == signal.SIGINT else "SIGTERM") and exc.step > 0

@@ -8,7 +8,7 @@ module sph_rates
   use sph_kinds, only: dp, ip, i8
   use sph_kernel, only: kernel_dwdr, kernel_w
   use sph_neighbours, only: min_image
-  use sph_tensor, only: axes_of_dim
+  use sph_tensor, only: axes_of_dim, corrected_gradient
   implicit none
   private
   public :: continuity_rate, momentum_energy_rate, smoothing_length_rate, summation_density
@@ -169,15 +169,13 @@ contains
     real(dp), intent(out) :: drho(n)
     integer :: i, j
     integer(i8) :: k
-    integer :: a
-    real(dp) :: d(3), g(3), vij(3), r, hij, fac, f, sum_i, rho_j, m_j
+    real(dp) :: d(3), vij(3), r, hij, fac, f, sum_i, rho_j, m_j
     ! fixed-size locals and explicit loops: a runtime-size temporary in the pair
     ! loop (matmul(lmat(:, :, i), d)) is a malloc per pair, which serialises the threads
     d = 0.0_dp
-    g = 0.0_dp
     vij = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
-    !$omp private(j, k, a, r, hij, fac, f, sum_i, rho_j, m_j) firstprivate(d, g, vij)
+    !$omp private(j, k, r, hij, fac, f, sum_i, rho_j, m_j) firstprivate(d, vij)
     do i = 1, n
       sum_i = 0.0_dp
       if (wall(i) /= 0) then
@@ -202,12 +200,7 @@ contains
         end if
         f = 1.0_dp
         if (modified) f = (rho(i) * log_k(i) + rho_j) / ((1.0_dp + log_k(i)) * rho_j)
-        if (kgc) then
-          do a = 1, dim
-            g(a) = sum(lmat(a, 1:dim, i) * d(1:dim))
-          end do
-          d(1:dim) = g(1:dim)
-        end if
+        if (kgc) call corrected_gradient(dim, lmat(:, :, i), d)
         sum_i = sum_i + m_j * f * fac * sum(vij(1:dim) * d(1:dim))
       end do
       drho(i) = sum_i

@@ -12,7 +12,7 @@ module sph_soil
   use sph_materials, only: material_t, model_drucker_prager, model_hypoplastic
   use sph_drucker_prager, only: dp_stress_rate, dp_return_map
   use sph_hypoplastic, only: hypo_stress_rate, hypo_floor
-  use sph_tensor, only: axes_of_dim
+  use sph_tensor, only: axes_of_dim, corrected_gradient
   implicit none
   private
   public :: soil_stress_rate, soil_stress_advance, soil_admissible, geostatic_stress, pair_velocity
@@ -57,15 +57,14 @@ contains
     integer(i8) :: k
     ! fixed-size locals and explicit loops: a runtime-size temporary in the pair
     ! loop is a malloc per pair, which serialises the threads
-    real(dp) :: d(3), gradw(3), g(3), vji(3), r, hij, vol, lg(3, 3)
+    real(dp) :: d(3), gradw(3), vji(3), r, hij, vol, lg(3, 3)
     ax = axes_of_dim(dim)
     rate_max = 0.0_dp
     d = 0.0_dp
     gradw = 0.0_dp
-    g = 0.0_dp
     vji = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
-    !$omp private(j, a, b, model, k, r, hij, vol, lg) firstprivate(d, gradw, g, vji) reduction(max:rate_max)
+    !$omp private(j, a, b, model, k, r, hij, vol, lg) firstprivate(d, gradw, vji) reduction(max:rate_max)
     do i = 1, n
       dsigma(:, i) = 0.0_dp
       lgrad(:, :, i) = 0.0_dp
@@ -81,12 +80,7 @@ contains
         hij = 0.5_dp * (h(i) + h(j))
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
         gradw(1:dim) = kernel_dwdr(dim, r, hij) / r * d(1:dim)
-        if (kgc) then
-          do a = 1, dim
-            g(a) = sum(lmat(a, 1:dim, i) * gradw(1:dim))
-          end do
-          gradw(1:dim) = g(1:dim)
-        end if
+        if (kgc) call corrected_gradient(dim, lmat(:, :, i), gradw)
         if (wall(j) > 0 .and. .not. image(max(wall(j), 1_ip))) then
           vol = mass(j) / rho(i)
           vji(1:dim) = v(:, i) - v(:, j)

@@ -73,6 +73,8 @@ module sph_deck
     logical :: kgc = .false.
     real(dp) :: kgc_det_min = 0.1_dp
     logical :: stress_substeps = .false.
+    logical :: active_set = .false.        !< soil no disturbance has reached is not computed
+    real(dp) :: wake_speed = 1.0e-3_dp     !< m/s: a soil particle faster than this wakes its neighbours
     character(len=16) :: initial_density = 'deck'
     character(len=16) :: wall_stress = 'extrapolate'
     character(len=16) :: momentum_form = 'paper'
@@ -168,6 +170,11 @@ contains
            'uncorrected (counted)')
     call k('numerics', 'stress_substeps', 'logical', '-', 'F', 'hypoplastic: T integrates a stress that would '// &
            'change by over cfl of itself in a step in RK2 substeps; F cuts the global dt to cfl |sigma|/|dsigma/dt|')
+    call k('numerics', 'active_set', 'logical', '-', 'F', 'soil that no disturbance has reached (at rest, '// &
+           'every neighbour at rest) is not computed: its rates stay 0 until a neighbour moves faster than '// &
+           'wake_speed')
+    call k('numerics', 'wake_speed', 'real', 'm/s', '1e-3', 'active_set: a particle moving faster than this '// &
+           'wakes the soil within its support, which is computed from the next step on')
     call k('numerics', 'wall_stress', 'string', '-', "'extrapolate'", "stress of a dummy: 'extrapolate' "// &
            "(Shepard average of the material beside it with its weight gradient) or 'mirror' (the paper's "// &
            "sigma_j = sigma_i per pair)")
@@ -895,12 +902,14 @@ contains
       integer :: max_neighbours
       character(len=16) :: continuity, initial_density, wall_stress, momentum_form
       real(dp) :: ratio_threshold, kgc_det_min
-      logical :: kgc, stress_substeps
+      logical :: kgc, stress_substeps, active_set
+      real(dp) :: wake_speed
       integer :: ios
       character(len=256) :: iom
       character(len=80) :: modified_pairs(16)
       namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, modified_pairs, &
-        initial_density, wall_stress, h_limit, max_neighbours, stress_substeps, momentum_form
+        initial_density, wall_stress, h_limit, max_neighbours, stress_substeps, momentum_form, &
+        active_set, wake_speed
       h_limit = 0.0_dp
       max_neighbours = 1000
       alpha = 1.0_dp
@@ -913,6 +922,8 @@ contains
       kgc = .false.
       kgc_det_min = 0.1_dp
       stress_substeps = .false.
+      active_set = .false.
+      wake_speed = 1.0e-3_dp
       initial_density = 'deck'
       wall_stress = 'extrapolate'
       momentum_form = 'paper'
@@ -979,6 +990,11 @@ contains
       deck%kgc = kgc
       deck%kgc_det_min = kgc_det_min
       deck%stress_substeps = stress_substeps
+      deck%active_set = active_set
+      deck%wake_speed = wake_speed
+      if (.not. (ieee_is_finite(wake_speed) .and. wake_speed > 0.0_dp)) then
+        call fail('&numerics: wake_speed = '//rtoa(wake_speed)//' is out of range; expected a speed > 0 in m/s')
+      end if
       if (.not. (ieee_is_finite(kgc_det_min) .and. kgc_det_min > 0.0_dp .and. kgc_det_min < 1.0_dp)) then
         call fail('&numerics: kgc_det_min = '//rtoa(kgc_det_min)//' is out of range; expected 0 < kgc_det_min < 1')
       end if

@@ -16,12 +16,12 @@ module sph_io
   public :: io_set_attribute, io_set_real, diag_columns, ndiag, io_write_fault, io_bytes
   public :: io_write_checkpoint, io_read_run, io_open_restart, io_resume
 
-  integer, parameter :: ndiag = 28
+  integer, parameter :: ndiag = 29
   character(len=16), parameter :: diag_columns(ndiag) = [character(len=16) :: &
     'step', 't', 'dt', 'kinetic', 'internal', 'potential', 'chemical', 'wall_work', 'total', &
     'energy_error', 'max_pressure', 'momentum_x', 'momentum_y', 'momentum_z', 'pressure_floor', &
     'sound_floor', 'lit', 'kgc_fallback', 'wall_time', 'damping_work', 'wall_crossed', 'wall_depth', &
-    'return_mapped', 'stress_floored', 'density_floored', 'substepped', 'max_substeps', 'dt_by']
+    'return_mapped', 'stress_floored', 'density_floored', 'substepped', 'max_substeps', 'dt_by', 'asleep']
   integer, parameter :: diag_chunk = 512
 
   type :: io_file
@@ -394,6 +394,10 @@ contains
     call put_ints(g, 'lit', ps%n, ps%lit)
     call put_ints(g, 'wall', ps%n, ps%wall)
     call put_ints(g, 'crossed', ps%n, ps%crossed)
+    if (ps%active_set) then
+      call put_ints(g, 'wake', ps%n, ps%wake)
+      call put_reals(g, 'lmat', size(ps%lmat), ps%lmat)
+    end if
     do k = 1, size(names)
       call put_real_attribute(g, trim(names(k)), values(k))
     end do
@@ -551,6 +555,10 @@ contains
     call get_ints(g, 'lit', ps%n, ps%lit, ok)
     call get_ints(g, 'wall', ps%n, ps%wall, ok)
     call get_ints(g, 'crossed', ps%n, ps%crossed, ok)
+    if (ps%active_set) then
+      call get_ints(g, 'wake', ps%n, ps%wake, ok)
+      call get_reals(g, 'lmat', size(ps%lmat), ps%lmat, ok)
+    end if
     do k = 1, size(names)
       if (ok) call get_real_attribute(g, trim(names(k)), values(k), ok)
     end do

@@ -12,6 +12,9 @@ module sph_particles
     integer :: dim = 0
     integer :: n = 0
     logical :: has_stress = .false.                  !< any soil: sigma is carried (else it stays 0)
+    logical :: active_set = .false.                  !< the active set: a sleeping particle keeps its KGC matrix,
+                                                     !< so lmat moves with the particles (and wake and lmat are
+                                                     !< part of a checkpoint)
     real(dp), allocatable :: x(:, :), v(:, :)
     real(dp), allocatable :: rho(:), e(:), h(:), mass(:)
     real(dp), allocatable :: p(:), c(:)              !< from the EOS at time n
@@ -31,6 +34,8 @@ module sph_particles
     integer(ip), allocatable :: crossed(:)           !< 1 once a real particle has been found inside a wall
     integer(ip), allocatable :: image_src(:)         !< an image (sph_symmetry): the id of its source, else 0
     integer(ip), allocatable :: image_flip(:)        !< an image: bit a-1 set when axis a is mirrored
+    integer(ip), allocatable :: wake(:)              !< the active set: 0 asleep (not computed), 1 awake,
+                                                     !< 2 awake and waking the soil within its support
     real(dp), allocatable :: wall_power(:)           !< power of the wall forces on each particle (scratch)
     real(dp), allocatable :: work(:)                 !< scratch for permutations
     integer(ip), allocatable :: iwork(:)
@@ -56,17 +61,18 @@ contains
     allocate (ps%lit(n), source=0_ip)
     allocate (ps%sigma(6, n), ps%dsigma(6, n), ps%sigma_half(6, n), source=0.0_dp)
     allocate (ps%wall(n), ps%crossed(n), ps%image_src(n), ps%image_flip(n), source=0_ip)
+    allocate (ps%wake(n), source=1_ip)
     allocate (ps%wall_power(n), source=0.0_dp)
     allocate (ps%iwork(n), source=0_ip)
   end subroutine particles_allocate
 
   !> Bytes per particle of the arrays particles_allocate allocates (keep the two
   !> in step): 4 dim-vectors, 17 scalars and the dim x dim KGC matrix of reals,
-  !> and 4 integer arrays.
+  !> and 9 integer arrays.
   pure real(dp) function particles_bytes(dim) result(bytes)
     integer, intent(in) :: dim
     integer, parameter :: real_bytes = storage_size(1.0_dp) / 8, int_bytes = storage_size(1_ip) / 8
-    bytes = real(real_bytes * (4 * dim + 17 + dim * dim) + int_bytes * 6, dp)
+    bytes = real(real_bytes * (4 * dim + 17 + dim * dim) + int_bytes * 9, dp)
   end function particles_bytes
 
   !> Reorder the persistent state by perm (new index -> old index).
@@ -74,7 +80,7 @@ contains
   subroutine particles_permute(ps, perm)
     type(particle_set), intent(inout) :: ps
     integer(ip), intent(in) :: perm(:)
-    integer :: a
+    integer :: a, b
     do a = 1, ps%dim
       call permute_real(ps%x(a, :))
       call permute_real(ps%v(a, :))
@@ -94,6 +100,13 @@ contains
     call permute_real(ps%de)
     call permute_real(ps%dh)
     call permute_real(ps%t_light)
+    if (ps%active_set) then
+      do a = 1, ps%dim
+        do b = 1, ps%dim
+          call permute_real(ps%lmat(b, a, :))
+        end do
+      end do
+    end if
     call permute_int(ps%mat)
     call permute_int(ps%id)
     call permute_int(ps%lit)
@@ -101,6 +114,7 @@ contains
     call permute_int(ps%crossed)
     call permute_int(ps%image_src)
     call permute_int(ps%image_flip)
+    call permute_int(ps%wake)
   contains
     subroutine permute_real(a)
       real(dp), intent(inout) :: a(:)

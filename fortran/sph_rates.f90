@@ -20,13 +20,15 @@ contains
   !> V_j = m_j/rho_j, so that L_i grad_i W_ij differentiates linear fields exactly.
   !> Where det(M) < det_min (free surfaces, isolated particles) L_i = I and the
   !> particle is counted in n_fallback.
-  subroutine kgc_matrices(dim, n, x, mass, rho, h, lper, start, list, det_min, lmat, n_fallback, nthreads)
+  !> keep (the active set): particles whose matrix is left as it was.
+  subroutine kgc_matrices(dim, n, x, mass, rho, h, lper, start, list, det_min, lmat, n_fallback, nthreads, keep)
     integer, intent(in) :: dim, n, nthreads
     real(dp), intent(in) :: x(dim, n), mass(n), rho(n), h(n), lper(3), det_min
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*)
-    real(dp), intent(out) :: lmat(dim, dim, n)
+    real(dp), intent(inout) :: lmat(dim, dim, n)
     integer, intent(out) :: n_fallback
+    logical, intent(in), optional :: keep(n)
     integer :: i, j, a, b
     integer(i8) :: k
     real(dp) :: d(dim), r, hij, fac, m(dim, dim), det
@@ -35,6 +37,9 @@ contains
     !$omp reduction(+:n_fallback)
     do i = 1, n
       m = 0.0_dp
+      if (present(keep)) then
+        if (keep(i)) cycle
+      end if
       if (start(i + 1) == start(i)) then
         ! no row (parked, or a mirror image that takes its source's): not a fallback
         lmat(:, :, i) = 0.0_dp

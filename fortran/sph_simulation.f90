@@ -33,12 +33,12 @@ module sph_simulation
   !> The run's scalars a checkpoint holds besides the particle arrays (pack_state
   !> and unpack_state keep the order). Everything else a step reads is either in
   !> the particle arrays or recomputed before use within the step.
-  integer, parameter :: nstate = 25
+  integer, parameter :: nstate = 26
   character(len=24), parameter :: state_names(nstate) = [character(len=24) :: &
     'step', 't', 'dt', 'dt_prev', 'dt_cfl', 'next_frame', 'chemical', 'wall_work', 'damping_work', 'total0', &
     'energy_error', 'max_abs_energy_error', 'dt_first', 'stress_rate_max', 'wall_depth', 'n_crossed', 'n_lit', &
     'n_dt_over_cfl', 'n_h_capped', 'particle_steps', 'wall_seconds', 'restarts', 'n_substepped', 'max_substeps', &
-    'dt_by']
+    'dt_by', 'asleep_ready']
 
   type :: simulation
     type(deck_t) :: deck
@@ -98,6 +98,9 @@ module sph_simulation
     integer :: checkpoint_step = -1        !< step of the newest checkpoint this session wrote
     real(dp) :: checkpoint_time = 0.0_dp   !< and its wall-clock time (omp_get_wtime)
     integer :: restarts = 0                !< times this run has been restarted
+    ! the active set (&numerics active_set)
+    logical :: asleep_ready = .false.      !< the soil at rest has been put to sleep (first step with t >= 0)
+    integer :: n_asleep = 0                !< particles not computed this step (counted for the diagnostics)
   end type simulation
 
 contains
@@ -127,6 +130,7 @@ contains
       return
     end if
     call scene_fill(deck, sim%ps)
+    sim%ps%active_set = deck%active_set
     sim%nreg = max(deck%nregion, 1)
     allocate (sim%free_slip(sim%nreg), sim%wall_normal(deck%dim, sim%nreg))
     sim%free_slip = .false.
@@ -309,7 +313,7 @@ contains
               sim%dt_first, sim%stress_rate_max, sim%wall_depth, real(sim%n_crossed, dp), real(sim%n_lit, dp), &
               real(sim%n_dt_over_cfl, dp), real(sim%n_h_capped, dp), real(sim%particle_steps, dp), &
               omp_get_wtime() - sim%wall_start, real(sim%restarts, dp), real(sim%n_substepped, dp), &
-              real(sim%max_substeps, dp), real(sim%dt_by, dp)]
+              real(sim%max_substeps, dp), real(sim%dt_by, dp), merge(1.0_dp, 0.0_dp, sim%asleep_ready)]
   end subroutine pack_state
 
   subroutine unpack_state(sim, values)
@@ -340,6 +344,7 @@ contains
     sim%n_substepped = nint(values(23))   ! counts of the last step, written in the next row
     sim%max_substeps = nint(values(24))
     sim%dt_by = nint(values(25))
+    sim%asleep_ready = values(26) /= 0.0_dp
     sim%done = .false.
   end subroutine unpack_state
 
@@ -379,7 +384,7 @@ contains
     integer, intent(out) :: status
     character(len=max_message), intent(out) :: message
     integer :: imin
-    logical :: modified
+    logical :: modified, sleeping
     real(dp) :: dt_rho, dt_wave, dt_before_front
 
     status = 0
@@ -394,9 +399,15 @@ contains
       ! walls: dummies take their wall's velocity; removed walls leave the computation
       if (d%has_walls) call walls_update(d, sim%t, ps%dim, ps%n, ps%wall, ps%v)
 
-      ! search neighbours (particles reordered by cell)
-      call find_neighbours(sim, status, message)
+      ! search neighbours (particles reordered by cell); the sleeping soil gets no rows
+      sleeping = d%active_set .and. sim%asleep_ready
+      call find_neighbours(sim, sleeping, status, message)
       if (status /= 0) return
+      ! the active set: from the first step at t >= 0 the soil at rest sleeps until a disturbance reaches it
+      if (d%active_set .and. .not. sim%asleep_ready .and. sim%t >= 0.0_dp) then
+        call fall_asleep(sim)
+        sim%asleep_ready = .true.
+      end if
       if (sim%step == 0 .and. d%initial_density == 'summation') then
         call summation_density(ps%dim, ps%n, ps%x, ps%mass, ps%h, sim%lper, sim%nl%start, sim%nl%list, ps%rho, nt)
       end if
@@ -430,7 +441,12 @@ contains
       call timer_stop(sim%timers, ph_eos)
 
       ! walls: the stress of the dummies, extrapolated from the material beside them
-      if (d%has_walls .and. d%wall_stress == 'extrapolate') then
+      if (d%has_walls .and. d%wall_stress == 'extrapolate' .and. sleeping) then
+        ! a sleeping dummy keeps the stress it had
+        call wall_stress_extrapolate(ps%dim, ps%n, ps%x, ps%h, ps%rho, ps%wall, sim%nreg, sim%free_slip, sim%image, &
+                                     sim%wall_normal, d%gravity, sim%lper, sim%nl%start, sim%nl%list, &
+                                     ps%has_stress, ps%p, ps%sigma, nt, keep=ps%wake == 0)
+      else if (d%has_walls .and. d%wall_stress == 'extrapolate') then
         call wall_stress_extrapolate(ps%dim, ps%n, ps%x, ps%h, ps%rho, ps%wall, sim%nreg, sim%free_slip, sim%image, &
                                      sim%wall_normal, d%gravity, sim%lper, sim%nl%start, sim%nl%list, &
                                      ps%has_stress, ps%p, ps%sigma, nt)
@@ -440,8 +456,14 @@ contains
       if (d%has_walls .and. d%wall_stress == 'extrapolate') call symmetry_sync(sim%sym, ps, sync_dummy_stress)
 
       ! kernel gradient correction (eq. 21-22), where the deck asks for it
-      if (d%kgc) call kgc_matrices(ps%dim, ps%n, ps%x, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
-                                   sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt)
+      ! (a sleeping particle keeps its matrix: its awake neighbours use it in their momentum pairs)
+      if (d%kgc .and. sleeping) then
+        call kgc_matrices(ps%dim, ps%n, ps%x, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
+                          sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt, keep=ps%wake == 0)
+      else if (d%kgc) then
+        call kgc_matrices(ps%dim, ps%n, ps%x, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
+                          sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt)
+      end if
       if (d%kgc) then
         call symmetry_sync(sim%sym, ps, sync_kgc)
         call symmetry_sync(sim%sym, ps, sync_dummy_kgc)
@@ -487,6 +509,8 @@ contains
                                 ps%dv, ps%de, ps%phimax, ps%wall_power, nt)
       if (d%gravity /= 0.0_dp .or. sim%t < 0.0_dp) call body_forces(ps%dim, ps%n, ps%wall, d%gravity, &
                                                                  settle_damping(sim), ps%v, ps%dv)
+      ! the sleeping soil does not move: its rates are 0 (gravity stays balanced by its geostatic stress)
+      if (sim%asleep_ready) call sleeping_rates_zero(sim)
       call timer_stop(sim%timers, ph_momentum)
 
       ! guards on the state at time n: stop before a broken state spreads
@@ -571,6 +595,8 @@ contains
       call leapfrog_drift(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, nt)
       if (d%has_walls) call walls_crossing(d, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%wall, ps%crossed, &
                                            sim%n_crossed, sim%wall_depth)
+      ! the active set: what moves wakes the soil within its support for the next step
+      if (sim%asleep_ready) call wake_neighbours(sim)
       call timer_stop(sim%timers, ph_integrate)
 
       sim%t = sim%t + sim%dt
@@ -794,8 +820,9 @@ contains
   end subroutine book_external_work
 
   !> Sort by cell and build the list for the h that the predictor will give.
-  subroutine find_neighbours(sim, status, message)
+  subroutine find_neighbours(sim, sleeping, status, message)
     type(simulation), intent(inout) :: sim
+    logical, intent(in) :: sleeping        !< the active set: sleeping particles get no rows
     integer, intent(out) :: status
     character(len=max_message), intent(out) :: message
     real(dp) :: grow
@@ -820,10 +847,15 @@ contains
       call particles_permute(ps, sim%nl%perm)
       ! list for the predicted h (exact criterion r < h_i + h_j)
       ps%h_half = ps%h + 0.5_dp * sim%dt_prev * ps%dh
-      if (sim%sym%nplane > 0) then
+      if (sim%sym%nplane > 0 .and. sleeping) then
+        call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads, &
+                              rowless=(ps%image_src /= 0 .and. ps%wall > 0) .or. ps%wake == 0)
+      else if (sim%sym%nplane > 0) then
         ! mirror images are neighbours, but need no rows: nothing is computed for them
         call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads, &
                               rowless=ps%image_src /= 0 .and. ps%wall > 0)
+      else if (sleeping) then
+        call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads, rowless=ps%wake == 0)
       else
         call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads)
       end if
@@ -832,6 +864,77 @@ contains
 
   !> While explosive remains unlit, dt <= C h / D over the unlit particles, so the
   !> programmed front crosses at most a fraction C of a smoothing length a step.
+  !> The active set begins (first step at t >= 0, every particle with its
+  !> row): soil at rest, real or a fixed dummy, falls asleep; everything else
+  !> stays awake, and what moves (or is not soil: the charge) wakes the soil
+  !> within its support. Mirror images and their pool never sleep.
+  subroutine fall_asleep(sim)
+    type(simulation), intent(inout) :: sim
+    integer :: i
+    logical :: can_sleep
+    associate (ps => sim%ps, d => sim%deck)
+      do i = 1, ps%n
+        can_sleep = is_soil(d%materials(ps%mat(i))) .and. ps%wall(i) >= 0
+        if (can_sleep .and. ps%wall(i) > 0) then
+          can_sleep = .not. sim%image(ps%wall(i))
+          if (can_sleep) can_sleep = all(d%regions(ps%wall(i))%wall_velocity == 0.0_dp) .and. &
+                                     d%regions(ps%wall(i))%wall_remove_time >= huge(1.0_dp)
+        end if
+        ps%wake(i) = merge(0_ip, 1_ip, can_sleep)
+        if (.not. is_soil(d%materials(ps%mat(i))) .and. ps%wall(i) == 0) ps%wake(i) = 2_ip
+      end do
+    end associate
+    call wake_neighbours(sim)
+  end subroutine fall_asleep
+
+  !> Mark what moves faster than wake_speed as waking (2, for good), then wake
+  !> (0 -> 1, for good) every particle in the row of one that is waking. The rows
+  !> are this step's; one kernel support a step outruns every wave the CFL step
+  !> resolves. Serial: many rows may name the same sleeper.
+  subroutine wake_neighbours(sim)
+    type(simulation), intent(inout) :: sim
+    integer :: i
+    integer(i8) :: k
+    real(dp) :: v2
+    associate (ps => sim%ps, nl => sim%nl)
+      v2 = sim%deck%wake_speed**2
+      !$omp parallel do num_threads(sim%nthreads) schedule(static)
+      do i = 1, ps%n
+        if (ps%wake(i) /= 2_ip) then
+          if (sum(ps%v(:, i)**2) > v2) ps%wake(i) = 2_ip
+        end if
+      end do
+      !$omp end parallel do
+      do i = 1, ps%n
+        if (ps%wake(i) /= 2_ip) cycle
+        do k = nl%start(i), nl%start(i + 1) - 1
+          if (ps%wake(nl%list(k)) == 0_ip) ps%wake(nl%list(k)) = 1_ip
+        end do
+      end do
+    end associate
+  end subroutine wake_neighbours
+
+  !> The rates of the sleeping particles are 0: they were computed in the
+  !> step that put them to sleep, and gravity is added to every real particle.
+  subroutine sleeping_rates_zero(sim)
+    type(simulation), intent(inout) :: sim
+    integer :: i
+    associate (ps => sim%ps)
+      !$omp parallel do num_threads(sim%nthreads) schedule(static)
+      do i = 1, ps%n
+        if (ps%wake(i) /= 0_ip) cycle
+        ps%dv(:, i) = 0.0_dp
+        ps%drho(i) = 0.0_dp
+        ps%de(i) = 0.0_dp
+        ps%dh(i) = 0.0_dp
+        ps%wall_power(i) = 0.0_dp
+        if (ps%has_stress) ps%dsigma(:, i) = 0.0_dp
+        if (allocated(sim%lgrad)) sim%lgrad(:, :, i) = 0.0_dp
+      end do
+      !$omp end parallel do
+    end associate
+  end subroutine sleeping_rates_zero
+
   subroutine limit_by_front(sim)
     type(simulation), intent(inout) :: sim
     integer :: i
@@ -878,13 +981,15 @@ contains
       if (sim%deck%max_steps > 0) at_end = at_end .or. sim%step >= sim%deck%max_steps
       frame_due = sim%t >= sim%next_frame - 1.0e-9_dp * max(sim%dt_prev, tiny(1.0_dp)) .or. at_end
       if (mod(sim%step, sim%deck%diag_every) == 0 .or. frame_due) then
+        sim%n_asleep = 0
+        if (sim%asleep_ready) sim%n_asleep = count(ps%wake == 0_ip)
         row = [real(sim%step, dp), sim%t, sim%dt_prev, sim%kinetic, sim%internal, sim%potential, sim%chemical, &
                sim%wall_work, total, sim%energy_error, sim%pmax, sim%momentum(1), sim%momentum(2), &
                sim%momentum(3), real(sim%n_pressure_floor, dp), real(sim%n_sound_floor, dp), &
                real(sim%n_lit, dp), real(sim%n_kgc_fallback, dp), omp_get_wtime() - sim%wall_start, &
                sim%damping_work, real(sim%n_crossed, dp), sim%wall_depth, real(sim%n_mapped, dp), &
                real(sim%n_floored, dp), real(sim%n_density_floored, dp), real(sim%n_substepped, dp), &
-               real(sim%max_substeps, dp), real(sim%dt_by, dp)]
+               real(sim%max_substeps, dp), real(sim%dt_by, dp), real(sim%n_asleep, dp)]
         if (sim%write_output) call io_add_diagnostics(sim%out, row)
       end if
       if (frame_due) then

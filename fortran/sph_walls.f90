@@ -140,7 +140,7 @@ contains
   !> pair sum carries no tangential traction. A dummy without real neighbours
   !> carries no stress.
   subroutine wall_stress_extrapolate(dim, n, x, h, rho, wall, nreg, free_slip, image, normal, g, lper, start, list, &
-                                     has_stress, p, sigma, nthreads)
+                                     has_stress, p, sigma, nthreads, keep)
     integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), h(n), rho(n), normal(dim, nreg), g, lper(3)
     integer(ip), intent(in) :: wall(n)
@@ -149,6 +149,7 @@ contains
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*)
     real(dp), intent(inout) :: p(n), sigma(6, *)
+    logical, intent(in), optional :: keep(n)   !< the active set: dummies whose stress stays as it was
     integer :: i, j, ax(dim)
     integer(i8) :: k
     real(dp) :: d(dim), w, wsum, psum, ssum(6), shift, nn(3), s33(3, 3), rr(3, 3)
@@ -157,6 +158,9 @@ contains
     do i = 1, n
       if (wall(i) <= 0) cycle
       if (image(wall(i))) cycle
+      if (present(keep)) then
+        if (keep(i)) cycle
+      end if
       wsum = 0.0_dp
       psum = 0.0_dp
       ssum = 0.0_dp

@@ -265,6 +265,7 @@ OUT_OF_RANGE = {
     ("numerics", "h_max"): ["-1"],
     ("numerics", "ratio_threshold"): ["0.5", "-10", "0"],
     ("numerics", "kgc_det_min"): ["0", "1", "-0.5", "7"],
+    ("numerics", "wake_speed"): ["0", "-1e-3"],
     ("material", "gamma"): ["1", "0.9", "0", "-1.4", "100", "1e300"],
     ("material", "rho0"): ["0", "-1", "-1e-300"],
     ("region", "spacing"): ["0", "-0.01", "-1e300"],

@@ -29,6 +29,35 @@ def full_run(tmp_path_factory):
     return pysph_f.run(deck, threads=2, progress=False)
 
 
+@pytest.fixture(scope="module")
+def active_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("landmine") / "landmine_dp_active.h5"
+    deck = landmine_deck("drucker_prager", DX, output=str(out), quarter=True, threads=2, active_set=True)
+    return pysph_f.run(deck, threads=2, progress=False)
+
+
+def test_active_set_changes_nothing_it_should_not(quarter_run, active_run):
+    """The active set (issue 6): the sand the blast has not reached is not computed.
+    Ejecta height and width at the four Table 3 times, and the kinetic, internal and
+    released energies at every diagnostics row, agree with the run that computes
+    everything within 0.5 % (measured: to 1e-8); the sleeping sand is a large part of
+    the particle-steps, and what wakes never sleeps again."""
+    a, b = (at_times(ejecta(r, DX, quarter=True), TABLE3_TIMES) for r in (quarter_run, active_run))
+    for key in ("height", "width"):
+        np.testing.assert_allclose(b[key], a[key], rtol=0.005, err_msg=key)
+    da, db = quarter_run.diagnostics, active_run.diagnostics
+    assert len(da["t"]) == len(db["t"])
+    for key in ("kinetic", "internal", "chemical"):
+        np.testing.assert_allclose(db[key], da[key], rtol=0.005, atol=0.005 * da[key].max(), err_msg=key)
+    asleep = db["asleep"]
+    assert np.all(np.diff(asleep) <= 0)                       # woken for good
+    # the sleeping part of the particle-steps, every particle held counting (measured 0.44)
+    assert asleep.sum() / (active_run.n * len(asleep)) > 0.3
+    assert asleep[-1] < asleep[0]                             # and the blast wakes some of it
+    assert (da["asleep"] == 0).all()                          # (the other run computes everything)
+    assert db["wall_crossed"].max() == 0
+
+
 def test_coarse_quarter_equals_full_container(quarter_run, full_run):
     """The quarter by its symmetry planes (mirror images) and the whole container: ejecta
     height and width within 2 % at 0.10, 0.14 and 0.18 ms (measured: the same to 0.1 mm),

@@ -43,6 +43,17 @@ def _soil(case: str, output: str = "soil.h5") -> pysph_f.Deck:
         # density floor, mirror images across two planes
         from pysph_f.landmine import landmine_deck
         return landmine_deck("hypoplastic", 0.0125, output=output, t_end=8e-6, frames=2, threads=1)
+    if case == "landmine_active":
+        # the active set: which sand sleeps, and the KGC matrices it keeps, go through the checkpoint
+        from pysph_f.landmine import landmine_deck
+        return landmine_deck("drucker_prager", 0.0125, output=output, t_end=2e-5, frames=2, threads=1,
+                             active_set=True)
+    if case == "collapse_active":
+        # the active set after a settle phase: the sand falls asleep at t = 0, stopped before and after
+        deck = sand_collapse_deck("drucker_prager", 0.01, output=output, t_end=0.03, settle_time=0.01, frames=6,
+                                  threads=1)
+        deck.set("numerics", "active_set", True)
+        return deck
     if case == "symmetry":
         # half a hypoplastic column on its symmetry plane (mirror images, KGC, twins of the floor)
         dx = 0.005
@@ -175,7 +186,8 @@ def test_restart_c4_slab_is_bitwise(steps, slab_reference, workdir):
     assert _differences(ref, "slab.h5") == []
 
 
-@pytest.mark.parametrize("case", ["drucker_prager", "hypoplastic", "moving_wall", "symmetry", "landmine"])
+@pytest.mark.parametrize("case", ["drucker_prager", "hypoplastic", "moving_wall", "symmetry", "landmine",
+                                  "landmine_active", "collapse_active"])
 def test_restart_soil_is_bitwise(case, workdir):
     """Soil with walls and gravity, stopped in the settle phase and again after
     the plates went (or while a plate moves), restarted each time: bitwise the
@@ -194,6 +206,14 @@ def test_restart_soil_is_bitwise(case, workdir):
         elif case == "landmine":
             assert f["diagnostics/substepped"][()].max() > 0         # stresses were substepped
             assert f["diagnostics/lit"][-1] == 8                     # the charge burnt
+        elif case == "landmine_active":
+            asleep = f["diagnostics/asleep"][()]
+            assert asleep.max() > 0 and asleep[-1] < asleep.max()    # sand slept, and some woke
+        elif case == "collapse_active":
+            # the floor beyond the run-out sleeps from t = 0 (the column itself moves)
+            asleep = f["diagnostics/asleep"][()]
+            t = f["diagnostics/t"][()]
+            assert (asleep[t < 0] == 0).all() and asleep[-1] > 0
     deck = _soil(case, "soil.h5")
     first = _stop_after(deck, max(steps // 5, 1))
     # the second stop, from the restart, by the same low-level calls

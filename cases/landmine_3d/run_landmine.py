@@ -50,10 +50,14 @@ def table3() -> dict[str, dict[float, tuple[float, float]]]:
 
 def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps: bool = True,
              t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
-             active_set: bool = False) -> str:
+             active_set: bool = False, kgc: bool = True, continuity: str = "auto") -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
     if active_set:
         tail += "_active"
+    if not kgc:
+        tail += "_nokgc"
+    if continuity != "auto":
+        tail += f"_{continuity}_continuity"
     if lockup:
         tail += "_lockup"
     if momentum_form != "paper":
@@ -65,21 +69,25 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
 
 def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: int, work: Path, out: Path,
             substeps: bool = True, t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
-            frame_ms: float = 0.01, extend_from_ms: float | None = None, active_set: bool = False) -> dict:
+            frame_ms: float = 0.01, extend_from_ms: float | None = None, active_set: bool = False,
+            kgc: bool = True, continuity: str = "auto") -> dict:
     """One run; with extend_from_ms, the finished run to that end time (same flags) is
     continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
     the run made to t_end_ms from the start) and renamed to the longer run's name."""
-    name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set)
+    name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set, kgc,
+                    continuity)
     dx = dx_mm * 1e-3
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
                          threads=threads, stress_substeps=substeps, t_end=t_end_ms * 1e-3,
                          frames=max(1, round(t_end_ms / frame_ms)), lockup=lockup,
                          **({"active_set": True} if active_set else {}))
     deck.set("numerics", "momentum_form", momentum_form)
+    deck.set("numerics", "kgc", kgc)
+    deck.set("numerics", "continuity", continuity)
     deck.save(work / f"{name}.nml")
     if extend_from_ms is not None:
         old = run_name(model, dx_mm, quarter, initiation, substeps, extend_from_ms, lockup, momentum_form,
-                       active_set)
+                       active_set, kgc, continuity)
         # the frame times must stay those of the run, to the bit (t_end/frames may round otherwise)
         deck.set("output", "interval", pysph_f.Deck.load(work / f"{old}.nml").get("output", "interval"))
         deck.save(work / f"{name}.nml")
@@ -99,7 +107,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     d = res.diagnostics
     row = {"name": name, "model": model, "dx_mm": dx_mm, "quarter": quarter, "initiation": initiation,
            "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
-           "active_set": active_set,
+           "active_set": active_set, "kgc": kgc, "continuity": continuity,
            "asleep_fraction": float(d["asleep"].sum() / (res.n * max(len(d["asleep"]), 1)))
            if "asleep" in d else 0.0,
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
@@ -188,7 +196,8 @@ def report(work: Path, out: Path) -> None:
         # the scene as the README describes it (runs that end early too: a shorter curve)
         runs = sorted((r for r in every if r["model"] == model and r["quarter"] and r["initiation"] == "top"
                        and r.get("stress_substeps", True) and not r.get("lockup", False)
-                       and r.get("momentum_form", "paper") == "paper" and not r.get("active_set", False)),
+                       and r.get("momentum_form", "paper") == "paper" and not r.get("active_set", False)
+                       and r.get("kgc", True) and r.get("continuity", "auto") == "auto"),
                       key=lambda r: -r["dx_mm"])
         if len(runs) > 1:
             plot_resolution(runs, t3, out / f"resolution_{model}.png")
@@ -376,6 +385,11 @@ def main() -> None:
                     "same flags and --t-end T_MS to this --t-end (from its checkpoint), renamed to the longer run")
     ap.add_argument("--active-set", action="store_true", help="&numerics active_set: the sand no disturbance "
                     "has reached is not computed; named *_active")
+    ap.add_argument("--no-kgc", action="store_true", help="&numerics kgc = F (no kernel gradient correction); "
+                    "named *_nokgc")
+    ap.add_argument("--continuity", choices=("auto", "standard"), default="auto",
+                    help="&numerics continuity: 'standard' drops the modified form at the products-sand "
+                         "interface; named *_standard_continuity")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     ap.add_argument("--measure", metavar="H5", help="print the ejecta height and width of an existing run's "
                     "frames (also one a guard stopped) and at the Table 3 times it reached; needs --dx")
@@ -398,7 +412,7 @@ def main() -> None:
             run_one(model, args.dx, not args.full, args.initiation, args.threads, work, out,
                     substeps=not args.dt_limit, t_end_ms=args.t_end, lockup=args.lockup,
                     momentum_form=args.momentum_form, frame_ms=args.frame_every, extend_from_ms=args.extend_from,
-                    active_set=args.active_set)
+                    active_set=args.active_set, kgc=not args.no_kgc, continuity=args.continuity)
     report(work, out)
 
 

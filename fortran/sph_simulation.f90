@@ -867,7 +867,8 @@ contains
   !> The active set begins (first step at t >= 0, every particle with its
   !> row): soil at rest, real or a fixed dummy, falls asleep; everything else
   !> stays awake, and what moves (or is not soil: the charge) wakes the soil
-  !> within its support. Mirror images and their pool never sleep.
+  !> within its support. Mirror images and their pool never sleep. Called
+  !> before the step's leapfrog prediction.
   subroutine fall_asleep(sim)
     type(simulation), intent(inout) :: sim
     integer :: i
@@ -885,6 +886,15 @@ contains
       end do
     end associate
     call wake_neighbours(sim)
+    ! asleep is at rest: after a settle phase what is left of its motion (below wake_speed) would
+    ! otherwise carry it along at constant speed, with no rate to stop it
+    associate (ps => sim%ps)
+      do i = 1, ps%n
+        if (ps%wake(i) /= 0_ip) cycle
+        ps%v(:, i) = 0.0_dp
+        ps%dv(:, i) = 0.0_dp
+      end do
+    end associate
   end subroutine fall_asleep
 
   !> Mark what moves faster than wake_speed as waking (2, for good), then wake

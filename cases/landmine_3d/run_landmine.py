@@ -108,7 +108,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     row = {"name": name, "model": model, "dx_mm": dx_mm, "quarter": quarter, "initiation": initiation,
            "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
            "active_set": active_set, "kgc": kgc, "continuity": continuity,
-           "asleep_fraction": float(d["asleep"].sum() / (res.n * max(len(d["asleep"]), 1)))
+           "asleep_fraction": float(d["asleep"][:-1].sum() / float(res.attrs["particle_steps"]))
            if "asleep" in d else 0.0,
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
            "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
@@ -178,20 +178,25 @@ def report(work: Path, out: Path) -> None:
             plot_midplane(res, r, out / f"midplane_{r['name']}.png")
     lines += ["", "Cost per phase (core-microseconds per particle-step, every particle held counting: real, "
               "dummies, images, parked pool; from the runs' seconds_* attributes):", "",
-              "| run | particles | steps | threads | total | neighbours | continuity | momentum | stress | other |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+              "| run | particles | steps | threads | total | neighbours | continuity | momentum | stress | other | "
+              "asleep | total per particle-step not asleep |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         h5 = work / f"{r['name']}.h5"
         if not h5.exists():
             continue
-        a = Results(h5).attrs
+        res = Results(h5)
+        a = res.attrs
         unit = 1e6 * float(a["threads"]) / float(a["particle_steps"])
+        d = res.diagnostics
+        # the share of the particle-steps the active set did not compute (diagnostics every step)
+        asleep = float(d["asleep"][:-1].sum()) / float(a["particle_steps"]) if "asleep" in d else 0.0
         ph = {k[8:]: float(a[k]) * unit for k in a if k.startswith("seconds_")}
         rest = sum(v for k, v in ph.items() if k not in ("neighbours", "continuity", "momentum", "stress"))
         lines.append(f"| {r['name']} | {int(a['n'])} | {int(a['steps'])} | {int(a['threads'])} | "
                      f"{float(a['wall_seconds']) * unit:.1f} | {ph.get('neighbours', 0):.1f} | "
                      f"{ph.get('continuity', 0):.1f} | {ph.get('momentum', 0):.1f} | {ph.get('stress', 0):.1f} | "
-                     f"{rest:.1f} |")
+                     f"{rest:.1f} | {asleep:.0%} | {float(a['wall_seconds']) * unit / max(1.0 - asleep, 1e-9):.1f} |")
     for model in SOIL_MODELS:
         # the scene as the README describes it (runs that end early too: a shorter curve)
         runs = sorted((r for r in every if r["model"] == model and r["quarter"] and r["initiation"] == "top"

@@ -114,6 +114,8 @@ def landmine_option(r: dict) -> str:
         parts.append("lock-up")
     if r.get("momentum_form", "paper") != "paper":
         parts.append(f"{r['momentum_form']} momentum form")
+    if r.get("interface_repel"):
+        parts.append("interface repulsion")
     if not r.get("stress_substeps", True):
         parts.append("dt limit")
     return ", ".join(parts) or "default"

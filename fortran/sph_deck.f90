@@ -74,6 +74,7 @@ module sph_deck
     real(dp) :: kgc_det_min = 0.1_dp
     logical :: stress_substeps = .false.
     logical :: active_set = .false.        !< soil no disturbance has reached is not computed
+    logical :: interface_repel = .false.   !< pairs of different materials: kernel gradient held below q = 2/3
     real(dp) :: wake_speed = 1.0e-3_dp     !< m/s: a soil particle faster than this wakes its neighbours
     character(len=16) :: initial_density = 'deck'
     character(len=16) :: wall_stress = 'extrapolate'
@@ -175,6 +176,9 @@ contains
            'wake_speed')
     call k('numerics', 'wake_speed', 'real', 'm/s', '1e-3', 'active_set: a particle moving faster than this '// &
            'wakes the soil within its support, which is computed from the next step on')
+    call k('numerics', 'interface_repel', 'logical', '-', 'F', 'momentum and energy of pairs of different '// &
+           'materials take the kernel gradient held at its peak below q = 2/3 (Thomas-Couchman), so that they '// &
+           'keep repelling at short range')
     call k('numerics', 'wall_stress', 'string', '-', "'extrapolate'", "stress of a dummy: 'extrapolate' "// &
            "(Shepard average of the material beside it with its weight gradient) or 'mirror' (the paper's "// &
            "sigma_j = sigma_i per pair)")
@@ -902,14 +906,14 @@ contains
       integer :: max_neighbours
       character(len=16) :: continuity, initial_density, wall_stress, momentum_form
       real(dp) :: ratio_threshold, kgc_det_min
-      logical :: kgc, stress_substeps, active_set
+      logical :: kgc, stress_substeps, active_set, interface_repel
       real(dp) :: wake_speed
       integer :: ios
       character(len=256) :: iom
       character(len=80) :: modified_pairs(16)
       namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, modified_pairs, &
         initial_density, wall_stress, h_limit, max_neighbours, stress_substeps, momentum_form, &
-        active_set, wake_speed
+        active_set, wake_speed, interface_repel
       h_limit = 0.0_dp
       max_neighbours = 1000
       alpha = 1.0_dp
@@ -923,6 +927,7 @@ contains
       kgc_det_min = 0.1_dp
       stress_substeps = .false.
       active_set = .false.
+      interface_repel = .false.
       wake_speed = 1.0e-3_dp
       initial_density = 'deck'
       wall_stress = 'extrapolate'
@@ -991,6 +996,7 @@ contains
       deck%kgc_det_min = kgc_det_min
       deck%stress_substeps = stress_substeps
       deck%active_set = active_set
+      deck%interface_repel = interface_repel
       deck%wake_speed = wake_speed
       if (.not. (ieee_is_finite(wake_speed) .and. wake_speed > 0.0_dp)) then
         call fail('&numerics: wake_speed = '//rtoa(wake_speed)//' is out of range; expected a speed > 0 in m/s')

@@ -228,7 +228,7 @@ contains
   subroutine momentum_energy_rate(dim, n, x, v, mass, rho, p, c, h, lper, alpha, beta, eps_phi, start, list, &
                                   kgc, lmat, has_stress, sigma, wall, mat, nmat, keep_mass, mirror, nreg, &
                                   free_slip, image, normal, standard_form, &
-                                  dv, de, phimax, wall_power, nthreads)
+                                  dv, de, phimax, wall_power, nthreads, held)
     integer, intent(in) :: dim, n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), p(n), c(n), h(n), lper(3)
     real(dp), intent(in) :: alpha, beta, eps_phi
@@ -243,18 +243,24 @@ contains
     !> sigma_i/rho_i^2 + sigma_j/rho_j^2 instead of (sigma_i + sigma_j)/(rho_i rho_j)
     logical, intent(in) :: standard_form
     real(dp), intent(out) :: dv(dim, n), de(n), phimax(n), wall_power(n)
+    !> pairs of different materials take the kernel gradient held at its peak (q = 2/3) below
+    !> it (Thomas and Couchman 1992), so that they keep repelling at short range; the cubic
+    !> spline's fades to zero at q = 0 and lets a dense products particle through the sand
+    logical, intent(in), optional :: held
     integer :: i, j, a, b, ax(dim)
     integer(i8) :: k
     ! fixed-size locals and explicit loops (see continuity_rate: no temporaries in the pair loop)
     real(dp) :: d(3), vij(3), gradw(3), g(3), lsum(3, 3), acc(3), f(3), r, r2, hij, fac, vdotx, phi, pi_ij
     real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair, m_j, rs(3, 3)
     real(dp) :: refl(3, 3, nreg)
-    logical :: dummy
+    logical :: dummy, hold
 
     ax = axes_of_dim(dim)
     do a = 1, nreg
       call reflection33(normal(:, a), ax, refl(:, :, a))
     end do
+    hold = .false.
+    if (present(held)) hold = held
     si = 0.0_dp
     sj = 0.0_dp
     d = 0.0_dp
@@ -290,6 +296,10 @@ contains
         hij = 0.5_dp * (h(i) + h(j))
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
         fac = kernel_dwdr(dim, r, hij) / r
+        if (hold) then
+          if (mat(j) /= mat(i) .and. r < 2.0_dp / 3.0_dp * hij) &
+            fac = kernel_dwdr(dim, 2.0_dp / 3.0_dp * hij, hij) / r
+        end if
         gradw(1:dim) = fac * d(1:dim)
         if (kgc) then
           do b = 1, dim

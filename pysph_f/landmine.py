@@ -51,7 +51,8 @@ H_MAX_FACTOR = 6.0            # the smoothing length cap, in spacings
 def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: bool = True,
                   t_end: float = 0.18e-3, initiation: str = "top", frames: int = 18, threads: int = 0,
                   dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR, stress_substeps: bool = True,
-                  lockup: bool = False, active_set: bool = False, wake_speed: float = 1.0e-3) -> Deck:
+                  lockup: bool = False, active_set: bool = False, wake_speed: float = 1.0e-3,
+                  interface_repel: bool = False) -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
@@ -60,7 +61,9 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     planes of the quarter are made deep enough for it). ``stress_substeps``: False cuts
     the global step to the hypoplastic stress rate instead (no effect on Drucker-Prager).
     ``active_set``: the sand no disturbance has reached is not computed until something
-    within its support moves faster than ``wake_speed`` (m/s); &numerics active_set."""
+    within its support moves faster than ``wake_speed`` (m/s); &numerics active_set.
+    ``interface_repel``: products-sand pairs keep the kernel gradient's peak below q = 2/3
+    (&numerics interface_repel)."""
     if model not in SOIL_MODELS:
         raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
     if initiation not in ("top", "centre"):
@@ -95,6 +98,7 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         "numerics": {"alpha": 1.0, "beta": 10.0, "continuity": "auto", "kgc": True, "wall_stress": "mirror",
                      "stress_substeps": stress_substeps,
                      "active_set": active_set, "wake_speed": wake_speed,
+                     "interface_repel": interface_repel,
                      "h_max": h_max_factor * dx,
                      # a products particle at the cap among sand at dx has a pair support of
                      # (cap + 1.5) dx: about 1800 neighbours; the guard sits one spacing beyond

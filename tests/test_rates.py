@@ -8,9 +8,10 @@ api = _core.core_api
 GAMMA = 1.4
 
 
-def rates(x, v, rho, e, h, m, alpha=1.0, beta=2.0, threads=2, kgc=False, standard=False):
+def rates(x, v, rho, e, h, m, alpha=1.0, beta=2.0, threads=2, kgc=False, standard=False, mat=None, held=False):
+    mat = np.ones(len(rho), np.int32) if mat is None else np.asarray(mat, np.int32)
     drho, dv, de, dh, p, status = api.gas_rates(x.T, v.T, rho, e, h, m, GAMMA, alpha, beta, 0.1, int(kgc), threads,
-                                                int(standard))
+                                                int(standard), mat, int(held))
     assert status == 0
     return drho, dv.T, de, dh, p
 
@@ -58,6 +59,39 @@ def test_standard_momentum_form_pair_force():
         # grad_i W_ij = x_ij / r dW/dr with x_ij = x_0 - x_1 = -0.3 e_x
         np.testing.assert_allclose(dv[0, 0], -m[1] * coeff * dwdr[0] * (-1.0), rtol=1e-13)
         np.testing.assert_allclose(m[0] * dv[0], -m[1] * dv[1], rtol=1e-14, atol=1e-14)
+
+
+@pytest.mark.parametrize("q", [0.1, 0.4, 0.9, 1.5])
+def test_interface_repel_holds_the_gradient_between_materials(q):
+    """interface_repel: a pair of different materials closer than q = 2/3 takes the
+    kernel gradient's peak magnitude (at q = 2/3); beyond it, or within one material, the
+    cubic spline's. Equal and opposite either way."""
+    h = 0.25
+    x = np.array([[0.0, 0.0, 0.0], [q * h, 0.0, 0.0]])
+    v = np.zeros((2, 3))
+    rho, e, m = np.array([1.0, 0.5]), np.array([2.0, 5.0]), np.array([1.0, 0.3])
+    p = (GAMMA - 1.0) * rho * e
+    coeff = (p[0] + p[1]) / (rho[0] * rho[1])
+    spline = api.kernel_values(3, [q * h], h)[1][0]
+    peak = api.kernel_values(3, [2.0 / 3.0 * h], h)[1][0]
+    for mat, held, dwdr in (([1, 2], True, peak if q < 2 / 3 else spline), ([1, 1], True, spline),
+                            ([1, 2], False, spline)):
+        dv = rates(x, v, rho, e, np.full(2, h), m, mat=mat, held=held)[1]
+        np.testing.assert_allclose(dv[0, 0], m[1] * coeff * dwdr, rtol=1e-13)
+        np.testing.assert_allclose(m[0] * dv[0], -m[1] * dv[1], rtol=1e-14, atol=1e-14)
+    assert abs(peak) > abs(api.kernel_values(3, [0.1 * h], h)[1][0])      # what the hold is for
+
+
+def test_interface_repel_conserves_momentum_and_energy():
+    x, v, rho, e, h, m = cloud(3, 600, 5)
+    mat = np.where(x[:, 2] > 0.5, 2, 1)
+    drho, dv, de, dh, p = rates(x, v, rho, e, h, m, mat=mat, held=True)
+    plain = rates(x, v, rho, e, h, m, mat=mat, held=False)[1]
+    assert np.abs(dv - plain).max() > 1e-3 * np.abs(plain).max()         # it acts
+    force = m[:, None] * dv
+    assert np.max(np.abs(force.sum(axis=0))) < 1e-13 * np.abs(force).sum()
+    power = np.sum(m[:, None] * v * dv) + np.sum(m * de)
+    assert abs(power) < 1e-13 * (np.sum(np.abs(m[:, None] * v * dv)) + np.sum(np.abs(m * de)))
 
 
 @pytest.mark.parametrize("standard", [False, True])

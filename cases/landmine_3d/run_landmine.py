@@ -50,7 +50,8 @@ def table3() -> dict[str, dict[float, tuple[float, float]]]:
 
 def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps: bool = True,
              t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
-             active_set: bool = False, kgc: bool = True, continuity: str = "auto") -> str:
+             active_set: bool = False, kgc: bool = True, continuity: str = "auto",
+             repulsion: bool = False) -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
     if active_set:
         tail += "_active"
@@ -58,6 +59,8 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
         tail += "_nokgc"
     if continuity != "auto":
         tail += f"_{continuity}_continuity"
+    if repulsion:
+        tail += "_repulsion"
     if lockup:
         tail += "_lockup"
     if momentum_form != "paper":
@@ -70,12 +73,12 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
 def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: int, work: Path, out: Path,
             substeps: bool = True, t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
             frame_ms: float = 0.01, extend_from_ms: float | None = None, active_set: bool = False,
-            kgc: bool = True, continuity: str = "auto") -> dict:
+            kgc: bool = True, continuity: str = "auto", repulsion: bool = False) -> dict:
     """One run; with extend_from_ms, the finished run to that end time (same flags) is
     continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
     the run made to t_end_ms from the start) and renamed to the longer run's name."""
     name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set, kgc,
-                    continuity)
+                    continuity, repulsion)
     dx = dx_mm * 1e-3
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
                          threads=threads, stress_substeps=substeps, t_end=t_end_ms * 1e-3,
@@ -84,10 +87,12 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     deck.set("numerics", "momentum_form", momentum_form)
     deck.set("numerics", "kgc", kgc)
     deck.set("numerics", "continuity", continuity)
+    if repulsion:
+        deck.set("numerics", "interface_repel", True)
     deck.save(work / f"{name}.nml")
     if extend_from_ms is not None:
         old = run_name(model, dx_mm, quarter, initiation, substeps, extend_from_ms, lockup, momentum_form,
-                       active_set, kgc, continuity)
+                       active_set, kgc, continuity, repulsion)
         # the frame times must stay those of the run, to the bit (t_end/frames may round otherwise)
         deck.set("output", "interval", pysph_f.Deck.load(work / f"{old}.nml").get("output", "interval"))
         deck.save(work / f"{name}.nml")
@@ -107,7 +112,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     d = res.diagnostics
     row = {"name": name, "model": model, "dx_mm": dx_mm, "quarter": quarter, "initiation": initiation,
            "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
-           "active_set": active_set, "kgc": kgc, "continuity": continuity,
+           "active_set": active_set, "kgc": kgc, "continuity": continuity, "interface_repel": repulsion,
            "asleep_fraction": float(d["asleep"][:-1].sum() / float(res.attrs["particle_steps"]))
            if "asleep" in d else 0.0,
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
@@ -202,7 +207,8 @@ def report(work: Path, out: Path) -> None:
         runs = sorted((r for r in every if r["model"] == model and r["quarter"] and r["initiation"] == "top"
                        and r.get("stress_substeps", True) and not r.get("lockup", False)
                        and r.get("momentum_form", "paper") == "paper" and not r.get("active_set", False)
-                       and r.get("kgc", True) and r.get("continuity", "auto") == "auto"),
+                       and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
+                       and not r.get("interface_repel", False)),
                       key=lambda r: -r["dx_mm"])
         if len(runs) > 1:
             plot_resolution(runs, t3, out / f"resolution_{model}.png")
@@ -395,6 +401,8 @@ def main() -> None:
     ap.add_argument("--continuity", choices=("auto", "standard"), default="auto",
                     help="&numerics continuity: 'standard' drops the modified form at the products-sand "
                          "interface; named *_standard_continuity")
+    ap.add_argument("--interface-repel", action="store_true", help="&numerics interface_repel: "
+                    "products-sand pairs keep the kernel gradient's peak below q = 2/3; named *_repulsion")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     ap.add_argument("--measure", metavar="H5", help="print the ejecta height and width of an existing run's "
                     "frames (also one a guard stopped) and at the Table 3 times it reached; needs --dx")
@@ -417,7 +425,8 @@ def main() -> None:
             run_one(model, args.dx, not args.full, args.initiation, args.threads, work, out,
                     substeps=not args.dt_limit, t_end_ms=args.t_end, lockup=args.lockup,
                     momentum_form=args.momentum_form, frame_ms=args.frame_every, extend_from_ms=args.extend_from,
-                    active_set=args.active_set, kgc=not args.no_kgc, continuity=args.continuity)
+                    active_set=args.active_set, kgc=not args.no_kgc, continuity=args.continuity,
+                    repulsion=args.interface_repel)
     report(work, out)
 
 

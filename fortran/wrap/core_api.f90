@@ -369,12 +369,15 @@ contains
   !> Rates of an ideal gas: continuity, momentum, energy (with viscosity) and
   !> smoothing length, for particles given in any order, returned in that order.
   !> standard /= 0: the momentum pair term p_i/rho_i^2 + p_j/rho_j^2 (else the paper's).
+  !> mat: a material index per particle (one EOS for all; it tells pairs of different
+  !> materials apart); held /= 0: those pairs take the kernel gradient held below q = 2/3.
   subroutine gas_rates(dim, n, x, v, rho, e, h, m, gamma, alpha, beta, eps_phi, kgc, threads, standard, &
-                       drho, dv, de, dh, p, status)
+                       mat, held, drho, dv, de, dh, p, status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
     use sph_rates, only: continuity_rate, momentum_energy_rate, smoothing_length_rate, kgc_matrices
     use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed
-    integer(c_int), intent(in) :: dim, n, threads, kgc, standard
+    integer(c_int), intent(in) :: dim, n, threads, kgc, standard, held
+    integer(c_int), intent(in) :: mat(n)
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), e(n), h(n), m(n)
     real(c_double), intent(in) :: gamma, alpha, beta, eps_phi
     real(c_double), intent(out) :: drho(n), dv(dim, n), de(n), dh(n), p(n)
@@ -383,7 +386,7 @@ contains
     real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), es(:), hs(:), ms(:), ps(:), cs(:)
     real(c_double), allocatable :: drs(:), dvs(:, :), des(:), dhs(:), phim(:), lmat(:, :, :), power(:)
     real(c_double) :: lper(3), no_normal(dim, 1), no_sigma(6, 1)
-    integer(c_int), allocatable :: no_wall(:)
+    integer(c_int), allocatable :: no_wall(:), mats(:)
     integer :: i, k, st, nfall
     !f2py threadsafe
     call neighbours_sort(nl, int(dim), int(n), x, h, [.false., .false., .false.], [0d0, 0d0, 0d0], &
@@ -409,17 +412,21 @@ contains
     if (kgc /= 0) call kgc_matrices(int(dim), int(n), xs, ms, rs, hs, lper, nl%start, nl%list, 0.1d0, lmat, &
                                     nfall, int(threads))
     des = 0    ! no density ratios here: the standard form; des is overwritten by the momentum pass
-    allocate (no_wall(n), power(n))
+    allocate (no_wall(n), power(n), mats(n))
     no_wall = 0
+    do i = 1, n
+      mats(i) = mat(nl%perm(i))
+    end do
     no_normal = 0
     no_sigma = 0
     call continuity_rate(int(dim), int(n), xs, vs, ms, rs, hs, des, .false., lper, nl%start, nl%list, &
                          kgc /= 0, lmat, no_wall, no_wall, 1, [.false.], 1, [.false.], [.false.], no_normal, drs, int(threads))
     call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
     call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
-                              nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, no_wall, 1, [.false.], &
+                              nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, mats, &
+                              int(maxval([1, mats])), [(.false., i = 1, maxval([1, mats]))], &
                               .true., 1, [.false.], [.false.], &
-                              no_normal, standard /= 0, dvs, des, phim, power, int(threads))
+                              no_normal, standard /= 0, dvs, des, phim, power, int(threads), held=held /= 0)
     do i = 1, n
       k = nl%perm(i)
       drho(k) = drs(i)

@@ -113,8 +113,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     row = {"name": name, "model": model, "dx_mm": dx_mm, "quarter": quarter, "initiation": initiation,
            "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
            "active_set": active_set, "kgc": kgc, "continuity": continuity, "interface_repel": repulsion,
-           "asleep_fraction": float(d["asleep"][:-1].sum() / float(res.attrs["particle_steps"]))
-           if "asleep" in d else 0.0,
+           "asleep_fraction": phase_cost(res)["asleep"], "cost": phase_cost(res),
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
            "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
            "width_mm": [w * 1e3 for w in at["width"]],
@@ -130,6 +129,18 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
           + ", ".join(f"{h:.1f}" for h in row["height_mm"]) + " mm; W = "
           + ", ".join(f"{w:.1f}" for w in row["width_mm"]) + " mm", flush=True)
     return row
+
+
+def phase_cost(res: Results) -> dict:
+    """A run's cost from its own timers: core-microseconds per particle-step in total and per
+    phase, every particle held counting, and the share of the particle-steps the active set
+    left asleep (diagnostics every step)."""
+    a = res.attrs
+    unit = 1e6 * float(a["threads"]) / float(a["particle_steps"])
+    d = res.diagnostics
+    asleep = float(d["asleep"][:-1].sum()) / float(a["particle_steps"]) if "asleep" in d else 0.0
+    return {"total": float(a["wall_seconds"]) * unit, "asleep": asleep,
+            "phases": {k[8:]: float(a[k]) * unit for k in a if k.startswith("seconds_")}}
 
 
 def relative_errors(row: dict, ref: dict[float, tuple[float, float]]) -> list[float]:
@@ -187,21 +198,17 @@ def report(work: Path, out: Path) -> None:
               "asleep | total per particle-step not asleep |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        h5 = work / f"{r['name']}.h5"
-        if not h5.exists():
+        cost = r.get("cost")
+        if cost is None and (work / f"{r['name']}.h5").exists():
+            cost = phase_cost(Results(work / f"{r['name']}.h5"))
+        if cost is None:
             continue
-        res = Results(h5)
-        a = res.attrs
-        unit = 1e6 * float(a["threads"]) / float(a["particle_steps"])
-        d = res.diagnostics
-        # the share of the particle-steps the active set did not compute (diagnostics every step)
-        asleep = float(d["asleep"][:-1].sum()) / float(a["particle_steps"]) if "asleep" in d else 0.0
-        ph = {k[8:]: float(a[k]) * unit for k in a if k.startswith("seconds_")}
+        ph = cost["phases"]
         rest = sum(v for k, v in ph.items() if k not in ("neighbours", "continuity", "momentum", "stress"))
-        lines.append(f"| {r['name']} | {int(a['n'])} | {int(a['steps'])} | {int(a['threads'])} | "
-                     f"{float(a['wall_seconds']) * unit:.1f} | {ph.get('neighbours', 0):.1f} | "
+        lines.append(f"| {r['name']} | {r['particles']} | {r['steps']} | {r['threads']} | "
+                     f"{cost['total']:.1f} | {ph.get('neighbours', 0):.1f} | "
                      f"{ph.get('continuity', 0):.1f} | {ph.get('momentum', 0):.1f} | {ph.get('stress', 0):.1f} | "
-                     f"{rest:.1f} | {asleep:.0%} | {float(a['wall_seconds']) * unit / max(1.0 - asleep, 1e-9):.1f} |")
+                     f"{rest:.1f} | {cost['asleep']:.0%} | {cost['total'] / max(1.0 - cost['asleep'], 1e-9):.1f} |")
     for model in SOIL_MODELS:
         # the scene as the README describes it (runs that end early too: a shorter curve)
         runs = sorted((r for r in every if r["model"] == model and r["quarter"] and r["initiation"] == "top"

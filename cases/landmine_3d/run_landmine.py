@@ -213,10 +213,13 @@ def report(work: Path, out: Path) -> None:
         # the scene as the README describes it (runs that end early too: a shorter curve)
         runs = sorted((r for r in every if r["model"] == model and r["quarter"] and r["initiation"] == "top"
                        and r.get("stress_substeps", True) and not r.get("lockup", False)
-                       and r.get("momentum_form", "paper") == "paper" and not r.get("active_set", False)
+                       and r.get("momentum_form", "paper") == "paper"
                        and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
                        and not r.get("interface_repel", False)),
-                      key=lambda r: -r["dx_mm"])
+                      key=lambda r: (-r["dx_mm"], r.get("active_set", False)))
+        # the active set changes none of the figures (results/active_set_4.17mm.md): its run stands in
+        # for a spacing that has no run computing everything
+        runs = [r for k, r in enumerate(runs) if k == 0 or r["dx_mm"] != runs[k - 1]["dx_mm"]]
         if len(runs) > 1:
             plot_resolution(runs, t3, out / f"resolution_{model}.png")
             lines += ["", f"Resolution study ({model}, quarter, top initiation): results/resolution_{model}.png"]
@@ -362,7 +365,9 @@ def measure(h5: Path, dx_mm: float, quarter: bool) -> None:
 def quickstart(here: Path, threads: int) -> None:
     """Run the flagship at its coarsest and leave its file and two pictures in ``here``."""
     dx_mm = 12.5
-    deck = landmine_deck("drucker_prager", dx_mm * 1e-3, output=str(here / "landmine.h5"), threads=threads)
+    # the active set: the sand the blast has not reached is not computed (the same table, README "Speed")
+    deck = landmine_deck("drucker_prager", dx_mm * 1e-3, output=str(here / "landmine.h5"), threads=threads,
+                         active_set=True)
     t0 = time.perf_counter()
     res = pysph_f.run(deck)
     wall = time.perf_counter() - t0

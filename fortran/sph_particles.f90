@@ -77,20 +77,31 @@ contains
 
   !> Reorder the persistent state by perm (new index -> old index).
   !> p, c, phimax and the half-step scratch are recomputed each step and not moved.
-  subroutine particles_permute(ps, perm)
+  !> Only the range where perm is not the identity is touched: where most of the
+  !> particles keep their cells (the active set's sleeping soil) that is a part.
+  subroutine particles_permute(ps, perm, nthreads)
     type(particle_set), intent(inout) :: ps
     integer(ip), intent(in) :: perm(:)
-    integer :: a, b
-    do a = 1, ps%dim
-      call permute_real(ps%x(a, :))
-      call permute_real(ps%v(a, :))
-      call permute_real(ps%dv(a, :))
+    integer, intent(in), optional :: nthreads   !< threads for the copies (default 1)
+    integer :: a, b, i, lo, hi, nt
+    nt = 1
+    if (present(nthreads)) nt = max(nthreads, 1)
+    lo = 1
+    do while (lo <= ps%n)
+      if (perm(lo) /= lo) exit
+      lo = lo + 1
     end do
+    if (lo > ps%n) return
+    hi = ps%n
+    do while (perm(hi) == hi)
+      hi = hi - 1
+    end do
+    call permute_rows(ps%x)
+    call permute_rows(ps%v)
+    call permute_rows(ps%dv)
     if (ps%has_stress) then
-      do a = 1, 6
-        call permute_real(ps%sigma(a, :))
-        call permute_real(ps%dsigma(a, :))
-      end do
+      call permute_rows(ps%sigma)
+      call permute_rows(ps%dsigma)
     end if
     call permute_real(ps%rho)
     call permute_real(ps%e)
@@ -103,7 +114,16 @@ contains
     if (ps%active_set) then
       do a = 1, ps%dim
         do b = 1, ps%dim
-          call permute_real(ps%lmat(b, a, :))
+          !$omp parallel do num_threads(nt) schedule(static)
+          do i = lo, hi
+            ps%work(i) = ps%lmat(b, a, perm(i))
+          end do
+          !$omp end parallel do
+          !$omp parallel do num_threads(nt) schedule(static)
+          do i = lo, hi
+            ps%lmat(b, a, i) = ps%work(i)
+          end do
+          !$omp end parallel do
         end do
       end do
     end if
@@ -116,21 +136,50 @@ contains
     call permute_int(ps%image_flip)
     call permute_int(ps%wake)
   contains
-    subroutine permute_real(a)
-      real(dp), intent(inout) :: a(:)
+    subroutine permute_real(arr)
+      real(dp), intent(inout) :: arr(:)
       integer :: i
-      do i = 1, ps%n
-        ps%work(i) = a(perm(i))
+      !$omp parallel do num_threads(nt) schedule(static)
+      do i = lo, hi
+        ps%work(i) = arr(perm(i))
       end do
-      a = ps%work
+      !$omp end parallel do
+      !$omp parallel do num_threads(nt) schedule(static)
+      do i = lo, hi
+        arr(i) = ps%work(i)
+      end do
+      !$omp end parallel do
     end subroutine permute_real
-    subroutine permute_int(a)
-      integer(ip), intent(inout) :: a(:)
-      integer :: i
-      do i = 1, ps%n
-        ps%iwork(i) = a(perm(i))
+    !> each row of a (m, n) array, without the copy a strided section would make
+    subroutine permute_rows(arr)
+      real(dp), intent(inout) :: arr(:, :)
+      integer :: i, r
+      do r = 1, size(arr, 1)
+        !$omp parallel do num_threads(nt) schedule(static)
+        do i = lo, hi
+          ps%work(i) = arr(r, perm(i))
+        end do
+        !$omp end parallel do
+        !$omp parallel do num_threads(nt) schedule(static)
+        do i = lo, hi
+          arr(r, i) = ps%work(i)
+        end do
+        !$omp end parallel do
       end do
-      a = ps%iwork
+    end subroutine permute_rows
+    subroutine permute_int(arr)
+      integer(ip), intent(inout) :: arr(:)
+      integer :: i
+      !$omp parallel do num_threads(nt) schedule(static)
+      do i = lo, hi
+        ps%iwork(i) = arr(perm(i))
+      end do
+      !$omp end parallel do
+      !$omp parallel do num_threads(nt) schedule(static)
+      do i = lo, hi
+        arr(i) = ps%iwork(i)
+      end do
+      !$omp end parallel do
     end subroutine permute_int
   end subroutine particles_permute
 

@@ -844,7 +844,7 @@ contains
         message = 'step '//itoa(sim%step)//': a position or smoothing length is not finite'
         return
       end if
-      call particles_permute(ps, sim%nl%perm)
+      call particles_permute(ps, sim%nl%perm, sim%nthreads)
       ! list for the predicted h (exact criterion r < h_i + h_j)
       ps%h_half = ps%h + 0.5_dp * sim%dt_prev * ps%dh
       if (sim%sym%nplane > 0 .and. sleeping) then

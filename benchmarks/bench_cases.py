@@ -16,9 +16,7 @@ import argparse
 import tempfile
 from pathlib import Path
 
-import pysph_f
-from bench_gas_box import run_sphf
-from bench_landmine import ALL_PHASES
+from bench_landmine import ALL_PHASES, timed_run
 from pysph_f.cases import c4_slab_deck
 from pysph_f.sand import sand_collapse_deck
 
@@ -32,18 +30,7 @@ def measure(case: str, size: float, steps: int, threads: int, tmp: Path) -> dict
         # the collapse from its geostatic start, settle phase and run-out alike
         deck = sand_collapse_deck(case.split(":")[1], size * 1e-3, output="case.h5", frames=1)
     deck.set("run", "max_steps", steps)
-    path = tmp / f"case_{threads}.nml"
-    deck.save(path)
-    peak = run_sphf(path, threads)
-    res = pysph_f.Results(tmp / "case.h5")
-    a = res.attrs
-    psteps = float(a["particle_steps"])
-    row = {"case": case, "size": size, "n": res.n, "threads": threads, "steps": int(a["steps"]),
-           "wall_s": float(a["wall_seconds"]), "neighbours": float(a["mean_neighbours"]), "peak_bytes": peak}
-    row["core_us"] = 1e6 * row["wall_s"] * threads / psteps
-    for ph in ALL_PHASES:
-        row[f"phase_{ph}"] = 1e6 * float(a.get(f"seconds_{ph}", 0.0)) * threads / psteps
-    return row
+    return timed_run(deck, tmp / f"case_{threads}.nml", threads, case=case, size=size)
 
 
 def main() -> None:

@@ -26,21 +26,27 @@ HERE = Path(__file__).resolve().parent
 ALL_PHASES = PHASES + ("stress", "other")
 
 
-def measure(model: str, dx_mm: float, steps: int, threads: int, tmp: Path) -> dict:
-    deck = landmine_deck(model, dx_mm * 1e-3, output="lm.h5", quarter=True, frames=1)
-    deck.set("run", "max_steps", steps)
-    path = tmp / f"lm_{model}_{dx_mm:g}_{threads}.nml"
+def timed_run(deck: pysph_f.Deck, path: Path, threads: int, **labels) -> dict:
+    """Run a deck (its output in path's folder) through sphf on `threads`: the row of
+    wall time, core-us per particle-step in total and per phase, neighbours per particle
+    and peak memory, with `labels` first."""
     deck.save(path)
     peak = run_sphf(path, threads)
-    res = pysph_f.Results(tmp / "lm.h5")
+    res = pysph_f.Results(path.parent / deck.get("output", "path"))
     a = res.attrs
     psteps = float(a["particle_steps"])
-    row = {"model": model, "dx_mm": dx_mm, "n": res.n, "threads": threads, "steps": int(a["steps"]),
-           "wall_s": float(a["wall_seconds"]), "neighbours": float(a["mean_neighbours"]), "peak_bytes": peak}
+    row = {**labels, "n": res.n, "threads": threads, "steps": int(a["steps"]), "wall_s": float(a["wall_seconds"]),
+           "neighbours": float(a["mean_neighbours"]), "peak_bytes": peak}
     row["core_us"] = 1e6 * row["wall_s"] * threads / psteps
     for ph in ALL_PHASES:
         row[f"phase_{ph}"] = 1e6 * float(a.get(f"seconds_{ph}", 0.0)) * threads / psteps
     return row
+
+
+def measure(model: str, dx_mm: float, steps: int, threads: int, tmp: Path) -> dict:
+    deck = landmine_deck(model, dx_mm * 1e-3, output="lm.h5", quarter=True, frames=1)
+    deck.set("run", "max_steps", steps)
+    return timed_run(deck, tmp / f"lm_{model}_{dx_mm:g}_{threads}.nml", threads, model=model, dx_mm=dx_mm)
 
 
 def main() -> None:

@@ -148,6 +148,13 @@ contains
       end do
       call write_int_1d(g, 'wall', io%ibuf)
     end if
+    if (ps%active_set) then
+      ! the active set: 0 asleep (not computed), 1 awake, 2 awake and waking its neighbours
+      do i = 1, ps%n
+        io%ibuf(ps%id(i)) = ps%wake(i)
+      end do
+      call write_int_1d(g, 'wake', io%ibuf)
+    end if
     io%ibuf = [(i, i = 1, ps%n)]
     call write_int_1d(g, 'id', io%ibuf)
     call h5gclose_f(g, err)

@@ -55,6 +55,11 @@ def test_active_set_changes_nothing_it_should_not(quarter_run, active_run):
     assert asleep.sum() / (active_run.n * len(asleep)) > 0.3
     assert asleep[-1] < asleep[0]                             # and the blast wakes some of it
     assert (da["asleep"] == 0).all()                          # (the other run computes everything)
+    # the frames show who slept: the charge never, and the sleepers are those the diagnostics count
+    last = active_run.frame(-1)
+    assert "wake" in last and "wake" not in quarter_run.frame(-1)
+    assert (last["wake"][(last["mat"] == 2) & (last["wall"] == 0)] == 2).all()
+    assert (last["wake"] == 0).sum() == asleep[-1]
     assert db["wall_crossed"].max() == 0
 
 

@@ -103,9 +103,16 @@ def report(work: Path, out: Path) -> None:
         if not done:
             continue
         finest = run_name(model, done[0])
-        res = Results(work / f"{finest}.h5")
-        snapshots(res, model, out / f"snapshots_{model}.png")
-        stresses(res, model, out / f"stress_{model}.png")
+        if (work / f"{finest}.h5").exists():
+            res = Results(work / f"{finest}.h5")
+            snapshots(res, model, out / f"snapshots_{model}.png")
+            stresses(res, model, out / f"stress_{model}.png")
+        missing = [dx for dx in done if not (work / f"{run_name(model, dx)}.h5").exists()]
+        if missing:
+            # the profiles need every run's output (a fresh clone has only the results/ JSONs)
+            print(f"{model}: no work/ output for dx = {missing} mm; its profiles (and, without the finest, "
+                  f"its snapshots) are left as they are")
+            continue
         profiles = {}
         for dx in done:
             c = collapse_measures(Results(work / f"{run_name(model, dx)}.h5"), -1)

@@ -441,15 +441,11 @@ contains
       call timer_stop(sim%timers, ph_eos)
 
       ! walls: the stress of the dummies, extrapolated from the material beside them
-      if (d%has_walls .and. d%wall_stress == 'extrapolate' .and. sleeping) then
-        ! a sleeping dummy keeps the stress it had
+      ! (a sleeping dummy keeps the stress it had)
+      if (d%has_walls .and. d%wall_stress == 'extrapolate') then
         call wall_stress_extrapolate(ps%dim, ps%n, ps%x, ps%h, ps%rho, ps%wall, sim%nreg, sim%free_slip, sim%image, &
                                      sim%wall_normal, d%gravity, sim%lper, sim%nl%start, sim%nl%list, &
-                                     ps%has_stress, ps%p, ps%sigma, nt, keep=ps%wake == 0)
-      else if (d%has_walls .and. d%wall_stress == 'extrapolate') then
-        call wall_stress_extrapolate(ps%dim, ps%n, ps%x, ps%h, ps%rho, ps%wall, sim%nreg, sim%free_slip, sim%image, &
-                                     sim%wall_normal, d%gravity, sim%lper, sim%nl%start, sim%nl%list, &
-                                     ps%has_stress, ps%p, ps%sigma, nt)
+                                     ps%has_stress, ps%p, ps%sigma, nt, keep=sleeping .and. ps%wake == 0)
       end if
       ! the images take their sources' EOS, the dummies behind a plane their twins' stress
       call symmetry_sync(sim%sym, ps, sync_eos)
@@ -457,13 +453,9 @@ contains
 
       ! kernel gradient correction (eq. 21-22), where the deck asks for it
       ! (a sleeping particle keeps its matrix: its awake neighbours use it in their momentum pairs)
-      if (d%kgc .and. sleeping) then
-        call kgc_matrices(ps%dim, ps%n, ps%x, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
-                          sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt, keep=ps%wake == 0)
-      else if (d%kgc) then
-        call kgc_matrices(ps%dim, ps%n, ps%x, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
-                          sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt)
-      end if
+      if (d%kgc) call kgc_matrices(ps%dim, ps%n, ps%x, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
+                                   sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt, &
+                                   keep=sleeping .and. ps%wake == 0)
       if (d%kgc) then
         call symmetry_sync(sim%sym, ps, sync_kgc)
         call symmetry_sync(sim%sym, ps, sync_dummy_kgc)
@@ -847,15 +839,10 @@ contains
       call particles_permute(ps, sim%nl%perm, sim%nthreads)
       ! list for the predicted h (exact criterion r < h_i + h_j)
       ps%h_half = ps%h + 0.5_dp * sim%dt_prev * ps%dh
-      if (sim%sym%nplane > 0 .and. sleeping) then
+      if (sim%sym%nplane > 0 .or. sleeping) then
+        ! mirror images are neighbours, but need no rows: nothing is computed for them; nor for sleepers
         call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads, &
-                              rowless=(ps%image_src /= 0 .and. ps%wall > 0) .or. ps%wake == 0)
-      else if (sim%sym%nplane > 0) then
-        ! mirror images are neighbours, but need no rows: nothing is computed for them
-        call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads, &
-                              rowless=ps%image_src /= 0 .and. ps%wall > 0)
-      else if (sleeping) then
-        call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads, rowless=ps%wake == 0)
+                              rowless=(ps%image_src /= 0 .and. ps%wall > 0) .or. (sleeping .and. ps%wake == 0))
       else
         call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads)
       end if

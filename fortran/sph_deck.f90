@@ -75,6 +75,7 @@ module sph_deck
     logical :: stress_substeps = .false.
     logical :: active_set = .false.        !< soil no disturbance has reached is not computed
     logical :: interface_repel = .false.   !< pairs of different materials: kernel gradient held below q = 2/3
+    character(len=16) :: wall_contact = 'friction'   !< what a wall does to a particle past its face
     real(dp) :: wake_speed = 1.0e-3_dp     !< m/s: a soil particle faster than this wakes its neighbours
     character(len=16) :: initial_density = 'deck'
     character(len=16) :: wall_stress = 'extrapolate'
@@ -179,6 +180,9 @@ contains
     call k('numerics', 'interface_repel', 'logical', '-', 'F', 'momentum and energy of pairs of different '// &
            'materials take the kernel gradient held at its peak below q = 2/3 (Thomas-Couchman), so that they '// &
            'keep repelling at short range')
+    call k('numerics', 'wall_contact', 'string', '-', "'friction'", "a real particle whose centre reaches a "// &
+           "wall's first dummy layer is put back there and loses its velocity into the wall: 'friction' (and Coulomb "// &
+           "friction tan phi on its sliding, soil at a no-slip wall), 'frictionless' or 'none' (the dummies alone)")
     call k('numerics', 'wall_stress', 'string', '-', "'extrapolate'", "stress of a dummy: 'extrapolate' "// &
            "(Shepard average of the material beside it with its weight gradient) or 'mirror' (the paper's "// &
            "sigma_j = sigma_i per pair)")
@@ -904,7 +908,7 @@ contains
     subroutine read_numerics_group()
       real(dp) :: alpha, beta, eps_phi, h_max, h_limit
       integer :: max_neighbours
-      character(len=16) :: continuity, initial_density, wall_stress, momentum_form
+      character(len=16) :: continuity, initial_density, wall_stress, momentum_form, wall_contact
       real(dp) :: ratio_threshold, kgc_det_min
       logical :: kgc, stress_substeps, active_set, interface_repel
       real(dp) :: wake_speed
@@ -913,7 +917,7 @@ contains
       character(len=80) :: modified_pairs(16)
       namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, modified_pairs, &
         initial_density, wall_stress, h_limit, max_neighbours, stress_substeps, momentum_form, &
-        active_set, wake_speed, interface_repel
+        active_set, wake_speed, interface_repel, wall_contact
       h_limit = 0.0_dp
       max_neighbours = 1000
       alpha = 1.0_dp
@@ -931,6 +935,7 @@ contains
       wake_speed = 1.0e-3_dp
       initial_density = 'deck'
       wall_stress = 'extrapolate'
+      wall_contact = 'friction'
       momentum_form = 'paper'
       if (count(groups(1:ngroups) == 'numerics') == 1) then
         call group_records(occurrence('numerics', 0), rec)
@@ -972,6 +977,12 @@ contains
       if (deck%wall_stress /= 'extrapolate' .and. deck%wall_stress /= 'mirror') then
         call fail("&numerics: wall_stress = '"//trim(wall_stress)//"' is not known; expected 'extrapolate' "// &
                   "or 'mirror'")
+      end if
+      deck%wall_contact = lower(wall_contact)
+      if (deck%wall_contact /= 'friction' .and. deck%wall_contact /= 'frictionless' .and. &
+          deck%wall_contact /= 'none') then
+        call fail("&numerics: wall_contact = '"//trim(wall_contact)//"' is not known; expected 'friction', "// &
+                  "'frictionless' or 'none'")
       end if
       deck%momentum_form = lower(momentum_form)
       if (deck%momentum_form /= 'paper' .and. deck%momentum_form /= 'standard') then

@@ -13,7 +13,8 @@ module sph_simulation
   use sph_rates, only: continuity_rate, momentum_energy_rate, smoothing_length_rate, summation_density, &
                        density_ratio_log, kgc_matrices, body_forces
   use sph_soil, only: soil_stress_rate, soil_stress_advance, soil_admissible
-  use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror
+  use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror, walls_contact, &
+    contact_none, contact_frictionless, contact_friction
   use sph_guards, only: guard_state, guard_name, guard_none, guard_time_step
   use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step, density_time_step, &
                            density_floor
@@ -33,12 +34,12 @@ module sph_simulation
   !> The run's scalars a checkpoint holds besides the particle arrays (pack_state
   !> and unpack_state keep the order). Everything else a step reads is either in
   !> the particle arrays or recomputed before use within the step.
-  integer, parameter :: nstate = 26
+  integer, parameter :: nstate = 28
   character(len=24), parameter :: state_names(nstate) = [character(len=24) :: &
     'step', 't', 'dt', 'dt_prev', 'dt_cfl', 'next_frame', 'chemical', 'wall_work', 'damping_work', 'total0', &
     'energy_error', 'max_abs_energy_error', 'dt_first', 'stress_rate_max', 'wall_depth', 'n_crossed', 'n_lit', &
     'n_dt_over_cfl', 'n_h_capped', 'particle_steps', 'wall_seconds', 'restarts', 'n_substepped', 'max_substeps', &
-    'dt_by', 'asleep_ready']
+    'dt_by', 'asleep_ready', 'contact_work', 'n_contact']
 
   type :: simulation
     type(deck_t) :: deck
@@ -60,6 +61,7 @@ module sph_simulation
     real(dp) :: total0 = 0.0_dp, energy_error = 0.0_dp, max_abs_energy_error = 0.0_dp
     real(dp) :: momentum(3) = 0.0_dp, pmax = 0.0_dp
     real(dp) :: damping_work = 0.0_dp
+    real(dp) :: contact_work = 0.0_dp      !< energy the wall contact took (kinetic + potential), J
     real(dp) :: dt_first = 0.0_dp          !< the first step, for the default dt_min guard
     real(dp) :: stress_rate_max = 0.0_dp   !< largest |dsigma|/|sigma| of a hypoplastic particle, 1/s
     ! walls, from the deck's regions: free slip and normal of each (unused for real regions)
@@ -68,6 +70,8 @@ module sph_simulation
     real(dp), allocatable :: wall_normal(:, :)
     ! counters
     integer :: n_crossed = 0               !< real particles that ever crossed into a wall
+    integer :: n_contact = 0               !< real particles the wall contact put back on a face this step
+    integer :: contact_mode = 0            !< &numerics wall_contact as contact_none, _frictionless, _friction
     real(dp) :: wall_depth = 0.0_dp        !< deepest reach of a real particle into a wall this step, in dx
     integer :: n_mapped = 0                !< soil stresses the return mapping changed this step
     integer :: n_floored = 0               !< hypoplastic stresses floored this step
@@ -140,6 +144,14 @@ contains
       sim%wall_normal(:, a) = deck%regions(a)%wall_normal(1:deck%dim)
     end do
     sim%has_free_slip = any(sim%free_slip)
+    select case (deck%wall_contact)
+    case ('friction')
+      sim%contact_mode = contact_friction
+    case ('frictionless')
+      sim%contact_mode = contact_frictionless
+    case default
+      sim%contact_mode = contact_none
+    end select
     call init_symmetry(sim, status, message)
     if (status /= 0) return
     if (sim%has_free_slip .and. sim%ps%has_stress) allocate (sim%v_mirror(deck%dim, sim%ps%n))
@@ -313,7 +325,8 @@ contains
               sim%dt_first, sim%stress_rate_max, sim%wall_depth, real(sim%n_crossed, dp), real(sim%n_lit, dp), &
               real(sim%n_dt_over_cfl, dp), real(sim%n_h_capped, dp), real(sim%particle_steps, dp), &
               omp_get_wtime() - sim%wall_start, real(sim%restarts, dp), real(sim%n_substepped, dp), &
-              real(sim%max_substeps, dp), real(sim%dt_by, dp), merge(1.0_dp, 0.0_dp, sim%asleep_ready)]
+              real(sim%max_substeps, dp), real(sim%dt_by, dp), merge(1.0_dp, 0.0_dp, sim%asleep_ready), &
+              sim%contact_work, real(sim%n_contact, dp)]
   end subroutine pack_state
 
   subroutine unpack_state(sim, values)
@@ -345,6 +358,8 @@ contains
     sim%max_substeps = nint(values(24))
     sim%dt_by = nint(values(25))
     sim%asleep_ready = values(26) /= 0.0_dp
+    sim%contact_work = values(27)
+    sim%n_contact = nint(values(28))   ! of the last step, written in the next row
     sim%done = .false.
   end subroutine unpack_state
 
@@ -385,7 +400,7 @@ contains
     character(len=max_message), intent(out) :: message
     integer :: imin
     logical :: modified, sleeping
-    real(dp) :: dt_rho, dt_wave, dt_before_front
+    real(dp) :: dt_rho, dt_wave, dt_before_front, work
 
     status = 0
     message = ''
@@ -585,6 +600,12 @@ contains
         ps%h = min(ps%h, d%h_max)
       end if
       call leapfrog_drift(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, nt)
+      ! walls: what passed a face is put back on it (grains without stress, which the dummies cannot push)
+      if (d%has_walls) then
+        call walls_contact(d, sim%contact_mode, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%wall, &
+                           ps%mat, sim%n_contact, work, nt)
+        sim%contact_work = sim%contact_work + work
+      end if
       if (d%has_walls) call walls_crossing(d, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%wall, ps%crossed, &
                                            sim%n_crossed, sim%wall_depth)
       ! the active set: what moves wakes the soil within its support for the next step
@@ -969,7 +990,8 @@ contains
     associate (ps => sim%ps)
       call energy_sums(ps%dim, ps%n, ps%mass, ps%v, ps%e, ps%x, ps%p, ps%wall, sim%deck%gravity, sim%kinetic, &
                        sim%internal, sim%potential, sim%momentum, sim%pmax)
-      total = sim%kinetic + sim%internal + sim%potential - sim%chemical - sim%wall_work - sim%damping_work
+      total = sim%kinetic + sim%internal + sim%potential - sim%chemical - sim%wall_work - sim%damping_work &
+              - sim%contact_work
       if (sim%step == 0) sim%total0 = total
       scale = max(abs(sim%total0), sim%kinetic + sim%internal, tiny(1.0_dp))
       sim%energy_error = (total - sim%total0) / scale
@@ -986,7 +1008,8 @@ contains
                real(sim%n_lit, dp), real(sim%n_kgc_fallback, dp), omp_get_wtime() - sim%wall_start, &
                sim%damping_work, real(sim%n_crossed, dp), sim%wall_depth, real(sim%n_mapped, dp), &
                real(sim%n_floored, dp), real(sim%n_density_floored, dp), real(sim%n_substepped, dp), &
-               real(sim%max_substeps, dp), real(sim%dt_by, dp), real(sim%n_asleep, dp)]
+               real(sim%max_substeps, dp), real(sim%dt_by, dp), real(sim%n_asleep, dp), &
+               real(sim%n_contact, dp), sim%contact_work]
         if (sim%write_output) call io_add_diagnostics(sim%out, row)
       end if
       if (frame_due) then

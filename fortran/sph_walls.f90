@@ -7,14 +7,19 @@
 !> 0 in the settle phase (t < 0) and the deck's wall_velocity from t = 0 on.
 module sph_walls
   use sph_kinds, only: dp, ip, i8
-  use sph_deck, only: deck_t, wall_symmetry
-  use sph_region, only: shape_depth
+  use sph_deck, only: deck_t, wall_symmetry, wall_no_slip
+  use sph_region, only: shape_depth, region_spec, shape_cylinder
   use sph_kernel, only: kernel_w
   use sph_neighbours, only: min_image
   use sph_tensor, only: axes_of_dim, sym6_to_33, m33_to_sym6
+  use sph_materials, only: is_soil
   implicit none
   private
-  public :: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror
+  public :: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror, walls_contact
+  public :: contact_none, contact_frictionless, contact_friction, contact_impulse, face_normal
+
+  !> &numerics wall_contact: what a wall does to a real particle whose centre has passed its face
+  integer, parameter :: contact_none = 0, contact_frictionless = 1, contact_friction = 2
 
 contains
 
@@ -74,6 +79,127 @@ contains
     end do
     n_crossed = count(crossed /= 0)
   end subroutine walls_crossing
+
+  !> Contact: a real particle whose centre has reached the centres of a
+  !> standing wall's first dummy layer (half a spacing inside the wall's box or
+  !> cylinder, moving with the wall: where walls_crossing would count it) is
+  !> put back there, its velocity into the wall (relative to the wall) is taken
+  !> away, and with friction its sliding velocity is cut by up to mu times that
+  !> (Coulomb's law for an inelastic impulse), mu = tan phi of its material for
+  !> soil at a no-slip wall, 0 otherwise. The dummies repel material through its
+  !> stress; a grain whose stress has gone to the floor carries none, and without
+  !> this it creeps through. Particles with stress stay off the dummies (or press
+  !> into the gap between the face and them, and build stress there as before),
+  !> so nothing else changes. n_contact: particles put back; work: the change of
+  !> their kinetic plus potential energy (<= 0 for a fixed wall), summed in
+  !> particle order so that it does not depend on threads.
+  subroutine walls_contact(deck, mode, t, dim, n, x, v, mass, wall, mat, n_contact, work, nthreads)
+    type(deck_t), intent(in) :: deck
+    integer, intent(in) :: mode, dim, n, nthreads
+    real(dp), intent(in) :: t
+    real(dp), intent(inout) :: x(dim, n), v(dim, n)
+    real(dp), intent(in) :: mass(n)
+    integer(ip), intent(in) :: wall(n), mat(n)
+    integer, intent(out) :: n_contact
+    real(dp), intent(out) :: work
+    integer :: i, r, hits
+    real(dp) :: shift(dim), depth, normal(dim), vw(dim), mu, ke0, z0, limit
+    n_contact = 0
+    work = 0.0_dp
+    if (mode == contact_none) return
+    do r = 1, deck%nregion
+      associate (reg => deck%regions(r))
+        if (reg%wall == 0 .or. reg%wall == wall_symmetry .or. t >= reg%wall_remove_time) cycle
+        shift = max(t, 0.0_dp) * reg%wall_velocity(1:dim)
+        limit = 0.5_dp * reg%spacing
+        ! find first (in parallel, read only) whether anything touches: mostly nothing does
+        hits = 0
+        !$omp parallel do num_threads(nthreads) schedule(static) reduction(+:hits)
+        do i = 1, n
+          if (wall(i) /= 0) cycle
+          if (shape_depth(dim, reg, x(:, i), shift) > limit) hits = hits + 1
+        end do
+        !$omp end parallel do
+        if (hits == 0) cycle
+        vw = 0.0_dp
+        if (t >= 0.0_dp) vw = reg%wall_velocity(1:dim)
+        do i = 1, n
+          if (wall(i) /= 0) cycle
+          call face_normal(dim, reg, x(:, i), shift, depth, normal)
+          if (depth <= limit) cycle
+          n_contact = n_contact + 1
+          ke0 = 0.5_dp * mass(i) * sum(v(:, i)**2)
+          z0 = x(dim, i)
+          x(:, i) = x(:, i) + (depth - limit) * normal
+          mu = 0.0_dp
+          if (mode == contact_friction .and. reg%wall == wall_no_slip .and. mat(i) > 0) then
+            if (is_soil(deck%materials(mat(i)))) mu = tan(deck%materials(mat(i))%phi)
+          end if
+          call contact_impulse(dim, normal, vw, mu, v(:, i))
+          work = work + 0.5_dp * mass(i) * sum(v(:, i)**2) - ke0 + mass(i) * deck%gravity * (x(dim, i) - z0)
+        end do
+      end associate
+    end do
+  end subroutine walls_contact
+
+  !> The velocity v of a particle touching a wall of velocity vw and outward
+  !> unit normal n: an inelastic impulse takes away its velocity into the wall
+  !> (relative to the wall) and, with friction mu, cuts its sliding speed by
+  !> mu times that, down to 0 (Coulomb). A particle leaving the wall keeps v.
+  pure subroutine contact_impulse(dim, normal, vw, mu, v)
+    integer, intent(in) :: dim
+    real(dp), intent(in) :: normal(dim), vw(dim), mu
+    real(dp), intent(inout) :: v(dim)
+    real(dp) :: vrel(dim), vn, vt
+    vrel = v - vw
+    vn = dot_product(vrel, normal)
+    if (vn >= 0.0_dp) return
+    vrel = vrel - vn * normal
+    vt = sqrt(sum(vrel**2))
+    if (vt > 0.0_dp) vrel = vrel * max(0.0_dp, 1.0_dp - mu * abs(vn) / vt)
+    v = vw + vrel
+  end subroutine contact_impulse
+
+  !> How deep p is inside the region's shape (shape_depth) and the unit normal
+  !> of the nearest face, out of the shape: p + depth * normal is on that face.
+  pure subroutine face_normal(dim, reg, p, shift, depth, normal)
+    integer, intent(in) :: dim
+    type(region_spec), intent(in) :: reg
+    real(dp), intent(in) :: p(dim), shift(dim)
+    real(dp), intent(out) :: depth, normal(dim)
+    integer :: a
+    real(dp) :: d, r, radial(dim)
+    depth = huge(1.0_dp)
+    normal = 0.0_dp
+    do a = 1, dim
+      d = p(a) - reg%lo(a) - shift(a)
+      if (d < depth) then
+        depth = d
+        normal = 0.0_dp
+        normal(a) = -1.0_dp
+      end if
+      d = reg%hi(a) + shift(a) - p(a)
+      if (d < depth) then
+        depth = d
+        normal = 0.0_dp
+        normal(a) = 1.0_dp
+      end if
+    end do
+    if (reg%shape /= shape_cylinder .or. dim < 2) return
+    radial = 0.0_dp
+    radial(1) = p(1) - reg%centre(1) - shift(1)
+    radial(2) = p(2) - reg%centre(2) - shift(2)
+    r = sqrt(radial(1)**2 + radial(2)**2)
+    if (r > 0.0_dp) radial = radial / r
+    if (reg%radius - r < depth) then
+      depth = reg%radius - r
+      normal = radial
+    end if
+    if (reg%inner_radius > 0.0_dp .and. r - reg%inner_radius < depth) then
+      depth = r - reg%inner_radius
+      normal = -radial
+    end if
+  end subroutine face_normal
 
   !> The velocity of each free-slip dummy: the mirror image across its wall of
   !> the material's velocity beside it, relative to the wall,

@@ -501,4 +501,14 @@ contains
     c2 = jwl_sound_speed_squared(rho0, a, b, r1, r2, w, rho, e, p)
   end subroutine jwl_values
 
+  !> The wall contact of one particle (sph_walls): its velocity v after touching
+  !> a wall of velocity vw and outward unit normal at friction mu.
+  subroutine wall_contact_impulse(dim, normal, vw, mu, v)
+    use sph_walls, only: contact_impulse
+    integer(c_int), intent(in) :: dim
+    real(c_double), intent(in) :: normal(dim), vw(dim), mu
+    real(c_double), intent(inout) :: v(dim)
+    call contact_impulse(dim, normal, vw, mu, v)
+  end subroutine wall_contact_impulse
+
 end module core_api

@@ -220,6 +220,8 @@ contains
     call k('material', 'c3', 'real', '-', 'preset', 'hypoplastic c3')
     call k('material', 'c4', 'real', '-', 'preset', 'hypoplastic c4')
     call k('material', 'p_min', 'real', 'Pa', '1', 'hypoplastic floor: a stress with tr > -3 p_min becomes -p_min I')
+    call k('material', 'p_max', 'real', 'Pa', '0 (none)', 'hypoplastic stiffness bound: above this mean pressure '// &
+           'the law is scaled by p_max/p (same limit surface), so its stiffness and wave speed stop growing')
     call k('material', 'k0', 'real', '-', '1 - sin phi', 'lateral stress ratio of the geostatic initial stress')
     call k('material', 'lockup_density', 'real', 'kg/m3', '0 (none)', 'soil: the density at which the grains '// &
            'lock up (about the solid density); above it p gains lockup_modulus (rho/lockup_density - 1)')
@@ -1020,7 +1022,7 @@ contains
     subroutine read_material_groups()
       character(len=32) :: name, model, preset
       real(dp) :: rho0, gamma, a, b, r1, r2, w, e0, d, rho_min
-      real(dp) :: young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0
+      real(dp) :: young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0, p_max
       real(dp) :: lockup_density, lockup_modulus
       character(len=16) :: dilatancy
       real(dp), parameter :: deg = acos(-1.0_dp) / 180.0_dp
@@ -1030,7 +1032,8 @@ contains
       type(material_t) :: base
       logical :: known
       namelist /material/ name, model, preset, rho0, rho_min, gamma, a, b, r1, r2, w, e0, d, young, poisson, &
-        friction_angle, dilatancy_angle, cohesion, dilatancy, c1, c2, c3, c4, p_min, k0, lockup_density, lockup_modulus
+        friction_angle, dilatancy_angle, cohesion, dilatancy, c1, c2, c3, c4, p_min, k0, lockup_density, lockup_modulus, &
+        p_max
       allocate (deck%materials(deck%nmat))
       do m = 1, deck%nmat
         tag = ' #'//itoa(m)
@@ -1058,6 +1061,7 @@ contains
         c3 = unset_real
         c4 = unset_real
         p_min = unset_real
+        p_max = unset_real
         lockup_density = unset_real
         lockup_modulus = unset_real
         k0 = unset_real
@@ -1087,9 +1091,9 @@ contains
         if (status /= 0) return
         call finite_or_unset('material', '&material'//trim(tag), [character(len=16) :: 'young', 'poisson', &
                              'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0', &
-                             'lockup_density', 'lockup_modulus'], &
+                             'lockup_density', 'lockup_modulus', 'p_max'], &
                              [young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0, &
-                              lockup_density, lockup_modulus])
+                              lockup_density, lockup_modulus, p_max])
         if (status /= 0) return
         if (len_trim(dilatancy) > 0 .and. model_id(lower(model)) /= model_drucker_prager) then
           call fail('&material'//trim(tag)//': dilatancy: does not apply to model '''//trim(lower(model))// &
@@ -1099,9 +1103,9 @@ contains
         if (model_id(lower(model)) /= model_drucker_prager .and. model_id(lower(model)) /= model_hypoplastic) then
           call not_for_model('&material'//trim(tag), trim(lower(model)), [character(len=16) :: 'young', 'poisson', &
                              'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0', &
-                             'lockup_density', 'lockup_modulus'], &
+                             'lockup_density', 'lockup_modulus', 'p_max'], &
                              [young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0, &
-                              lockup_density, lockup_modulus])
+                              lockup_density, lockup_modulus, p_max])
           if (status /= 0) return
         else
           call not_for_model('&material'//trim(tag), trim(lower(model)), [character(len=8) :: 'gamma', 'a', 'b', &
@@ -1109,7 +1113,7 @@ contains
           if (status /= 0) return
           if (model_id(lower(model)) == model_drucker_prager) then
             call not_for_model('&material'//trim(tag), 'drucker_prager', [character(len=8) :: 'c1', 'c2', 'c3', &
-                               'c4', 'p_min'], [c1, c2, c3, c4, p_min])
+                               'c4', 'p_min', 'p_max'], [c1, c2, c3, c4, p_min, p_max])
           else
             call not_for_model('&material'//trim(tag), 'hypoplastic', [character(len=16) :: 'young', 'poisson', &
                                'dilatancy_angle', 'cohesion'], [young, poisson, dilatancy_angle, cohesion])
@@ -1222,6 +1226,7 @@ contains
           if (c3 /= unset_real) base%hypo(3) = c3
           if (c4 /= unset_real) base%hypo(4) = c4
           call take(p_min, base%p_min)
+          call take(p_max, base%p_max)
           call take(lockup_density, base%lockup_rho)
           call take(lockup_modulus, base%lockup_k)
           base%k0 = 1.0_dp - sin(base%phi)
@@ -1274,6 +1279,9 @@ contains
             else if (.not. positive(base%p_min)) then
               call fail('&material'//trim(tag)//': p_min = '//rtoa(base%p_min)//' is out of range; '// &
                         'expected a floor pressure > 0 in Pa')
+            else if (.not. (ieee_is_finite(base%p_max) .and. (base%p_max == 0.0_dp .or. base%p_max > base%p_min))) then
+              call fail('&material'//trim(tag)//': p_max = '//rtoa(base%p_max)//' is out of range; '// &
+                        'expected 0 (no bound) or a pressure above p_min = '//rtoa(base%p_min)//' in Pa')
             end if
             if (status /= 0) return
           end if

@@ -29,6 +29,7 @@ module sph_materials
     integer :: dilatancy_form = 0                    !< 0 the paper's a_psi = 3 sin psi, 1 Bui et al.'s
     real(dp) :: hypo(4) = 0.0_dp                     !< c1..c4 (tension-positive stress)
     real(dp) :: p_min = 1.0_dp                       !< hypoplastic isotropic floor, Pa
+    real(dp) :: p_max = 0.0_dp                       !< hypoplastic: stiffness bounded above this pressure, Pa (0: none)
     real(dp) :: k0 = 0.0_dp                          !< lateral earth pressure at rest of geostatic stress
     real(dp) :: lockup_rho = 0.0_dp                  !< soil: density at which the grains lock up (0: never)
     real(dp) :: lockup_k = 0.0_dp                    !< soil: bulk modulus of the locked-up grains, Pa
@@ -94,7 +95,7 @@ contains
     if (mat%model == model_drucker_prager) then
       c = sqrt((mat%bulk + 4.0_dp * mat%shear / 3.0_dp) / rho)
     else
-      c = hypo_wave_speed(sigma, rho, mat%hypo(1), mat%hypo(2), mat%hypo(3), mat%hypo(4))
+      c = hypo_wave_speed(sigma, rho, mat%hypo(1), mat%hypo(2), mat%hypo(3), mat%hypo(4), mat%p_max)
     end if
   end function soil_sound_speed
 

@@ -101,7 +101,8 @@ contains
         if (model == model_drucker_prager) then
           call dp_stress_rate(sigma(:, i), lg, m%bulk, m%shear, m%alpha_phi, m%k_c, m%a_psi, dsigma(:, i))
         else
-          call hypo_stress_rate(sigma(:, i), lg, m%hypo(1), m%hypo(2), m%hypo(3), m%hypo(4), dsigma(:, i))
+          call hypo_stress_rate(sigma(:, i), lg, m%hypo(1), m%hypo(2), m%hypo(3), m%hypo(4), m%p_max, &
+                                dsigma(:, i))
           rate_max = max(rate_max, voigt_norm(dsigma(:, i)) / max(voigt_norm(sigma(:, i)), tiny(1.0_dp)))
         end if
       end associate
@@ -150,15 +151,15 @@ contains
         sigma(:, i) = sigma_half(:, i) + w * dsigma(:, i)
         cycle
       end if
-      associate (c => mats(mat(i))%hypo, p_min => mats(mat(i))%p_min)
+      associate (c => mats(mat(i))%hypo, p_min => mats(mat(i))%p_min, p_max => mats(mat(i))%p_max)
         tau = w / m
         s = sigma_half(:, i)
         call hypo_floor(s, p_min, floored)
         do k = 1, m
-          call hypo_stress_rate(s, lgrad(:, :, i), c(1), c(2), c(3), c(4), rate)
+          call hypo_stress_rate(s, lgrad(:, :, i), c(1), c(2), c(3), c(4), p_max, rate)
           s_mid = s + 0.5_dp * tau * rate
           call hypo_floor(s_mid, p_min, floored)
-          call hypo_stress_rate(s_mid, lgrad(:, :, i), c(1), c(2), c(3), c(4), rate)
+          call hypo_stress_rate(s_mid, lgrad(:, :, i), c(1), c(2), c(3), c(4), p_max, rate)
           s = s + tau * rate
           call hypo_floor(s, p_min, floored)
         end do

@@ -13,7 +13,7 @@
 !> params, by model:
 !>   1 Drucker-Prager: young, poisson, phi, psi, cohesion, dilatancy_form
 !>                     (Pa, -, rad, rad, Pa, 0 paper / 1 Bui et al.)
-!>   2 hypoplastic:    c1, c2, c3, c4, p_min (-, -, -, -, Pa)
+!>   2 hypoplastic:    c1, c2, c3, c4, p_min[, p_max] (-, -, -, -, Pa, Pa; p_max 0 or absent: no bound)
 module sph_stress_point
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   use sph_kinds, only: dp, pi
@@ -56,7 +56,7 @@ contains
     integer, intent(in) :: control(6)
     real(dp), intent(out) :: sigma_out(6, nstep + 1), eps_out(6, nstep + 1)
     integer, intent(out) :: event(nstep), nstep_done, status
-    real(dp) :: bulk, shear, alpha_phi, k_c, a_psi, c(4), p_min
+    real(dp) :: bulk, shear, alpha_phi, k_c, a_psi, c(4), p_min, p_max
     real(dp) :: sig(6), eps_acc(6), epsp(6), w(3, 3), x(6), eps(6), rate(6)
     integer :: idx(6), nu, n, k, mapped
     logical :: floored
@@ -69,7 +69,7 @@ contains
     status = sp_ok
     if (dt <= 0.0_dp .or. any(control /= 0 .and. control /= 1)) status = sp_bad_control
     if (status == sp_ok) call model_constants(model, params, nparams, bulk, shear, alpha_phi, k_c, &
-                                              a_psi, c, p_min, status)
+                                              a_psi, c, p_min, p_max, status)
     if (status /= sp_ok) return
 
     nu = 0
@@ -125,7 +125,7 @@ contains
       if (model == model_drucker_prager) then
         call dp_stress_rate(s, l, bulk, shear, alpha_phi, k_c, a_psi, r)
       else
-        call hypo_stress_rate(s, l, c(1), c(2), c(3), c(4), r)
+        call hypo_stress_rate(s, l, c(1), c(2), c(3), c(4), p_max, r)
       end if
     end subroutine rate_of
 
@@ -192,14 +192,14 @@ contains
 
   !> Check the model and its params (count and ranges) and derive its constants.
   pure subroutine model_constants(model, params, nparams, bulk, shear, alpha_phi, k_c, a_psi, c, &
-                                  p_min, st)
+                                  p_min, p_max, st)
     integer, intent(in) :: model, nparams
     real(dp), intent(in) :: params(nparams)
-    real(dp), intent(out) :: bulk, shear, alpha_phi, k_c, a_psi, c(4), p_min
+    real(dp), intent(out) :: bulk, shear, alpha_phi, k_c, a_psi, c(4), p_min, p_max
     integer, intent(out) :: st
     integer :: form
     st = sp_ok
-    bulk = 0; shear = 0; alpha_phi = 0; k_c = 0; a_psi = 0; c = 0; p_min = 0
+    bulk = 0; shear = 0; alpha_phi = 0; k_c = 0; a_psi = 0; c = 0; p_min = 0; p_max = 0
     select case (model)
     case (model_drucker_prager)
       if (nparams < nparams_drucker_prager) then
@@ -228,6 +228,13 @@ contains
       end if
       c = params(1:4)
       p_min = params(5)
+      if (nparams > nparams_hypoplastic) then
+        if (.not. (ieee_is_finite(params(6)) .and. params(6) >= 0.0_dp)) then
+          st = sp_bad_params
+          return
+        end if
+        p_max = params(6)
+      end if
     case default
       st = sp_bad_model
     end select

@@ -46,13 +46,16 @@ SAND_RHO_MIN = 21.0           # kg/m3, Table 2's rho0 / 100
 SAND_LOCKUP_DENSITY = 2650.0  # kg/m3, the sand's solid (quartz grain) density
 SAND_LOCKUP_MODULUS = 37.0e9  # Pa, the bulk modulus of quartz
 H_MAX_FACTOR = 6.0            # the smoothing length cap, in spacings
+# a bound on the hypoplastic stiffness that keeps the sand's CFL wave speed (689.2 p / rho at an
+# isotropic state) at or below that of its quartz grains, about 6 km/s: 5.7 km/s at 100 MPa
+HYPO_P_MAX = 100.0e6          # Pa
 
 
 def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: bool = True,
                   t_end: float = 0.18e-3, initiation: str = "top", frames: int = 18, threads: int = 0,
                   dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR, stress_substeps: bool = True,
                   lockup: bool = False, active_set: bool = False, wake_speed: float = 1.0e-3,
-                  interface_repel: bool = False) -> Deck:
+                  interface_repel: bool = False, hypo_p_max: float = 0.0) -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
@@ -63,7 +66,9 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     ``active_set``: the sand no disturbance has reached is not computed until something
     within its support moves faster than ``wake_speed`` (m/s); &numerics active_set.
     ``interface_repel``: products-sand pairs keep the kernel gradient's peak below q = 2/3
-    (&numerics interface_repel)."""
+    (&numerics interface_repel). ``hypo_p_max`` (Pa, hypoplastic only; 0 the literal law): the
+    sand's stiffness stops growing above this mean pressure (&material p_max; HYPO_P_MAX is
+    the bound at which its wave speed stays below its quartz grains')."""
     if model not in SOIL_MODELS:
         raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
     if initiation not in ("top", "centre"):
@@ -112,6 +117,11 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         "material": [{"name": "sand", "model": model, "preset": "sand", "rho_min": SAND_RHO_MIN},
                      {"name": "c4", "model": "jwl", "preset": "C4", "rho_min": PRODUCTS_RHO_MIN}],
     }
+    if hypo_p_max < 0 or (hypo_p_max > 0 and model != "hypoplastic"):
+        raise ValueError(f"hypo_p_max = {hypo_p_max}: expected 0, or a pressure > 0 in Pa with the "
+                         "hypoplastic model")
+    if hypo_p_max > 0:
+        groups["material"][0]["p_max"] = hypo_p_max
     if lockup:
         groups["material"][0].update(lockup_density=SAND_LOCKUP_DENSITY, lockup_modulus=SAND_LOCKUP_MODULUS)
     deck = Deck.from_dict(groups)

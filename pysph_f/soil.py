@@ -100,7 +100,10 @@ class DPConstants(NamedTuple):
 @dataclass(frozen=True)
 class Hypoplastic:
     """The hypoplastic law of eq. 36-38 (c4 term not divided by tr sigma), with
-    the floor sigma = -p_min I whenever tr(sigma) > -3 p_min."""
+    the floor sigma = -p_min I whenever tr(sigma) > -3 p_min, and optionally a
+    bound on its stiffness: above the mean pressure p_max (> 0) the constitutive
+    part is scaled by p_max/p (0: the literal law, whose stiffness grows with p
+    without end)."""
 
     rho0: float = 2100.0
     c1: float = -55.6
@@ -108,6 +111,7 @@ class Hypoplastic:
     c3: float = -540.9
     c4: float = -170.9
     p_min: float = 1.0      #: Pa
+    p_max: float = 0.0      #: Pa (0: no bound)
 
     model_id: ClassVar[int] = 2
 
@@ -117,10 +121,12 @@ class Hypoplastic:
             _require(math.isfinite(getattr(self, name)), f"Hypoplastic.{name}", getattr(self, name),
                      "a finite number")
         _require(self.p_min > 0.0, "Hypoplastic.p_min", self.p_min, "> 0 Pa")
+        _require(math.isfinite(self.p_max) and self.p_max >= 0.0, "Hypoplastic.p_max", self.p_max,
+                 ">= 0 Pa (0: no bound)")
 
     def params(self) -> np.ndarray:
-        """The driver's params: c1, c2, c3, c4, p_min."""
-        return np.array([self.c1, self.c2, self.c3, self.c4, self.p_min])
+        """The driver's params: c1, c2, c3, c4, p_min, p_max."""
+        return np.array([self.c1, self.c2, self.c3, self.c4, self.p_min, self.p_max])
 
 
 #: Table 2 of Chen, Peng & Lien (2019): the sand of both models.
@@ -197,7 +203,7 @@ def stress_rate(model: Model, sigma, lgrad) -> np.ndarray:
     if isinstance(model, DruckerPrager):
         rate = _api.dp_stress_rate(s, g, *model.constants())
     elif isinstance(model, Hypoplastic):
-        rate = _api.hypo_stress_rate(s, g, model.c1, model.c2, model.c3, model.c4)
+        rate = _api.hypo_stress_rate(s, g, model.c1, model.c2, model.c3, model.c4, model.p_max)
     else:
         raise _bad_model(model)
     return np.asarray(rate).T.copy()
@@ -218,7 +224,7 @@ def advance(model: Hypoplastic, sigma_half, sigma_now, lgrad, w: float, courant:
     if not (w > 0 and courant > 0):
         raise SoilError(f"advance: w = {w}, courant = {courant}; expected both > 0")
     out, m = _api.hypo_advance(_f_points(half), _f_points(now), _f_gradients(lgrad), model.c1, model.c2,
-                               model.c3, model.c4, model.p_min, float(w), float(courant))
+                               model.c3, model.c4, model.p_min, model.p_max, float(w), float(courant))
     return np.asarray(out).T.copy(), np.asarray(m)
 
 
@@ -264,7 +270,7 @@ def wave_speed(model: Model, sigma, rho: float | None = None) -> np.ndarray:
         k = model.constants()
         return np.asarray(_api.dp_wave_speed(s, rho, *k))
     if isinstance(model, Hypoplastic):
-        return np.asarray(_api.hypo_wave_speed(s, rho, model.c1, model.c2, model.c3, model.c4))
+        return np.asarray(_api.hypo_wave_speed(s, rho, model.c1, model.c2, model.c3, model.c4, model.p_max))
     raise _bad_model(model)
 
 

@@ -18,6 +18,7 @@ a + b - n = 347.4 p, unloading a + b + n = 689.2 p. The limit state (dsigma = 0)
 triaxial compression and the oedometric K0 (proportional path) are solved below by
 bisection on a numpy transcription of eq. 36: 30.02 deg and K0 = 0.5061.
 """
+import dataclasses
 import math
 
 import numpy as np
@@ -531,3 +532,75 @@ def test_hypo_substeps_integrate_a_stiff_step_to_second_order():
     out, m = soil.advance(model, s0, s0, lg, small, courant=0.3)
     assert m[0] == 1
     np.testing.assert_array_equal(out[0], s0 + small * soil.stress_rate(model, s0, lg)[0])
+
+
+# --------------------------------------------------------------------------- (i) the stiffness bound p_max
+
+P_MAX = 4 * P0
+HYPO_BOUNDED = dataclasses.replace(soil.SAND_HYPO, p_max=P_MAX)
+
+
+def test_stiffness_bound_changes_nothing_below_p_max_and_scales_above():
+    """Below p_max the bounded law is the literal one to the bit; above it the
+    constitutive part is the literal one times p_max/p and the Jaumann terms
+    are untouched."""
+    rng = np.random.default_rng(RNG_SEED)
+    s = random_compressive_stresses(rng, 4000)
+    L = rng.normal(size=(4000, 3, 3))
+    p = -s[:, :3].sum(1) / 3
+    s = s * (rng.uniform(0.05, 20.0, size=4000) * P0 / p)[:, None]   # mean pressures both sides of p_max
+    p = -s[:, :3].sum(1) / 3
+    below = p <= P_MAX
+    assert 500 < below.sum() < 3500
+    literal = soil.stress_rate(soil.SAND_HYPO, s, L)
+    bounded = soil.stress_rate(HYPO_BOUNDED, s, L)
+    np.testing.assert_array_equal(bounded[below], literal[below])
+    jaumann = soil.jaumann_terms(s, L)
+    scale = P_MAX / p[~below]
+    np.testing.assert_allclose(bounded[~below] - jaumann[~below], scale[:, None] * (literal[~below] - jaumann[~below]),
+                               rtol=1e-10, atol=1e-12 * np.abs(literal).max())
+
+
+def test_stiffness_bound_caps_the_wave_speed():
+    c_at_bound = soil.wave_speed(soil.SAND_HYPO, soil.isotropic(P_MAX))[0]
+    for k in (1.0, 2.0, 10.0, 1e4):
+        c = soil.wave_speed(HYPO_BOUNDED, soil.isotropic(k * P_MAX))[0]
+        assert c == pytest.approx(c_at_bound, rel=1e-12)
+    # below the bound it is the literal law's, sqrt(689.2 p / rho)
+    assert soil.wave_speed(HYPO_BOUNDED, soil.isotropic(P0))[0] == pytest.approx(
+        math.sqrt(689.2 * P0 / soil.SAND_HYPO.rho0), rel=1e-4)
+
+
+def test_stiffness_bound_keeps_the_friction_angle_and_k0():
+    """Triaxial compression and the oedometer started above the bound: the same
+    limit friction angle and K0 as the literal law (a positive scale does not
+    move the limit surface), reached after proportionally more strain."""
+    p0 = 10 * P_MAX
+    literal = soil.triaxial(soil.SAND_HYPO, p0, axial_strain=0.3, steps=3000)
+    bounded = soil.triaxial(HYPO_BOUNDED, p0, axial_strain=0.3 * 10, steps=30000)
+    phi_l = soil.friction_angle(-literal.sigma[:, 2], -literal.sigma[:, 0]).max()
+    phi_b = soil.friction_angle(-bounded.sigma[:, 2], -bounded.sigma[:, 0]).max()
+    assert phi_l == pytest.approx(30.0, abs=0.5)
+    assert phi_b == pytest.approx(phi_l, abs=0.05)
+    # the oedometer follows the literal law's stress path, slower: compare the
+    # lateral ratio at the same axial stress (about 0.545 at 93 MPa, on its way to K0 = 0.506)
+    oed_b = soil.oedometer(HYPO_BOUNDED, p0, axial_strain=0.5, steps=20000)
+    oed_l = soil.oedometer(soil.SAND_HYPO, p0, axial_strain=0.02, steps=8000)
+    szz_b = oed_b.sigma[-1, 2]
+    assert szz_b < 2 * oed_l.sigma[0, 2] and szz_b > oed_l.sigma[-1, 2]
+    ratio_l = np.interp(-szz_b, -oed_l.sigma[:, 2], oed_l.sigma[:, 0] / oed_l.sigma[:, 2])
+    assert oed_b.sigma[-1, 0] / szz_b == pytest.approx(ratio_l, abs=2e-3)
+    assert hypo_oedometric_k0() < oed_b.sigma[-1, 0] / szz_b < 0.6
+
+
+def test_stiffness_bound_is_objective():
+    """A rigid rotation above the bound rotates the stress and does nothing else
+    (the Jaumann terms are not scaled: scaled, the stress would lag the rotation)."""
+    s0 = SIGMA_ANISO * (20 * P_MAX / P0)
+    path, exact = soil.rigid_rotation(HYPO_BOUNDED, s0, math.pi / 2, 2000, axis=(1.0, 2.0, 3.0))
+    assert np.abs(path.sigma - exact).max() / np.abs(s0).max() < 5e-4
+
+
+def test_stiffness_bound_parameter_errors():
+    with pytest.raises(soil.SoilError, match="p_max"):
+        soil.Hypoplastic(p_max=-1.0)

@@ -26,13 +26,15 @@ contains
   !> The solver's stress update of n hypoplastic points to the half step
   !> (sph_soil.soil_stress_advance): from sigma_half over w with the rate taken at
   !> sigma_now and the gradient frozen; substeps(i) = 1 is the plain leapfrog.
-  subroutine hypo_advance(n, sigma_half, sigma_now, lgrad, c1, c2, c3, c4, p_min, w, courant, sigma_out, substeps)
+  subroutine hypo_advance(n, sigma_half, sigma_now, lgrad, c1, c2, c3, c4, p_min, p_max, w, courant, sigma_out, &
+                          substeps)
     use sph_materials, only: material_t, model_hypoplastic
     use sph_soil, only: soil_stress_advance
     use sph_hypoplastic, only: point_rate => hypo_stress_rate
     use sph_kinds, only: ip
     integer(c_int), intent(in) :: n
-    real(c_double), intent(in) :: sigma_half(6, n), sigma_now(6, n), lgrad(3, 3, n), c1, c2, c3, c4, p_min, w, courant
+    real(c_double), intent(in) :: sigma_half(6, n), sigma_now(6, n), lgrad(3, 3, n), c1, c2, c3, c4, p_min, p_max, &
+                                  w, courant
     real(c_double), intent(out) :: sigma_out(6, n)
     integer(c_int), intent(out) :: substeps(n)
     type(material_t) :: mats(1)
@@ -42,10 +44,11 @@ contains
     mats(1)%model = model_hypoplastic
     mats(1)%hypo = [c1, c2, c3, c4]
     mats(1)%p_min = p_min
+    mats(1)%p_max = p_max
     mat = 1
     wall = 0
     do i = 1, n
-      call point_rate(sigma_now(:, i), lgrad(:, :, i), c1, c2, c3, c4, rate(:, 1))
+      call point_rate(sigma_now(:, i), lgrad(:, :, i), c1, c2, c3, c4, p_max, rate(:, 1))
       s(:, 1) = sigma_now(:, i)
       call soil_stress_advance(1, mat, wall, 1, mats, lgrad(:, :, i:i), s, sigma_half(:, i:i), rate, w, courant, &
                                n_sub, m_max, 1)
@@ -115,15 +118,15 @@ contains
     end do
   end subroutine dp_wave_speed
 
-  !> Hypoplastic stress rates of n points.
-  subroutine hypo_stress_rate(n, sigma, lgrad, c1, c2, c3, c4, rate)
+  !> Hypoplastic stress rates of n points (p_max: the stiffness bound, 0 none).
+  subroutine hypo_stress_rate(n, sigma, lgrad, c1, c2, c3, c4, p_max, rate)
     use sph_hypoplastic, only: point_rate => hypo_stress_rate
     integer(c_int), intent(in) :: n
-    real(c_double), intent(in) :: sigma(6, n), lgrad(3, 3, n), c1, c2, c3, c4
+    real(c_double), intent(in) :: sigma(6, n), lgrad(3, 3, n), c1, c2, c3, c4, p_max
     real(c_double), intent(out) :: rate(6, n)
     integer :: i
     do i = 1, n
-      call point_rate(sigma(:, i), lgrad(:, :, i), c1, c2, c3, c4, rate(:, i))
+      call point_rate(sigma(:, i), lgrad(:, :, i), c1, c2, c3, c4, p_max, rate(:, i))
     end do
   end subroutine hypo_stress_rate
 
@@ -144,14 +147,14 @@ contains
   end subroutine hypo_floor
 
   !> Hypoplastic CFL sound speed (tangent-stiffness bound) of n points.
-  subroutine hypo_wave_speed(n, sigma, rho, c1, c2, c3, c4, c)
+  subroutine hypo_wave_speed(n, sigma, rho, c1, c2, c3, c4, p_max, c)
     use sph_hypoplastic, only: point_speed => hypo_wave_speed
     integer(c_int), intent(in) :: n
-    real(c_double), intent(in) :: sigma(6, n), rho, c1, c2, c3, c4
+    real(c_double), intent(in) :: sigma(6, n), rho, c1, c2, c3, c4, p_max
     real(c_double), intent(out) :: c(n)
     integer :: i
     do i = 1, n
-      c(i) = point_speed(sigma(:, i), rho, c1, c2, c3, c4)
+      c(i) = point_speed(sigma(:, i), rho, c1, c2, c3, c4, p_max)
     end do
   end subroutine hypo_wave_speed
 

@@ -58,6 +58,7 @@ def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path) -> di
            "runout_left_m": end.runout_left, "runout_right_m": end.runout_right,
            "central_height_m": end.central_height, "ke_end_over_peak": kinetic_energy_ratio(res),
            "wall_crossed": int(d["wall_crossed"].max()), "wall_depth_dx": float(d["wall_depth"].max()),
+           "wall_contact_steps": contact_steps(res),
            "max_energy_error": float(np.abs(d["energy_error"]).max()),
            "nan": bool(not np.isfinite(res.frame(-1)["sigma"]).all()),
            "settled_sigma_zz_row_error": settled["sigma_zz_row_error"],
@@ -68,20 +69,37 @@ def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path) -> di
     return row
 
 
+def contact_steps(res: Results) -> int:
+    """Particle-steps the wall contact put a grain back on a wall's first dummy
+    layer (the diagnostics have a row a step); -1 for a run from before the
+    contact existed."""
+    d = res.diagnostics
+    return int(d["wall_contacts"].sum()) if "wall_contacts" in d else -1
+
+
 def report(work: Path, out: Path) -> None:
-    rows = [json.loads(p.read_text()) for p in sorted(out.glob("*mm.json"))]
+    rows = []
+    for path in sorted(out.glob("*mm.json")):
+        row = json.loads(path.read_text())
+        h5 = work / f"{path.stem}.h5"
+        if "wall_contact_steps" not in row and h5.exists():
+            # a run whose script predates the column: complete it from its own diagnostics
+            row["wall_contact_steps"] = contact_steps(Results(h5))
+            path.write_text(json.dumps(row, indent=1))
+        rows.append(row)
     if not rows:
         raise SystemExit(f"no results in {out}; run the cases first")
     lines = ["# Sand collapse (Sec. 4.2): both soil models, three spacings", "",
              f"Produced by `python cases/sand_collapse/run_sand_collapse.py` (t_end = {T_END} s after the "
              "plates are removed; settle 0.05 s before). Run-out: initial edge to the toe (farthest sand "
              "particle within 2 dx of the floor); height: top of the sand at x = 0; error: against the "
-             "2 mm run of the same model. Settled: the confined column at t = 0, largest row-mean error of "
+             "2 mm run of the same model. Contacts: particle-steps the wall contact (&numerics wall_contact) put a "
+             "grain back on a wall's first dummy layer ('-': run made before it existed). Settled: the confined column at t = 0, largest row-mean error of "
              "sigma_zz against rho g depth and of sigma_xx/sigma_zz against K0 = 0.5, below the top two rows.",
              "", "| model | dx mm | particles | steps | threads | wall s | run-out L m | run-out R m | "
-             "run-out err | height m | height err | KE end/peak | crossed | max depth dx | energy err | "
+             "run-out err | height m | height err | KE end/peak | crossed | max depth dx | contacts | energy err | "
              "settled szz err | settled K0 err |",
-             "|" + "---|" * 17]
+             "|" + "---|" * 18]
     for model in MODELS:
         mine = sorted((r for r in rows if r["model"] == model), key=lambda r: -r["dx_mm"])
         ref = next((r for r in mine if r["dx_mm"] == min(SPACINGS_MM)), None)
@@ -91,10 +109,12 @@ def report(work: Path, out: Path) -> None:
                 run_ref = 0.5 * (ref["runout_left_m"] + ref["runout_right_m"])
                 run_err = f"{0.5 * (r['runout_left_m'] + r['runout_right_m']) / run_ref - 1:+.1%}"
                 height_err = f"{r['central_height_m'] / ref['central_height_m'] - 1:+.1%}"
+            contacts = r.get("wall_contact_steps", -1)
+            contacts = "-" if contacts < 0 else contacts
             lines.append(f"| {model} | {r['dx_mm']:g} | {r['particles']} | {r['steps']} | {r['threads']} | "
                          f"{r['wall_s']:.0f} | {r['runout_left_m']:.4f} | {r['runout_right_m']:.4f} | {run_err} | "
                          f"{r['central_height_m']:.4f} | {height_err} | {r['ke_end_over_peak']:.1e} | "
-                         f"{r['wall_crossed']} | {r['wall_depth_dx']:.2f} | {r['max_energy_error']:.1e} | "
+                         f"{r['wall_crossed']} | {r['wall_depth_dx']:.2f} | {contacts} | {r['max_energy_error']:.1e} | "
                          f"{r['settled_sigma_zz_row_error']:.1%} | {r['settled_k0_row_error']:.1%} |")
     (out / "sand_collapse.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -163,3 +163,25 @@ def test_table3_acceptance_at_the_papers_resolution(model):
     errors = mod.relative_errors(row, mod.table3()["experiment"])
     assert np.mean(errors) <= 0.12, errors
     assert max(errors[0::2]) <= 0.20, errors
+
+
+def test_hypoplastic_stiffness_bound_changes_the_ejecta_little_and_the_steps_much(tmp_path):
+    """&material p_max (HYPO_P_MAX, 100 MPa): the hypoplastic stiffness stops growing
+    beside the charge, where the literal law's wave speed passes 30 km/s. At 12.5 mm
+    to 0.10 ms (active set) the dome is the same within 3 % and the CFL step longer.
+    (To 0.18 ms, measured with run_landmine.py: H within 2.4 %, W within 0.4 %,
+    719 steps against 1136.)"""
+    from pysph_f.landmine import HYPO_P_MAX
+    rows = {}
+    for p_max in (0.0, HYPO_P_MAX):
+        deck = landmine_deck("hypoplastic", DX, output=str(tmp_path / f"hypo_{p_max:g}.h5"), quarter=True,
+                             threads=2, active_set=True, t_end=0.10e-3, frames=10, hypo_p_max=p_max)
+        res = pysph_f.run(deck, threads=2, progress=False)
+        ej = ejecta(res, DX, quarter=True)
+        d = res.diagnostics
+        assert d["wall_crossed"].max() == 0 and np.abs(d["energy_error"]).max() < 0.02
+        rows[p_max] = (int(res.attrs["steps"]), ej.height[-1], ej.width[-1])
+    (n_lit, h_lit, w_lit), (n_b, h_b, w_b) = rows[0.0], rows[HYPO_P_MAX]
+    assert h_b == pytest.approx(h_lit, rel=0.03) and w_b == pytest.approx(w_lit, rel=0.03)
+    assert h_lit > 0.05                      # a dome, not an empty comparison
+    assert n_b < 0.8 * n_lit, (n_b, n_lit)

@@ -212,20 +212,24 @@ def report(work: Path, out: Path) -> None:
                      f"{cost['total']:.1f} | {ph.get('neighbours', 0):.1f} | "
                      f"{ph.get('continuity', 0):.1f} | {ph.get('momentum', 0):.1f} | {ph.get('stress', 0):.1f} | "
                      f"{rest:.1f} | {cost['asleep']:.0%} | {cost['total'] / max(1.0 - cost['asleep'], 1e-9):.1f} |")
-    for model in SOIL_MODELS:
-        # the scene as the README describes it (runs that end early too: a shorter curve)
+    bounds = sorted({r.get("hypo_p_max_mpa", 0.0) for r in every if r["model"] == "hypoplastic"})
+    for model, p_max in [(m, 0.0) for m in SOIL_MODELS] + [("hypoplastic", b) for b in bounds if b > 0]:
+        # the scene as the README describes it (runs that end early too: a shorter curve), and the
+        # hypoplastic sand with each stiffness bound on record as a series of its own
         runs = sorted((r for r in every if r["model"] == model and r["quarter"] and r["initiation"] == "top"
                        and r.get("stress_substeps", True) and not r.get("lockup", False)
                        and r.get("momentum_form", "paper") == "paper"
                        and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
-                       and not r.get("interface_repel", False) and not r.get("hypo_p_max_mpa", 0.0)),
+                       and not r.get("interface_repel", False) and r.get("hypo_p_max_mpa", 0.0) == p_max),
                       key=lambda r: (-r["dx_mm"], r.get("active_set", False)))
         # the active set changes none of the figures (results/active_set_4.17mm.md): its run stands in
         # for a spacing that has no run computing everything
         runs = [r for k, r in enumerate(runs) if k == 0 or r["dx_mm"] != runs[k - 1]["dx_mm"]]
         if len(runs) > 1:
-            plot_resolution(runs, t3, out / f"resolution_{model}.png")
-            lines += ["", f"Resolution study ({model}, quarter, top initiation): results/resolution_{model}.png"]
+            tag = model + (f"_pmax{p_max:g}MPa" if p_max > 0 else "")
+            plot_resolution(runs, t3, out / f"resolution_{tag}.png")
+            lines += ["", f"Resolution study ({model}{f', stiffness bound {p_max:g} MPa' if p_max > 0 else ''}, "
+                          f"quarter, top initiation): results/resolution_{tag}.png"]
     (out / "table3.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

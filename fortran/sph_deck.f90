@@ -2379,7 +2379,8 @@ contains
     case ('output%path')
       cap = 512
     case ('numerics%continuity', 'numerics%initial_density', 'region%shape', 'detonation%shape', &
-          'numerics%wall_stress', 'numerics%momentum_form', 'material%dilatancy', 'region%wall', 'region%stress')
+          'numerics%wall_stress', 'numerics%momentum_form', 'numerics%wall_contact', 'material%dilatancy', &
+          'region%wall', 'region%stress')
       cap = 16
     case ('numerics%modified_pairs')
       cap = 80

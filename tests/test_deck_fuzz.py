@@ -303,7 +303,7 @@ STRING_CAPACITY = {("run", "title"): 128, ("output", "path"): 512, ("numerics", 
                    ("material", "preset"): 32, ("region", "shape"): 16, ("region", "material"): 32,
                    ("detonation", "shape"): 16, ("numerics", "wall_stress"): 16, ("material", "dilatancy"): 16,
                    ("region", "wall"): 16, ("region", "stress"): 16, ("numerics", "modified_pairs"): 80,
-                   ("numerics", "momentum_form"): 16}
+                   ("numerics", "momentum_form"): 16, ("numerics", "wall_contact"): 16}
 
 
 @dataclass

@@ -24,7 +24,7 @@ module sph_region
   implicit none
   private
   public :: region_spec, shape_box, shape_cylinder, shape_name
-  public :: lattice_cells, lattice_point, in_shape, on_shape, shape_depth, shapes_meet
+  public :: lattice_cells, lattice_point, in_shape, on_shape, shape_depth, shape_face, shapes_meet
   public :: region_cutters, keeps_point, kept_count, lattice_size, shape_volume, common_volume, net_volume
   public :: max_cut_terms
 
@@ -143,13 +143,51 @@ contains
     integer, intent(in) :: dim
     type(region_spec), intent(in) :: reg
     real(dp), intent(in) :: p(dim), shift(dim)
-    real(dp) :: r
-    depth = minval(min(p - reg%lo(1:dim) - shift, reg%hi(1:dim) + shift - p))
-    if (reg%shape /= shape_cylinder) return
-    r = sqrt((p(1) - reg%centre(1) - shift(1))**2 + (p(2) - reg%centre(2) - shift(2))**2)
-    depth = min(depth, reg%radius - r)
-    if (reg%inner_radius > 0.0_dp) depth = min(depth, r - reg%inner_radius)
+    real(dp) :: normal(dim)
+    call shape_face(dim, reg, p, shift, depth, normal)
   end function shape_depth
+
+  !> How deep p is inside the region's shape (negative outside), shifted by shift,
+  !> and the unit normal of the nearest face, out of the shape: p + depth * normal
+  !> is on that face.
+  pure subroutine shape_face(dim, reg, p, shift, depth, normal)
+    integer, intent(in) :: dim
+    type(region_spec), intent(in) :: reg
+    real(dp), intent(in) :: p(dim), shift(dim)
+    real(dp), intent(out) :: depth, normal(dim)
+    integer :: a
+    real(dp) :: d, r, radial(dim)
+    depth = huge(1.0_dp)
+    normal = 0.0_dp
+    do a = 1, dim
+      d = p(a) - reg%lo(a) - shift(a)
+      if (d < depth) then
+        depth = d
+        normal = 0.0_dp
+        normal(a) = -1.0_dp
+      end if
+      d = reg%hi(a) + shift(a) - p(a)
+      if (d < depth) then
+        depth = d
+        normal = 0.0_dp
+        normal(a) = 1.0_dp
+      end if
+    end do
+    if (reg%shape /= shape_cylinder .or. dim < 2) return
+    radial = 0.0_dp
+    radial(1) = p(1) - reg%centre(1) - shift(1)
+    radial(2) = p(2) - reg%centre(2) - shift(2)
+    r = sqrt(radial(1)**2 + radial(2)**2)
+    if (r > 0.0_dp) radial = radial / r
+    if (reg%radius - r < depth) then
+      depth = reg%radius - r
+      normal = radial
+    end if
+    if (reg%inner_radius > 0.0_dp .and. r - reg%inner_radius < depth) then
+      depth = r - reg%inner_radius
+      normal = -radial
+    end if
+  end subroutine shape_face
 
   !> The boxes of a and b overlap with a positive volume.
   pure logical function boxes_meet(dim, a, b)

@@ -8,7 +8,7 @@
 module sph_walls
   use sph_kinds, only: dp, ip, i8
   use sph_deck, only: deck_t, wall_symmetry, wall_no_slip
-  use sph_region, only: shape_depth, region_spec, shape_cylinder
+  use sph_region, only: shape_depth, shape_face
   use sph_kernel, only: kernel_w
   use sph_neighbours, only: min_image
   use sph_tensor, only: axes_of_dim, sym6_to_33, m33_to_sym6
@@ -16,7 +16,7 @@ module sph_walls
   implicit none
   private
   public :: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror, walls_contact
-  public :: contact_none, contact_frictionless, contact_friction, contact_impulse, face_normal
+  public :: contact_none, contact_frictionless, contact_friction, contact_impulse
 
   !> &numerics wall_contact: what a wall does to a real particle whose centre has passed its face
   integer, parameter :: contact_none = 0, contact_frictionless = 1, contact_friction = 2
@@ -125,7 +125,7 @@ contains
         if (t >= 0.0_dp) vw = reg%wall_velocity(1:dim)
         do i = 1, n
           if (wall(i) /= 0) cycle
-          call face_normal(dim, reg, x(:, i), shift, depth, normal)
+          call shape_face(dim, reg, x(:, i), shift, depth, normal)
           if (depth <= limit) cycle
           n_contact = n_contact + 1
           ke0 = 0.5_dp * mass(i) * sum(v(:, i)**2)
@@ -159,47 +159,6 @@ contains
     if (vt > 0.0_dp) vrel = vrel * max(0.0_dp, 1.0_dp - mu * abs(vn) / vt)
     v = vw + vrel
   end subroutine contact_impulse
-
-  !> How deep p is inside the region's shape (shape_depth) and the unit normal
-  !> of the nearest face, out of the shape: p + depth * normal is on that face.
-  pure subroutine face_normal(dim, reg, p, shift, depth, normal)
-    integer, intent(in) :: dim
-    type(region_spec), intent(in) :: reg
-    real(dp), intent(in) :: p(dim), shift(dim)
-    real(dp), intent(out) :: depth, normal(dim)
-    integer :: a
-    real(dp) :: d, r, radial(dim)
-    depth = huge(1.0_dp)
-    normal = 0.0_dp
-    do a = 1, dim
-      d = p(a) - reg%lo(a) - shift(a)
-      if (d < depth) then
-        depth = d
-        normal = 0.0_dp
-        normal(a) = -1.0_dp
-      end if
-      d = reg%hi(a) + shift(a) - p(a)
-      if (d < depth) then
-        depth = d
-        normal = 0.0_dp
-        normal(a) = 1.0_dp
-      end if
-    end do
-    if (reg%shape /= shape_cylinder .or. dim < 2) return
-    radial = 0.0_dp
-    radial(1) = p(1) - reg%centre(1) - shift(1)
-    radial(2) = p(2) - reg%centre(2) - shift(2)
-    r = sqrt(radial(1)**2 + radial(2)**2)
-    if (r > 0.0_dp) radial = radial / r
-    if (reg%radius - r < depth) then
-      depth = reg%radius - r
-      normal = radial
-    end if
-    if (reg%inner_radius > 0.0_dp .and. r - reg%inner_radius < depth) then
-      depth = r - reg%inner_radius
-      normal = -radial
-    end if
-  end subroutine face_normal
 
   !> The velocity of each free-slip dummy: the mirror image across its wall of
   !> the material's velocity beside it, relative to the wall,

@@ -70,7 +70,7 @@ module sph_simulation
     real(dp), allocatable :: wall_normal(:, :)
     ! counters
     integer :: n_crossed = 0               !< real particles that ever crossed into a wall
-    integer :: n_contact = 0               !< real particles the wall contact put back on a face this step
+    integer :: n_contact = 0               !< real particles the wall contact put back on a first dummy layer this step
     integer :: contact_mode = 0            !< &numerics wall_contact as contact_none, _frictionless, _friction
     real(dp) :: wall_depth = 0.0_dp        !< deepest reach of a real particle into a wall this step, in dx
     integer :: n_mapped = 0                !< soil stresses the return mapping changed this step
@@ -600,7 +600,7 @@ contains
         ps%h = min(ps%h, d%h_max)
       end if
       call leapfrog_drift(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, nt)
-      ! walls: what passed a face is put back on it (grains without stress, which the dummies cannot push)
+      ! walls: what reached the first dummy layer is put back there (grains without stress, which the dummies cannot push)
       if (d%has_walls) then
         call walls_contact(d, sim%contact_mode, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%wall, &
                            ps%mat, sim%n_contact, work, nt)

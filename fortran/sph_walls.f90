@@ -18,7 +18,7 @@ module sph_walls
   public :: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror, walls_contact
   public :: contact_none, contact_frictionless, contact_friction, contact_impulse
 
-  !> &numerics wall_contact: what a wall does to a real particle whose centre has passed its face
+  !> &numerics wall_contact: what a wall does to a real particle whose centre reaches its first dummy layer
   integer, parameter :: contact_none = 0, contact_frictionless = 1, contact_friction = 2
 
 contains

@@ -44,6 +44,8 @@ module sph_deck
     integer :: threads = 0             !< 0 = all cores
     integer :: seed = 1
     integer :: max_steps = 0           !< 0 = no limit
+    real(dp) :: rest_fraction = 0.0_dp !< stop at rest: kinetic energy below this fraction of its peak ...; 0 = off
+    real(dp) :: rest_time = 0.0_dp     !< ... for this long (s), counted from t = 0 on
     real(dp) :: dt_min = 0.0_dp        !< guard: stop when dt falls below; 0 = 1e-6 of the first step
     real(dp) :: h_limit = 0.0_dp       !< guard: stop when a real particle's h exceeds it; 0 = none
     integer :: max_neighbours = 1000   !< guard: stop when a particle has more neighbours; 0 = none
@@ -134,6 +136,10 @@ contains
     call k('run', 'threads', 'integer', '-', '0 (all)', 'OpenMP threads; 0 uses every core; --threads overrides')
     call k('run', 'seed', 'integer', '-', '1', 'seed of the lattice jitter (deterministic)')
     call k('run', 'max_steps', 'integer', '-', '0 (none)', 'stop after this many steps even before t_end')
+    call k('run', 'rest_fraction', 'real', '-', '0 (off)', 'stop at rest, before t_end: once the kinetic energy '// &
+           'has stayed below this fraction of its peak (from t = 0 on) for rest_time')
+    call k('run', 'rest_time', 'real', 's', 'required with rest_fraction', 'how long the kinetic energy must '// &
+           'stay below rest_fraction of its peak; > 0 (several periods of the slowest elastic ringing)')
     call k('run', 'dt_min', 'real', 's', '1e-6 dt_0', 'guard: stop (status 15) when the time step falls below')
     call k('run', 'periodic', 'logical(3)', '-', 'F F F', 'periodic axes; a periodic axis needs domain_lo and domain_hi')
     call k('run', 'domain_lo', 'real(3)', 'm', 'unset', 'lower corner of the domain box (needed on periodic axes)')
@@ -747,10 +753,12 @@ contains
       logical :: periodic(3)
       character(len=128) :: title
       character(len=256) :: iom
-      real(dp) :: gravity, settle_time, settle_damping, dt_min
+      real(dp) :: gravity, settle_time, settle_damping, dt_min, rest_fraction, rest_time
       namelist /run/ dim, t_end, dt, cfl, threads, seed, max_steps, periodic, domain_lo, domain_hi, title, &
-        memory_limit, gravity, settle_time, settle_damping, dt_min
+        memory_limit, gravity, settle_time, settle_damping, dt_min, rest_fraction, rest_time
       dt_min = 0.0_dp
+      rest_fraction = 0.0_dp
+      rest_time = 0.0_dp
       gravity = 0.0_dp
       settle_time = 0.0_dp
       settle_damping = 0.0_dp
@@ -808,6 +816,14 @@ contains
       else if (.not. (ieee_is_finite(memory_limit) .and. memory_limit >= 0.0_dp)) then
         call fail('&run: memory_limit = '//rtoa(memory_limit)//' is out of range; expected bytes >= 0 '// &
                   '(0: the machine''s available memory)')
+      else if (.not. (ieee_is_finite(rest_fraction) .and. rest_fraction >= 0.0_dp .and. rest_fraction < 1.0_dp)) then
+        call fail('&run: rest_fraction = '//rtoa(rest_fraction)//' is out of range; expected 0 <= rest_fraction'// &
+                  ' < 1 (0: off; 1e-4 stops once the kinetic energy is below 1e-4 of its peak)')
+      else if (.not. (ieee_is_finite(rest_time) .and. rest_time >= 0.0_dp)) then
+        call fail('&run: rest_time = '//rtoa(rest_time)//' is out of range; expected a time >= 0 in s')
+      else if (rest_fraction > 0.0_dp .and. rest_time <= 0.0_dp) then
+        call fail('&run: rest_time: missing required value with rest_fraction = '//rtoa(rest_fraction)// &
+                  '; expected how long (s, > 0) the kinetic energy must stay below it')
       end if
       call beyond_dim('&run', 'domain_lo', domain_lo, dim)
       call beyond_dim('&run', 'domain_hi', domain_hi, dim)
@@ -820,6 +836,8 @@ contains
       deck%threads = threads
       deck%seed = seed
       deck%max_steps = max_steps
+      deck%rest_fraction = rest_fraction
+      deck%rest_time = rest_time
       deck%dt_min = dt_min
       if (.not. (ieee_is_finite(dt_min) .and. dt_min >= 0.0_dp)) then
         call fail('&run: dt_min = '//rtoa(dt_min)//' is out of range; expected a time >= 0 in s (0: 1e-6 of the '// &
@@ -2121,13 +2139,15 @@ contains
   !> continues the same run, so every key of every group must agree (defaults
   !> filled in, values compared as read) but those that cannot change the
   !> computed state: &run threads, title, memory_limit, and &output path,
-  !> progress, xdmf, checkpoint_every, checkpoint_wall; and t_end and max_steps,
-  !> which may extend or shorten the run (so long as the frame times stay).
+  !> progress, xdmf, checkpoint_every, checkpoint_wall; and t_end, max_steps,
+  !> rest_fraction and rest_time, which may extend or shorten the run (so long
+  !> as the frame times stay).
   function deck_difference(old, new) result(what)
     type(deck_t), intent(in) :: old, new
     character(len=:), allocatable :: what
     character(len=*), parameter :: may = '(a restart continues the same run: only &run threads, title, t_end, '// &
-      'max_steps, memory_limit and &output path, progress, xdmf, checkpoint_every, checkpoint_wall may change)'
+      'max_steps, rest_fraction, rest_time, memory_limit and &output path, progress, xdmf, checkpoint_every, '// &
+      'checkpoint_wall may change)'
     character(len=:), allocatable :: lo, ln, go, gn, ko, kn, vo, vn
     integer :: po, pn
     what = ''
@@ -2203,7 +2223,8 @@ contains
       character(len=*), intent(in) :: group, key
       select case (group)
       case ('run')
-        free = any(key == [character(len=16) :: 'threads', 'title', 't_end', 'max_steps', 'memory_limit'])
+        free = any(key == [character(len=16) :: 'threads', 'title', 't_end', 'max_steps', 'memory_limit', &
+                                           'rest_fraction', 'rest_time'])
       case ('output')
         free = any(key == [character(len=16) :: 'path', 'progress', 'xdmf', 'checkpoint_every', 'checkpoint_wall'])
       case default

@@ -34,12 +34,12 @@ module sph_simulation
   !> The run's scalars a checkpoint holds besides the particle arrays (pack_state
   !> and unpack_state keep the order). Everything else a step reads is either in
   !> the particle arrays or recomputed before use within the step.
-  integer, parameter :: nstate = 28
+  integer, parameter :: nstate = 30
   character(len=24), parameter :: state_names(nstate) = [character(len=24) :: &
     'step', 't', 'dt', 'dt_prev', 'dt_cfl', 'next_frame', 'chemical', 'wall_work', 'damping_work', 'total0', &
     'energy_error', 'max_abs_energy_error', 'dt_first', 'stress_rate_max', 'wall_depth', 'n_crossed', 'n_lit', &
     'n_dt_over_cfl', 'n_h_capped', 'particle_steps', 'wall_seconds', 'restarts', 'n_substepped', 'max_substeps', &
-    'dt_by', 'asleep_ready', 'contact_work', 'n_contact']
+    'dt_by', 'asleep_ready', 'contact_work', 'n_contact', 'kinetic_peak', 'rest_since']
 
   type :: simulation
     type(deck_t) :: deck
@@ -62,6 +62,10 @@ module sph_simulation
     real(dp) :: momentum(3) = 0.0_dp, pmax = 0.0_dp
     real(dp) :: damping_work = 0.0_dp
     real(dp) :: contact_work = 0.0_dp      !< energy the wall contact took (kinetic + potential), J
+    real(dp) :: kinetic_peak = 0.0_dp      !< largest kinetic energy from t = 0 on, J (for &run rest_fraction)
+    real(dp) :: rest_since = -1.0_dp       !< time from which the kinetic energy has stayed below rest_fraction
+                                           !< of its peak; -1 while it has not
+    logical :: at_rest = .false.           !< it has stayed there for rest_time: the run stops
     real(dp) :: dt_first = 0.0_dp          !< the first step, for the default dt_min guard
     real(dp) :: stress_rate_max = 0.0_dp   !< largest |dsigma|/|sigma| of a hypoplastic particle, 1/s
     ! walls, from the deck's regions: free slip and normal of each (unused for real regions)
@@ -326,7 +330,7 @@ contains
               real(sim%n_dt_over_cfl, dp), real(sim%n_h_capped, dp), real(sim%particle_steps, dp), &
               omp_get_wtime() - sim%wall_start, real(sim%restarts, dp), real(sim%n_substepped, dp), &
               real(sim%max_substeps, dp), real(sim%dt_by, dp), merge(1.0_dp, 0.0_dp, sim%asleep_ready), &
-              sim%contact_work, real(sim%n_contact, dp)]
+              sim%contact_work, real(sim%n_contact, dp), sim%kinetic_peak, sim%rest_since]
   end subroutine pack_state
 
   subroutine unpack_state(sim, values)
@@ -360,6 +364,8 @@ contains
     sim%asleep_ready = values(26) /= 0.0_dp
     sim%contact_work = values(27)
     sim%n_contact = nint(values(28))   ! of the last step, written in the next row
+    sim%kinetic_peak = values(29)
+    sim%rest_since = values(30)
     sim%done = .false.
   end subroutine unpack_state
 
@@ -998,6 +1004,11 @@ contains
       sim%max_abs_energy_error = max(sim%max_abs_energy_error, abs(sim%energy_error))
       at_end = sim%t >= sim%deck%t_end * (1.0_dp - 1.0e-12_dp)
       if (sim%deck%max_steps > 0) at_end = at_end .or. sim%step >= sim%deck%max_steps
+      if (sim%t >= 0.0_dp) sim%kinetic_peak = max(sim%kinetic_peak, sim%kinetic)
+      if (sim%deck%rest_fraction > 0.0_dp) then
+        call update_rest(sim)
+        at_end = at_end .or. sim%at_rest
+      end if
       frame_due = sim%t >= sim%next_frame - 1.0e-9_dp * max(sim%dt_prev, tiny(1.0_dp)) .or. at_end
       if (mod(sim%step, sim%deck%diag_every) == 0 .or. frame_due) then
         sim%n_asleep = 0
@@ -1023,6 +1034,24 @@ contains
     end associate
   end subroutine record
 
+  !> &run rest_fraction: the kinetic energy has stayed below rest_fraction of
+  !> its peak (from t = 0 on, after any settle phase) for rest_time. Only a
+  !> dip that lasts counts: an elastic ringing passes through zero kinetic
+  !> energy twice a period. The peak is tracked in every run, so a restart
+  !> that switches the test on measures against the run's own peak; its hold
+  !> is counted from the restart.
+  subroutine update_rest(sim)
+    type(simulation), intent(inout) :: sim
+    sim%at_rest = .false.
+    if (sim%t < 0.0_dp) return
+    if (sim%kinetic_peak > 0.0_dp .and. sim%kinetic < sim%deck%rest_fraction * sim%kinetic_peak) then
+      if (sim%rest_since < 0.0_dp) sim%rest_since = sim%t
+      sim%at_rest = sim%t - sim%rest_since >= sim%deck%rest_time * (1.0_dp - 1.0e-12_dp)
+    else
+      sim%rest_since = -1.0_dp
+    end if
+  end subroutine update_rest
+
   !> Store the run's summary (timers, counters) and close the output.
   subroutine simulation_finish(sim)
     type(simulation), intent(inout) :: sim
@@ -1036,6 +1065,11 @@ contains
     call io_set_real(sim%out, 'threads', real(sim%nthreads, dp))
     call io_set_real(sim%out, 'particle_steps', real(sim%particle_steps, dp))
     call io_set_real(sim%out, 'max_abs_energy_error', sim%max_abs_energy_error)
+    ! the kinetic energy's peak from t = 0 on, and with &run rest_fraction the time from which the run was
+    ! at rest (-1: it was not when it stopped)
+    call io_set_real(sim%out, 'kinetic_peak', sim%kinetic_peak)
+    if (sim%deck%rest_fraction > 0.0_dp) call io_set_real(sim%out, 'rest_since', merge(sim%rest_since, -1.0_dp, &
+                                                                                         sim%at_rest))
     call io_set_real(sim%out, 'steps_dt_over_cfl', real(sim%n_dt_over_cfl, dp))
     call io_set_real(sim%out, 'h_capped_particle_steps', real(sim%n_h_capped, dp))
     call io_set_real(sim%out, 'mean_neighbours', real(sim%nl%npairs, dp) / max(sim%ps%n, 1))

@@ -103,7 +103,7 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
     # a deck that sets every key explicitly is valid
     full = """&run dim = 3, t_end = 0.01, dt = 0, cfl = 0.2, threads = 1, seed = 3, max_steps = 5,
   periodic = F F F, domain_lo = -1 -1 -1, domain_hi = 2 2 2, title = 'all keys', memory_limit = 0,
-  gravity = 9.81, settle_time = 0, settle_damping = 0, dt_min = 0 /
+  gravity = 9.81, settle_time = 0, settle_damping = 0, dt_min = 0, rest_fraction = 0, rest_time = 0 /
 &output path = 'all.h5', interval = 0.005, diag_every = 1, progress = 0, xdmf = T, checkpoint_every = 1,
   checkpoint_wall = 0 /
 &numerics alpha = 1, beta = 2, eps_phi = 0.1, h_max = 1, continuity = 'standard', ratio_threshold = 10,

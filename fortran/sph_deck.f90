@@ -78,6 +78,7 @@ module sph_deck
     logical :: active_set = .false.        !< soil no disturbance has reached is not computed
     logical :: interface_repel = .false.   !< pairs of different materials: kernel gradient held below q = 2/3
     character(len=16) :: wall_contact = 'friction'   !< what a wall does to a particle past its face
+    real(dp) :: grain_separation = 0.0_dp  !< soil: separated below this many neighbours' kernel weight; 0 = off
     real(dp) :: wake_speed = 1.0e-3_dp     !< m/s: a soil particle faster than this wakes its neighbours
     character(len=16) :: initial_density = 'deck'
     character(len=16) :: wall_stress = 'extrapolate'
@@ -189,6 +190,10 @@ contains
     call k('numerics', 'wall_contact', 'string', '-', "'friction'", "a real particle whose centre reaches a "// &
            "wall's first dummy layer is put back there and loses its velocity into the wall: 'friction' (and Coulomb "// &
            "friction tan phi on its sliding, soil at a no-slip wall), 'frictionless' or 'none' (the dummies alone)")
+    call k('numerics', 'grain_separation', 'real', '-', '0 (off)', 'a soil particle whose real neighbours '// &
+           'of its material, kernel-weighted by volume, add up to less than this times its own kernel weight '// &
+           '(about this many neighbours at the lattice spacing) has lost contact with the continuum and carries '// &
+           'no stress (a hypoplastic one its floor); 1 takes a lone grain or a pair; 0 keeps every stress')
     call k('numerics', 'wall_stress', 'string', '-', "'extrapolate'", "stress of a dummy: 'extrapolate' "// &
            "(Shepard average of the material beside it with its weight gradient) or 'mirror' (the paper's "// &
            "sigma_j = sigma_i per pair)")
@@ -931,14 +936,15 @@ contains
       character(len=16) :: continuity, initial_density, wall_stress, momentum_form, wall_contact
       real(dp) :: ratio_threshold, kgc_det_min
       logical :: kgc, stress_substeps, active_set, interface_repel
-      real(dp) :: wake_speed
+      real(dp) :: wake_speed, grain_separation
       integer :: ios
       character(len=256) :: iom
       character(len=80) :: modified_pairs(16)
       namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, modified_pairs, &
         initial_density, wall_stress, h_limit, max_neighbours, stress_substeps, momentum_form, &
-        active_set, wake_speed, interface_repel, wall_contact
+        active_set, wake_speed, interface_repel, wall_contact, grain_separation
       h_limit = 0.0_dp
+      grain_separation = 0.0_dp
       max_neighbours = 1000
       alpha = 1.0_dp
       beta = 2.0_dp
@@ -1004,6 +1010,12 @@ contains
         call fail("&numerics: wall_contact = '"//trim(wall_contact)//"' is not known; expected 'friction', "// &
                   "'frictionless' or 'none'")
       end if
+      if (.not. (ieee_is_finite(grain_separation) .and. grain_separation >= 0.0_dp .and. &
+                 grain_separation <= 10.0_dp)) then
+        call fail('&numerics: grain_separation = '//rtoa(grain_separation)//' is out of range; expected 0 <= '// &
+                  'grain_separation <= 10 (0: off; 1: a lone grain or a pair carries no stress)')
+      end if
+      deck%grain_separation = grain_separation
       deck%momentum_form = lower(momentum_form)
       if (deck%momentum_form /= 'paper' .and. deck%momentum_form /= 'standard') then
         call fail("&numerics: momentum_form = '"//trim(momentum_form)//"' is not known; expected 'paper' "// &

@@ -16,13 +16,13 @@ module sph_io
   public :: io_set_attribute, io_set_real, diag_columns, ndiag, io_write_fault, io_bytes
   public :: io_write_checkpoint, io_read_run, io_open_restart, io_resume
 
-  integer, parameter :: ndiag = 31
+  integer, parameter :: ndiag = 32
   character(len=16), parameter :: diag_columns(ndiag) = [character(len=16) :: &
     'step', 't', 'dt', 'kinetic', 'internal', 'potential', 'chemical', 'wall_work', 'total', &
     'energy_error', 'max_pressure', 'momentum_x', 'momentum_y', 'momentum_z', 'pressure_floor', &
     'sound_floor', 'lit', 'kgc_fallback', 'wall_time', 'damping_work', 'wall_crossed', 'wall_depth', &
     'return_mapped', 'stress_floored', 'density_floored', 'substepped', 'max_substeps', 'dt_by', 'asleep', &
-    'wall_contacts', 'contact_work']
+    'wall_contacts', 'contact_work', 'separated']
   integer, parameter :: diag_chunk = 512
 
   type :: io_file

@@ -12,7 +12,7 @@ module sph_simulation
   use sph_materials, only: materials_eos, is_soil
   use sph_rates, only: continuity_rate, momentum_energy_rate, smoothing_length_rate, summation_density, &
                        density_ratio_log, kgc_matrices, body_forces
-  use sph_soil, only: soil_stress_rate, soil_stress_advance, soil_admissible
+  use sph_soil, only: soil_stress_rate, soil_stress_advance, soil_admissible, soil_release_separated
   use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror, walls_contact, &
     contact_none, contact_frictionless, contact_friction
   use sph_guards, only: guard_state, guard_name, guard_none, guard_time_step
@@ -75,6 +75,8 @@ module sph_simulation
     ! counters
     integer :: n_crossed = 0               !< real particles that ever crossed into a wall
     integer :: n_contact = 0               !< real particles the wall contact put back on a first dummy layer this step
+    integer :: n_separated = 0             !< soil particles separated from the continuum this step (stress-free)
+    logical, allocatable :: separated(:)   !< which, from the stress rates to the stress update of a step
     integer :: contact_mode = 0            !< &numerics wall_contact as contact_none, _frictionless, _friction
     real(dp) :: wall_depth = 0.0_dp        !< deepest reach of a real particle into a wall this step, in dx
     integer :: n_mapped = 0                !< soil stresses the return mapping changed this step
@@ -160,6 +162,7 @@ contains
     if (status /= 0) return
     if (sim%has_free_slip .and. sim%ps%has_stress) allocate (sim%v_mirror(deck%dim, sim%ps%n))
     if (sim%ps%has_stress) allocate (sim%lgrad(3, 3, sim%ps%n))
+    if (sim%ps%has_stress .and. deck%grain_separation > 0.0_dp) allocate (sim%separated(sim%ps%n))
     if (sim%ps%has_stress) call soil_admissible(sim%ps%n, sim%ps%mat, sim%ps%wall, deck%nmat, deck%materials, &
                                                 sim%ps%sigma, sim%n_mapped, sim%n_floored, sim%nthreads)
     allocate (sim%keep_mass(deck%nmat))
@@ -502,14 +505,10 @@ contains
         sim%v_mirror = ps%v
         call wall_velocity_mirror(ps%dim, ps%n, ps%x, ps%h, ps%wall, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, &
                                   sim%lper, sim%nl%start, sim%nl%list, sim%v_mirror, nt)
-        call soil_stress_rate(ps%dim, ps%n, ps%x, sim%v_mirror, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
-                              d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, sim%nl%start, &
-                              sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, sim%lgrad, nt)
+        call stress_rates(sim%v_mirror)
         call timer_stop(sim%timers, ph_stress)
       else if (ps%has_stress) then
-        call soil_stress_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
-                              d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, sim%nl%start, &
-                              sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, sim%lgrad, nt)
+        call stress_rates(ps%v)
         call timer_stop(sim%timers, ph_stress)
       end if
 
@@ -600,6 +599,8 @@ contains
           call leapfrog_correct(6 * ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, sim%dt, nt)
         end if
         call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt)
+        if (allocated(sim%separated)) call soil_release_separated(ps%n, ps%mat, d%nmat, d%materials, sim%separated, &
+                                                                  ps%sigma, sim%n_separated, nt)
       end if
       if (d%h_max > 0.0_dp) then
         sim%n_h_capped = sim%n_h_capped + count(ps%h > d%h_max)
@@ -623,6 +624,32 @@ contains
       sim%step = sim%step + 1
       sim%particle_steps = sim%particle_steps + ps%n
     end associate
+  contains
+    !> Soil stress rates from the velocity field vf (v, or v with free-slip
+    !> dummies mirrored); with &numerics grain_separation, which particles have
+    !> lost contact with the continuum (the sleeping soil never has).
+    subroutine stress_rates(vf)
+      real(dp), intent(in) :: vf(:, :)
+      associate (ps => sim%ps, d => sim%deck)
+        if (.not. allocated(sim%separated)) then
+          call soil_stress_rate(ps%dim, ps%n, ps%x, vf, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
+                                d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, &
+                                sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, &
+                                sim%lgrad, sim%nthreads)
+        else if (sleeping) then
+          call soil_stress_rate(ps%dim, ps%n, ps%x, vf, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
+                                d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, &
+                                sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, &
+                                sim%lgrad, sim%nthreads, separation=d%grain_separation, wake=ps%wake, &
+                                separated=sim%separated)
+        else
+          call soil_stress_rate(ps%dim, ps%n, ps%x, vf, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
+                                d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, &
+                                sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, &
+                                sim%lgrad, sim%nthreads, separation=d%grain_separation, separated=sim%separated)
+        end if
+      end associate
+    end subroutine stress_rates
   end subroutine single_step
 
   !> The particle guards (sph_guards) on the state at time n.
@@ -1020,7 +1047,7 @@ contains
                sim%damping_work, real(sim%n_crossed, dp), sim%wall_depth, real(sim%n_mapped, dp), &
                real(sim%n_floored, dp), real(sim%n_density_floored, dp), real(sim%n_substepped, dp), &
                real(sim%max_substeps, dp), real(sim%dt_by, dp), real(sim%n_asleep, dp), &
-               real(sim%n_contact, dp), sim%contact_work]
+               real(sim%n_contact, dp), sim%contact_work, real(sim%n_separated, dp)]
         if (sim%write_output) call io_add_diagnostics(sim%out, row)
       end if
       if (frame_due) then

@@ -7,7 +7,7 @@
 !> is (x, z) and plane strain keeps sigma_yy; in 1D the axis is z.
 module sph_soil
   use sph_kinds, only: dp, ip, i8
-  use sph_kernel, only: kernel_dwdr
+  use sph_kernel, only: kernel_dwdr, kernel_w
   use sph_neighbours, only: min_image
   use sph_materials, only: material_t, model_drucker_prager, model_hypoplastic
   use sph_drucker_prager, only: dp_stress_rate, dp_return_map
@@ -15,7 +15,8 @@ module sph_soil
   use sph_tensor, only: axes_of_dim, corrected_gradient
   implicit none
   private
-  public :: soil_stress_rate, soil_stress_advance, soil_admissible, geostatic_stress, pair_velocity
+  public :: soil_stress_rate, soil_stress_advance, soil_admissible, soil_release_separated, geostatic_stress, &
+            pair_velocity
 
 contains
 
@@ -39,8 +40,17 @@ contains
   !> particle. Its stiffness is proportional to its stress, so a step longer than
   !> a fraction of 1/rate_max lets a floored particle that hits the floor (or a
   !> wall, or other sand) compress far past the stress that would stop it.
+  !> separation > 0 (&numerics grain_separation): a particle whose real
+  !> neighbours of its own material (images included, dummies not) weigh, as
+  !> sum_j V_j W_ij, less than separation times its own V_i W_ii has lost
+  !> contact with the continuum: separated(i), with a zero stress rate.
+  !> Cohesionless sand carries stress only through contacts; its SPH rate alone
+  !> would keep a lone grain's stress for ever (a grain thrown off a collapse
+  !> kept 43 kPa and hovered on the floor's dummies). wake: given while the
+  !> active set sleeps, wake == 0 marks a sleeper (no rows, never separated).
   subroutine soil_stress_rate(dim, n, x, v, mass, rho, h, mat, wall, nmat, mats, nreg, free_slip, image, normal, lper, &
-                              start, list, kgc, lmat, sigma, dsigma, rate_max, lgrad, nthreads)
+                              start, list, kgc, lmat, sigma, dsigma, rate_max, lgrad, nthreads, separation, wake, &
+                              separated)
     integer, intent(in) :: dim, n, nmat, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), h(n), lper(3)
     integer(ip), intent(in) :: mat(n), wall(n)
@@ -53,18 +63,26 @@ contains
     real(dp), intent(in) :: lmat(dim, dim, *), sigma(6, n)
     real(dp), intent(out) :: dsigma(6, n), rate_max
     real(dp), intent(out) :: lgrad(3, 3, n)   !< the velocity gradient, for soil_stress_advance
+    real(dp), intent(in), optional :: separation
+    integer(ip), intent(in), optional :: wake(n)
+    logical, intent(out), optional :: separated(n)
     integer :: i, j, a, b, ax(dim), model
     integer(i8) :: k
     ! fixed-size locals and explicit loops: a runtime-size temporary in the pair
     ! loop is a malloc per pair, which serialises the threads
-    real(dp) :: d(3), gradw(3), vji(3), r, hij, vol, lg(3, 3)
+    real(dp) :: d(3), gradw(3), vji(3), r, hij, vol, lg(3, 3), contact, threshold
+    logical :: test
     ax = axes_of_dim(dim)
+    threshold = 0.0_dp
+    if (present(separation)) threshold = separation
+    test = threshold > 0.0_dp .and. present(separated)
+    if (present(separated)) separated = .false.
     rate_max = 0.0_dp
     d = 0.0_dp
     gradw = 0.0_dp
     vji = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
-    !$omp private(j, a, b, model, k, r, hij, vol, lg) firstprivate(d, gradw, vji) reduction(max:rate_max)
+    !$omp private(j, a, b, model, k, r, hij, vol, lg, contact) firstprivate(d, gradw, vji) reduction(max:rate_max)
     do i = 1, n
       dsigma(:, i) = 0.0_dp
       lgrad(:, :, i) = 0.0_dp
@@ -72,6 +90,7 @@ contains
       model = mats(mat(i))%model
       if (model /= model_drucker_prager .and. model /= model_hypoplastic) cycle
       lg = 0.0_dp
+      contact = 0.0_dp
       do k = start(i), start(i + 1) - 1
         j = list(k)
         d(1:dim) = x(:, i) - x(:, j)
@@ -79,6 +98,14 @@ contains
         r = sqrt(sum(d(1:dim) * d(1:dim)))
         hij = 0.5_dp * (h(i) + h(j))
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
+        if (test .and. mat(j) == mat(i)) then
+          ! real sand, or its mirror image across a symmetry plane; not the dummies of a wall
+          if (wall(j) == 0) then
+            contact = contact + mass(j) / rho(j) * kernel_w(dim, r, hij)
+          else if (wall(j) > 0) then
+            if (image(wall(j))) contact = contact + mass(j) / rho(j) * kernel_w(dim, r, hij)
+          end if
+        end if
         gradw(1:dim) = kernel_dwdr(dim, r, hij) / r * d(1:dim)
         if (kgc) call corrected_gradient(dim, lmat(:, :, i), gradw)
         if (wall(j) > 0 .and. .not. image(max(wall(j), 1_ip))) then
@@ -96,6 +123,11 @@ contains
           end do
         end do
       end do
+      if (test) then
+        separated(i) = contact < threshold * mass(i) / rho(i) * kernel_w(dim, 0.0_dp, h(i))
+        if (present(wake)) separated(i) = separated(i) .and. wake(i) /= 0_ip
+        if (separated(i)) cycle
+      end if
       lgrad(:, :, i) = lg
       associate (m => mats(mat(i)))
         if (model == model_drucker_prager) then
@@ -206,6 +238,30 @@ contains
     end do
     !$omp end parallel do
   end subroutine soil_admissible
+
+  !> The particles soil_stress_rate found separated from the continuum carry
+  !> no stress: zero for Drucker-Prager (admissible whatever the cohesion), the
+  !> isotropic floor for hypoplastic sand (so that it re-stiffens when it
+  !> lands). Counted in n_released.
+  subroutine soil_release_separated(n, mat, nmat, mats, separated, sigma, n_released, nthreads)
+    integer, intent(in) :: n, nmat, nthreads
+    integer(ip), intent(in) :: mat(n)
+    type(material_t), intent(in) :: mats(nmat)
+    logical, intent(in) :: separated(n)
+    real(dp), intent(inout) :: sigma(6, n)
+    integer, intent(out) :: n_released
+    integer :: i
+    logical :: floored
+    n_released = 0
+    !$omp parallel do num_threads(nthreads) schedule(static) private(floored) reduction(+:n_released)
+    do i = 1, n
+      if (.not. separated(i)) cycle
+      n_released = n_released + 1
+      sigma(:, i) = 0.0_dp
+      if (mats(mat(i))%model == model_hypoplastic) call hypo_floor(sigma(:, i), mats(mat(i))%p_min, floored)
+    end do
+    !$omp end parallel do
+  end subroutine soil_release_separated
 
   !> Geostatic stress at height z under a free surface at z_surface:
   !> sigma_zz = -rho g (z_surface - z), sigma_xx = sigma_yy = K0 sigma_zz, no shear.

@@ -29,12 +29,18 @@ K0_JAKY = 1.0 - np.sin(np.radians(30.0))
 def sand_collapse_deck(model: str, dx: float, output: str = "sand_collapse.h5", t_end: float = 0.4,
                        settle_time: float = 0.05, settle_damping: float = 100.0, frames: int = 8,
                        threads: int = 0, width: float = COLUMN_WIDTH, height: float = COLUMN_HEIGHT,
-                       remove_plates: bool = True, alpha: float = 0.1, beta: float = 1.0) -> Deck:
+                       remove_plates: bool = True, alpha: float = 0.1, beta: float = 1.0,
+                       rest_fraction: float = 0.0, rest_time: float = 0.05,
+                       grain_separation: float = 1.0) -> Deck:
     """The collapse deck for one soil model at spacing dx (m).
 
     Frames fall on t = -settle_time, on t = 0 (the settled, confined column) and
     every t_end/frames after. ``remove_plates=False`` keeps the plates (the
-    confined column only)."""
+    confined column only). ``rest_fraction`` > 0 stops the run before t_end once
+    the kinetic energy has stayed below that fraction of its peak for
+    ``rest_time`` (&run rest_fraction, rest_time). ``grain_separation``: a grain
+    that has lost contact with the pile (fewer than about one neighbour at the
+    spacing) carries no stress (&numerics grain_separation; 0 keeps it)."""
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: expected one of {MODELS}")
     if not dx > 0 or width / dx < 4 or height / dx < 4:
@@ -50,13 +56,15 @@ def sand_collapse_deck(model: str, dx: float, output: str = "sand_collapse.h5", 
                 "title": f"sand collapse, {model}, dx = {dx * 1e3:g} mm"},
         "output": {"path": output, "interval": min(interval, settle_time) if settle_time > 0 else interval,
                    "progress": 0.0},
-        "numerics": {"alpha": alpha, "beta": beta},
+        "numerics": {"alpha": alpha, "beta": beta, "grain_separation": grain_separation},
         "material": {"name": "sand", "model": model, "preset": "sand"},
     }
     if settle_time > 0:
         # frames must land on t = 0: an interval that divides the settle phase
         n_settle = max(1, int(np.ceil(settle_time / interval)))
         groups["output"]["interval"] = settle_time / n_settle
+    if rest_fraction > 0:
+        groups["run"].update(rest_fraction=rest_fraction, rest_time=rest_time)
     deck = Deck.from_dict(groups)
     deck.add("region", lo=[-half, 0.0], hi=[half, height], material="sand", spacing=dx, stress="geostatic")
     deck.add("region", lo=[-floor - wall, -wall], hi=[floor + wall, 0.0], material="sand", spacing=dx,

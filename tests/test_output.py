@@ -15,7 +15,7 @@ DIAGNOSTICS = {"step", "t", "dt", "kinetic", "internal", "potential", "chemical"
                "energy_error", "max_pressure", "momentum_x", "momentum_y", "momentum_z", "pressure_floor",
                "sound_floor", "lit", "kgc_fallback", "wall_time", "damping_work", "wall_crossed",
                "wall_depth", "return_mapped", "stress_floored", "density_floored",
-               "substepped", "max_substeps", "dt_by", "asleep", "wall_contacts", "contact_work"}
+               "substepped", "max_substeps", "dt_by", "asleep", "wall_contacts", "contact_work", "separated"}
 
 
 @pytest.fixture(scope="module")

@@ -34,17 +34,20 @@ from pysph_f.sand import (MODELS, collapse_measures, kinetic_energy_ratio, sand_
 
 HERE = Path(__file__).resolve().parent
 SPACINGS_MM = [8, 4, 2]
-T_END = 0.8
+T_END = 1.6            # s: the longest a run may take after the plates are removed ...
+REST_FRACTION = 1e-4   # ... it stops earlier, at rest: kinetic energy below 1e-4 of its peak (the acceptance) ...
+REST_TIME = 0.05       # ... for 0.05 s, several periods of the pile's slowest elastic ringing
 
 
 def run_name(model: str, dx_mm: float) -> str:
     return f"{model}_{dx_mm:g}mm"
 
 
-def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path) -> dict:
+def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end: float = T_END) -> dict:
     name = run_name(model, dx_mm)
-    deck = sand_collapse_deck(model, dx_mm * 1e-3, output=str(work / f"{name}.h5"), t_end=T_END, frames=16,
-                              threads=threads)
+    deck = sand_collapse_deck(model, dx_mm * 1e-3, output=str(work / f"{name}.h5"), t_end=t_end,
+                              frames=int(round(t_end / 0.05)), threads=threads, rest_fraction=REST_FRACTION,
+                              rest_time=REST_TIME)
     deck.save(work / f"{name}.nml")
     t0 = time.perf_counter()
     res = pysph_f.run(deck, progress=False)
@@ -57,6 +60,7 @@ def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path) -> di
            "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]), "wall_s": wall,
            "runout_left_m": end.runout_left, "runout_right_m": end.runout_right,
            "central_height_m": end.central_height, "ke_end_over_peak": kinetic_energy_ratio(res),
+           "t_end_s": t_end, "t_stop_s": float(d["t"][-1]), "rest_since_s": float(res.attrs["rest_since"]),
            "wall_crossed": int(d["wall_crossed"].max()), "wall_depth_dx": float(d["wall_depth"].max()),
            "wall_contact_steps": contact_steps(res),
            "max_energy_error": float(np.abs(d["energy_error"]).max()),
@@ -90,16 +94,19 @@ def report(work: Path, out: Path) -> None:
     if not rows:
         raise SystemExit(f"no results in {out}; run the cases first")
     lines = ["# Sand collapse (Sec. 4.2): both soil models, three spacings", "",
-             f"Produced by `python cases/sand_collapse/run_sand_collapse.py` (t_end = {T_END} s after the "
-             "plates are removed; settle 0.05 s before). Run-out: initial edge to the toe (farthest sand "
+             "Produced by `python cases/sand_collapse/run_sand_collapse.py` (settle 0.05 s, plates removed at "
+             f"t = 0). Each run stops at rest (&run rest_fraction = {REST_FRACTION:g}, rest_time = {REST_TIME:g} s: "
+             "the kinetic energy has stayed below that fraction of its peak for that long) or at its t_end; "
+             "'stop s' is when it stopped, marked 'rest' when at rest ('0.8, no test': a run from before the "
+             "test, made to t_end = 0.8 s). Run-out: initial edge to the toe (farthest sand "
              "particle within 2 dx of the floor); height: top of the sand at x = 0; error: against the "
              "2 mm run of the same model. Contacts: particle-steps the wall contact (&numerics wall_contact) put a "
              "grain back on a wall's first dummy layer ('-': run made before it existed). Settled: the confined column at t = 0, largest row-mean error of "
              "sigma_zz against rho g depth and of sigma_xx/sigma_zz against K0 = 0.5, below the top two rows.",
-             "", "| model | dx mm | particles | steps | threads | wall s | run-out L m | run-out R m | "
+             "", "| model | dx mm | particles | steps | threads | wall s | stop s | run-out L m | run-out R m | "
              "run-out err | height m | height err | KE end/peak | crossed | max depth dx | contacts | energy err | "
              "settled szz err | settled K0 err |",
-             "|" + "---|" * 18]
+             "|" + "---|" * 19]
     for model in MODELS:
         mine = sorted((r for r in rows if r["model"] == model), key=lambda r: -r["dx_mm"])
         ref = next((r for r in mine if r["dx_mm"] == min(SPACINGS_MM)), None)
@@ -111,8 +118,12 @@ def report(work: Path, out: Path) -> None:
                 height_err = f"{r['central_height_m'] / ref['central_height_m'] - 1:+.1%}"
             contacts = r.get("wall_contact_steps", -1)
             contacts = "-" if contacts < 0 else contacts
+            if "t_stop_s" in r:
+                stop = f"{r['t_stop_s']:.3f}" + (" rest" if r["rest_since_s"] >= 0 else "")
+            else:
+                stop = "0.8, no test"
             lines.append(f"| {model} | {r['dx_mm']:g} | {r['particles']} | {r['steps']} | {r['threads']} | "
-                         f"{r['wall_s']:.0f} | {r['runout_left_m']:.4f} | {r['runout_right_m']:.4f} | {run_err} | "
+                         f"{r['wall_s']:.0f} | {stop} | {r['runout_left_m']:.4f} | {r['runout_right_m']:.4f} | {run_err} | "
                          f"{r['central_height_m']:.4f} | {height_err} | {r['ke_end_over_peak']:.1e} | "
                          f"{r['wall_crossed']} | {r['wall_depth_dx']:.2f} | {contacts} | {r['max_energy_error']:.1e} | "
                          f"{r['settled_sigma_zz_row_error']:.1%} | {r['settled_k0_row_error']:.1%} |")
@@ -198,6 +209,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--only", action="append", default=[], help="model:dx_mm, e.g. hypoplastic:4 (repeatable)")
     ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--t-end", type=float, default=T_END,
+                    help=f"longest run after the plates are removed, s (default {T_END}; a run stops earlier at rest)")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     args = ap.parse_args()
     work, out = HERE / "work", HERE / "results"
@@ -208,7 +221,7 @@ def main() -> None:
         if args.only:
             todo = [(s.split(":")[0], float(s.split(":")[1])) for s in args.only]
         for model, dx in todo:
-            run_one(model, dx, args.threads, work, out)
+            run_one(model, dx, args.threads, work, out, args.t_end)
     report(work, out)
 
 

@@ -46,7 +46,7 @@ contains
   !> contact with the continuum: separated(i), with a zero stress rate.
   !> Cohesionless sand carries stress only through contacts; its SPH rate alone
   !> would keep a lone grain's stress for ever (a grain thrown off a collapse
-  !> kept 43 kPa and hovered on the floor's dummies). wake: given while the
+  !> kept its landing stress and bounced on the floor's dummies). wake: given while the
   !> active set sleeps, wake == 0 marks a sleeper (no rows, never separated).
   subroutine soil_stress_rate(dim, n, x, v, mass, rho, h, mat, wall, nmat, mats, nreg, free_slip, image, normal, lper, &
                               start, list, kgc, lmat, sigma, dsigma, rate_max, lgrad, nthreads, separation, wake, &

@@ -1,9 +1,9 @@
 """&numerics grain_separation: soil that has lost contact with the continuum
 carries no stress.
 
-A grain thrown off the 4 mm Drucker-Prager collapse kept a 43 kPa stress that
-nothing could relax (it had no neighbours to strain against) and hovered on the
-floor's dummies at 0.1-0.26 m/s, the whole of the pile's residual kinetic
+Two grains thrown off the 4 mm Drucker-Prager collapse kept stresses of tens of
+kPa that nothing could relax (they had no neighbours to strain against) and
+bounced on the floor's dummies; they held most of the pile's residual kinetic
 energy. The rule: a soil particle whose real neighbours of its material weigh,
 as sum_j V_j W_ij, less than grain_separation times its own V_i W_ii is
 stress-free (a hypoplastic one at its floor) while that lasts."""
@@ -35,8 +35,7 @@ def _grains(tmp_path, separation: float, model: str = "drucker_prager", count: i
 
 def test_a_lone_grain_keeps_a_stress_and_hovers_without_the_rule(tmp_path):
     """The failure: a Drucker-Prager grain dropped 1 cm keeps the stress of its
-    landing and hovers on the dummies, more than two spacings above the floor
-    (measured: 3.8 kPa at 10.5 mm after 0.3 s)."""
+    landing and hovers on the dummies, more than two spacings above the floor."""
     res = _grains(tmp_path, 0.0)
     fr = res.frame(-1)
     grain = fr["wall"] == 0

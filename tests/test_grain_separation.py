@@ -1,10 +1,9 @@
 """&numerics grain_separation: soil that has lost contact with the continuum
 carries no stress.
 
-Two grains thrown off the 4 mm Drucker-Prager collapse kept stresses of tens of
-kPa that nothing could relax (they had no neighbours to strain against) and
-bounced on the floor's dummies; they held most of the pile's residual kinetic
-energy. The rule: a soil particle whose real neighbours of its material weigh,
+Grains thrown off the 4 mm Drucker-Prager collapse kept the stress of their
+landing, which nothing could relax (they had no neighbours to strain against),
+and bounced on the floor's dummies, keeping the pile from coming to rest. The rule: a soil particle whose real neighbours of its material weigh,
 as sum_j V_j W_ij, less than grain_separation times its own V_i W_ii is
 stress-free (a hypoplastic one at its floor) while that lasts."""
 from __future__ import annotations

@@ -1,0 +1,56 @@
+#!/usr/bin/env python3
+"""Who carries a collapse's kinetic energy: for the last frames of a run, the
+sand's kinetic energy over its peak (from t = 0), the share the few fastest
+grains hold, and those grains (position, speed, mean stress, whether
+grain_separation made them stress-free), then the energy by |x| band. What a
+run that will not come to rest needs looked at first.
+
+    python cases/sand_collapse/inspect_rest.py cases/sand_collapse/work/drucker_prager_4mm.h5 [--frames 3] [--top 4]
+"""
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from pysph_f.results import Results
+
+BANDS = [(0.0, 0.1), (0.1, 0.2), (0.2, 0.3), (0.3, 0.4), (0.4, np.inf)]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run", help="a collapse run's HDF5 output")
+    ap.add_argument("--frames", type=int, default=3, help="how many of the last frames")
+    ap.add_argument("--top", type=int, default=4, help="how many of the fastest grains to list")
+    args = ap.parse_args()
+    res = Results(args.run)
+    d = res.diagnostics
+    after = d["t"] >= 0
+    peak = float(d["kinetic"][after].max())
+    print(f"{args.run}: kinetic energy peak {peak:.4g} J (per m) from t = 0; "
+          f"at the end {d['kinetic'][-1] / peak:.2e} of it at t = {d['t'][-1]:.4f} s")
+    for k in range(max(res.nframes - args.frames, 0), res.nframes):
+        fr = res.frame(k)
+        sand = fr["wall"] == 0
+        ke = 0.5 * fr["m"] * (fr["v"] ** 2).sum(axis=1) * sand
+        total = ke.sum()
+        order = np.argsort(ke)[::-1][:args.top]
+        share = ke[order].sum() / total if total > 0 else 0.0
+        print(f"t = {fr['t']:.4f} s: sand kinetic energy {total / peak:.2e} of the peak; the {args.top} fastest "
+              f"grains hold {share:.0%}")
+        p = -(fr["sigma"][:, 0] + fr["sigma"][:, 1] + fr["sigma"][:, 2]) / 3
+        for i in order:
+            speed = float(np.linalg.norm(fr["v"][i]))
+            print(f"    x = ({fr['x'][i, 0]:+.4f}, {fr['x'][i, 1]:.4f}) m  |v| = {speed * 1e3:.1f} mm/s  "
+                  f"p = {p[i]:.4g} Pa" + ("  (stress-free)" if np.all(fr["sigma"][i] == 0) else ""))
+        ax = np.abs(fr["x"][:, 0])
+        bands = ", ".join(f"|x| {lo:g}-{hi:g}: {ke[sand & (ax >= lo) & (ax < hi)].sum() / total:.0%}"
+                          for lo, hi in BANDS if total > 0)
+        print(f"    by band: {bands}")
+    if "separated" in d:
+        print(f"separated (stress-free) grains at the end: {int(d['separated'][-1])}")
+
+
+if __name__ == "__main__":
+    main()

@@ -608,7 +608,12 @@ contains
       end if
       call leapfrog_drift(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, nt)
       ! walls: what reached the first dummy layer is put back there (grains without stress, which the dummies cannot push)
-      if (d%has_walls) then
+      if (d%has_walls .and. allocated(sim%separated)) then
+        ! and a grain separated from the continuum is held half a spacing off the face, with friction
+        call walls_contact(d, sim%contact_mode, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%wall, &
+                           ps%mat, sim%n_contact, work, nt, separated=sim%separated)
+        sim%contact_work = sim%contact_work + work
+      else if (d%has_walls) then
         call walls_contact(d, sim%contact_mode, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%wall, &
                            ps%mat, sim%n_contact, work, nt)
         sim%contact_work = sim%contact_work + work

@@ -90,10 +90,14 @@ contains
   !> stress; a grain whose stress has gone to the floor carries none, and without
   !> this it creeps through. Particles with stress stay off the dummies (or press
   !> into the gap between the face and them, and build stress there as before),
-  !> so nothing else changes. n_contact: particles put back; work: the change of
+  !> so nothing else changes. separated (&numerics grain_separation): a grain
+  !> that has lost contact with the continuum is a loose grain of size dx, which
+  !> touches a wall when its centre comes within half a spacing of the face:
+  !> it is held there (the dummies' weight term alone would let it skate on
+  !> them without friction). n_contact: particles put back; work: the change of
   !> their kinetic plus potential energy (<= 0 for a fixed wall), summed in
   !> particle order so that it does not depend on threads.
-  subroutine walls_contact(deck, mode, t, dim, n, x, v, mass, wall, mat, n_contact, work, nthreads)
+  subroutine walls_contact(deck, mode, t, dim, n, x, v, mass, wall, mat, n_contact, work, nthreads, separated)
     type(deck_t), intent(in) :: deck
     integer, intent(in) :: mode, dim, n, nthreads
     real(dp), intent(in) :: t
@@ -102,8 +106,9 @@ contains
     integer(ip), intent(in) :: wall(n), mat(n)
     integer, intent(out) :: n_contact
     real(dp), intent(out) :: work
+    logical, intent(in), optional :: separated(n)
     integer :: i, r, hits
-    real(dp) :: shift(dim), depth, normal(dim), vw(dim), mu, ke0, z0, limit
+    real(dp) :: shift(dim), depth, normal(dim), vw(dim), mu, ke0, z0, limit, reach
     n_contact = 0
     work = 0.0_dp
     if (mode == contact_none) return
@@ -111,13 +116,14 @@ contains
       associate (reg => deck%regions(r))
         if (reg%wall == 0 .or. reg%wall == wall_symmetry .or. t >= reg%wall_remove_time) cycle
         shift = max(t, 0.0_dp) * reg%wall_velocity(1:dim)
-        limit = 0.5_dp * reg%spacing
+        reach = 0.5_dp * reg%spacing
+        if (present(separated)) reach = -0.5_dp * reg%spacing
         ! find first (in parallel, read only) whether anything touches: mostly nothing does
         hits = 0
         !$omp parallel do num_threads(nthreads) schedule(static) reduction(+:hits)
         do i = 1, n
           if (wall(i) /= 0) cycle
-          if (shape_depth(dim, reg, x(:, i), shift) > limit) hits = hits + 1
+          if (shape_depth(dim, reg, x(:, i), shift) > reach) hits = hits + 1
         end do
         !$omp end parallel do
         if (hits == 0) cycle
@@ -126,6 +132,10 @@ contains
         do i = 1, n
           if (wall(i) /= 0) cycle
           call shape_face(dim, reg, x(:, i), shift, depth, normal)
+          limit = 0.5_dp * reg%spacing
+          if (present(separated)) then
+            if (separated(i)) limit = -0.5_dp * reg%spacing
+          end if
           if (depth <= limit) cycle
           n_contact = n_contact + 1
           ke0 = 0.5_dp * mass(i) * sum(v(:, i)**2)

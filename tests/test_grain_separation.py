@@ -45,8 +45,9 @@ def test_a_lone_grain_keeps_a_stress_and_hovers_without_the_rule(tmp_path):
 
 def test_a_lone_grain_is_stress_free_and_lands(tmp_path):
     """With the rule the grain is separated at every step, its stress is exactly
-    zero in every frame, and it comes down to the floor (within half a spacing
-    of its face) without crossing it."""
+    zero in every frame, and it comes down to rest on the floor: held by the
+    wall contact with its centre half a spacing above the face (a loose grain of
+    size dx), without crossing it."""
     res = _grains(tmp_path, 1.0)
     d = res.diagnostics
     assert (d["separated"][1:] == 1).all()
@@ -54,19 +55,20 @@ def test_a_lone_grain_is_stress_free_and_lands(tmp_path):
         fr = res.frame(k)
         assert (fr["sigma"][fr["wall"] == 0] == 0).all()
     fr = res.frame(-1)
-    z = fr["x"][fr["wall"] == 0, 1][0]
-    assert -0.5 * DX - 1e-12 <= z < 0.5 * DX
-    assert d["wall_crossed"].max() == 0
+    grain = fr["wall"] == 0
+    assert fr["x"][grain, 1][0] == pytest.approx(0.5 * DX, abs=1e-12)
+    assert d["wall_contacts"].sum() > 0 and d["wall_crossed"].max() == 0
+    assert d["kinetic"][-1] < 1e-6 * d["kinetic"].max()
 
 
 def test_a_lone_hypoplastic_grain_sits_at_its_floor(tmp_path):
     """A hypoplastic grain takes its isotropic floor (p_min = 1 Pa), not zero,
-    so that it can re-stiffen; the wall contact holds it on the first dummy layer."""
+    so that it can re-stiffen; the wall contact holds it on the floor."""
     res = _grains(tmp_path, 1.0, model="hypoplastic")
     fr = res.frame(-1)
     grain = fr["wall"] == 0
     np.testing.assert_allclose(fr["sigma"][grain][0], [-1, -1, -1, 0, 0, 0])
-    assert fr["x"][grain, 1][0] == pytest.approx(-0.5 * DX)
+    assert fr["x"][grain, 1][0] == pytest.approx(0.5 * DX, abs=1e-12)
     assert res.diagnostics["wall_crossed"].max() == 0
     assert res.diagnostics["wall_contacts"].sum() > 0
 

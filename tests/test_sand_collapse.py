@@ -1,0 +1,62 @@
+"""The sand collapse's acceptance (issue 4): the settled column is geostatic, the
+collapse comes to rest (kinetic energy below 1e-4 of its peak, held for 0.05 s:
+&run rest_fraction, rest_time), no particle crosses a wall, no NaN. The full
+runs at the paper's 2 mm are behind the validation marker (hours on 2 cores);
+the default suite runs the Drucker-Prager column at 12.5 mm. The hypoplastic
+column does not come to rest at 12.5 mm by 1.6 s (its sand keeps creeping: see
+the README), so it has no coarse version that could pass."""
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pysph_f
+from pysph_f.sand import collapse_measures, kinetic_energy_ratio, sand_collapse_deck
+
+
+def _case_runner():
+    """The case script (cases/sand_collapse/run_sand_collapse.py), imported by path."""
+    path = Path(__file__).resolve().parents[1] / "cases" / "sand_collapse" / "run_sand_collapse.py"
+    spec = importlib.util.spec_from_file_location("run_sand_collapse", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod, path.parent
+
+
+def test_drucker_prager_column_comes_to_rest_coarse(tmp_path):
+    """At 12.5 mm (256 grains, 1 thread, about a minute) the case's deck stops at
+    rest before its 1.6 s: the kinetic energy has stayed below 1e-4 of its peak
+    for 0.05 s. Symmetric run-out, no crossing, no NaN, energy booked."""
+    mod, _ = _case_runner()
+    deck = sand_collapse_deck("drucker_prager", 0.0125, output=str(tmp_path / "coarse.h5"), t_end=mod.T_END,
+                              frames=int(round(mod.T_END / 0.05)), threads=1, rest_fraction=mod.REST_FRACTION,
+                              rest_time=mod.REST_TIME)
+    res = pysph_f.run(deck, progress=False)
+    d = res.diagnostics
+    assert 0 < res.attrs["rest_since"] and d["t"][-1] < mod.T_END
+    assert kinetic_energy_ratio(res) < mod.REST_FRACTION
+    assert d["wall_crossed"].max() == 0
+    assert np.abs(d["energy_error"]).max() < 1e-3
+    fr = res.frame(-1)
+    assert all(np.isfinite(fr[k]).all() for k in ("x", "v", "sigma"))
+    c = collapse_measures(res, -1)
+    assert c.runout_left > 0.1 and c.runout_left == pytest.approx(c.runout_right, rel=1e-6)
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("model", ["drucker_prager", "hypoplastic"])
+def test_collapse_acceptance_at_the_papers_resolution(model):
+    """dx = 2 mm (10,000 grains), run by the case script into its results/:
+    settled sigma_zz within 5 % of rho g depth and sigma_xx/sigma_zz within 10 %
+    of K0 below the top two rows; at rest before 1.6 s; no crossing, no NaN."""
+    mod, case = _case_runner()
+    work, out = case / "work", case / "results"
+    work.mkdir(exist_ok=True)
+    out.mkdir(exist_ok=True)
+    row = mod.run_one(model, 2, 2, work, out)
+    assert row["settled_sigma_zz_row_error"] < 0.05 and row["settled_k0_row_error"] < 0.10, row
+    assert row["wall_crossed"] == 0 and not row["nan"]
+    assert row["rest_since_s"] >= 0 and row["ke_end_over_peak"] < mod.REST_FRACTION, row

@@ -22,8 +22,10 @@ T_END = 1.0      # s: the column is at rest well before
 
 
 def _column(output: str, rest: bool = True, max_steps: int = 0) -> pysph_f.Deck:
+    # without grain_separation, this small column comes to rest well before t_end; with it, it had not
+    # come below 1e-3 of its peak by t_end (the stop is the subject here, not the rule)
     deck = sand_collapse_deck("drucker_prager", 0.0125, output=output, t_end=T_END, frames=20, threads=1,
-                              width=0.1, height=0.05)
+                              width=0.1, height=0.05, grain_separation=0.0)
     if rest:
         deck.set("run", "rest_fraction", FRACTION)
         deck.set("run", "rest_time", HOLD)

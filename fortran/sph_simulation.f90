@@ -511,6 +511,14 @@ contains
         call stress_rates(ps%v)
         call timer_stop(sim%timers, ph_stress)
       end if
+      ! a grain separated from the continuum keeps its density and size: both are continuum measures, and a
+      ! grain flying off would see its density fall and its h grow with it
+      if (allocated(sim%separated)) then
+        where (sim%separated)
+          ps%drho = 0.0_dp
+          ps%dh = 0.0_dp
+        end where
+      end if
 
       ! momentum and energy with artificial viscosity, eq. 8b, 8c, 14; gravity
       call momentum_energy_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%p, ps%c, ps%h, sim%lper, &

@@ -126,6 +126,8 @@ class Collapse:
     central_height: float   #: top of the sand above the floor at x = 0, m
     surface_x: np.ndarray   #: bin centres of the surface profile, m
     surface_z: np.ndarray   #: top of the sand in each bin (nan where empty), m
+    deposit_left: float = 0.0    #: run-out of the deposit alone (stray grains past a gap left out), m
+    deposit_right: float = 0.0   #: the same on the right, m
 
 
 def collapse_measures(res: Results, frame: int = -1, half_width: float = COLUMN_WIDTH / 2) -> Collapse:
@@ -146,7 +148,19 @@ def collapse_measures(res: Results, frame: int = -1, half_width: float = COLUMN_
     idx = np.digitize(x, edges) - 1
     top = np.full(len(edges) - 1, np.nan)
     np.fmax.at(top, idx, z + dx / 2)
-    return Collapse(float(fr["t"]), left, right, height, 0.5 * (edges[1:] + edges[:-1]), top)
+    deposit = [_deposit_toe(-x, low, dx) - half_width, _deposit_toe(x, low, dx) - half_width]
+    return Collapse(float(fr["t"]), left, right, height, 0.5 * (edges[1:] + edges[:-1]), top, *deposit)
+
+
+def _deposit_toe(x: np.ndarray, low: np.ndarray, dx: float) -> float:
+    """The largest x >= 0 of the low particles in the run of bins [k dx, (k+1) dx)
+    that hold sand, counted from x = 0 without a gap."""
+    held = set(np.floor(x[x >= 0] / dx).astype(int).tolist())
+    k = 0
+    while k + 1 in held:
+        k += 1
+    toe = low & (x >= 0) & (x < (k + 1) * dx)
+    return float(x[toe].max()) if toe.any() else 0.0
 
 
 def kinetic_energy_ratio(res: Results) -> float:

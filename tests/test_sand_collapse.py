@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import pysph_f
-from pysph_f.sand import collapse_measures, kinetic_energy_ratio, sand_collapse_deck
+from pysph_f.sand import _deposit_toe, collapse_measures, kinetic_energy_ratio, sand_collapse_deck
 
 
 def _case_runner():
@@ -24,6 +24,20 @@ def _case_runner():
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod, path.parent
+
+
+def test_deposit_toe_leaves_out_grains_past_a_gap():
+    """The deposit's toe: the farthest low particle in the bins of width dx held
+    without a gap from x = 0; a grain one empty bin further out is left out, one
+    in the next bin is not."""
+    dx = 0.01
+    x = np.array([0.001, 0.012, 0.025, 0.034, 0.055])     # bins 0, 1, 2, 3, then 5 (bin 4 empty)
+    low = np.ones(len(x), bool)
+    assert _deposit_toe(x, low, dx) == 0.034
+    assert _deposit_toe(np.append(x, 0.045), np.ones(6, bool), dx) == 0.055
+    high = low.copy()
+    high[3] = False                                       # the last bin's grain is not on the floor
+    assert _deposit_toe(x, high, dx) == 0.025
 
 
 def test_drucker_prager_column_comes_to_rest_coarse(tmp_path):

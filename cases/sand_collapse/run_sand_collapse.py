@@ -59,6 +59,7 @@ def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end
            "sand_particles": int((res.frame(0)["wall"] == 0).sum()),
            "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]), "wall_s": wall,
            "runout_left_m": end.runout_left, "runout_right_m": end.runout_right,
+           "deposit_left_m": end.deposit_left, "deposit_right_m": end.deposit_right,
            "central_height_m": end.central_height, "ke_end_over_peak": kinetic_energy_ratio(res),
            "t_end_s": t_end, "t_stop_s": float(d["t"][-1]), "rest_since_s": float(res.attrs["rest_since"]),
            "wall_crossed": int(d["wall_crossed"].max()), "wall_depth_dx": float(d["wall_depth"].max()),
@@ -90,6 +91,11 @@ def report(work: Path, out: Path) -> None:
             # a run whose script predates the column: complete it from its own diagnostics
             row["wall_contact_steps"] = contact_steps(Results(h5))
             path.write_text(json.dumps(row, indent=1))
+        if "deposit_left_m" not in row and h5.exists():
+            # likewise the deposit run-out, from its last frame
+            end = collapse_measures(Results(h5), -1)
+            row["deposit_left_m"], row["deposit_right_m"] = end.deposit_left, end.deposit_right
+            path.write_text(json.dumps(row, indent=1))
         rows.append(row)
     if not rows:
         raise SystemExit(f"no results in {out}; run the cases first")
@@ -98,15 +104,16 @@ def report(work: Path, out: Path) -> None:
              f"t = 0). Each run stops at rest (&run rest_fraction = {REST_FRACTION:g}, rest_time = {REST_TIME:g} s: "
              "the kinetic energy has stayed below that fraction of its peak for that long) or at its t_end; "
              "'stop s' is when it stopped, marked 'rest' when at rest ('0.8, no test': a run from before the "
-             "test, made to t_end = 0.8 s). Run-out: initial edge to the toe (farthest sand "
+             "test, made to t_end = 0.8 s). Deposit: the run-out of the deposit alone, without grains thrown "
+             "past a gap in it (mean of both sides; '-': run made before the measure). Run-out: initial edge to the toe (farthest sand "
              "particle within 2 dx of the floor); height: top of the sand at x = 0; error: against the "
              "2 mm run of the same model. Contacts: particle-steps the wall contact (&numerics wall_contact) put a "
              "grain back on a wall's first dummy layer ('-': run made before it existed). Settled: the confined column at t = 0, largest row-mean error of "
              "sigma_zz against rho g depth and of sigma_xx/sigma_zz against K0 = 0.5, below the top two rows.",
              "", "| model | dx mm | particles | steps | threads | wall s | stop s | run-out L m | run-out R m | "
-             "run-out err | height m | height err | KE end/peak | crossed | max depth dx | contacts | energy err | "
+             "run-out err | deposit m | height m | height err | KE end/peak | crossed | max depth dx | contacts | energy err | "
              "settled szz err | settled K0 err |",
-             "|" + "---|" * 19]
+             "|" + "---|" * 20]
     for model in MODELS:
         mine = sorted((r for r in rows if r["model"] == model), key=lambda r: -r["dx_mm"])
         ref = next((r for r in mine if r["dx_mm"] == min(SPACINGS_MM)), None)
@@ -122,8 +129,11 @@ def report(work: Path, out: Path) -> None:
                 stop = f"{r['t_stop_s']:.3f}" + (" rest" if r["rest_since_s"] >= 0 else "")
             else:
                 stop = "0.8, no test"
+            deposit = (f"{0.5 * (r['deposit_left_m'] + r['deposit_right_m']):.4f}" if "deposit_left_m" in r
+                       else "-")
             lines.append(f"| {model} | {r['dx_mm']:g} | {r['particles']} | {r['steps']} | {r['threads']} | "
                          f"{r['wall_s']:.0f} | {stop} | {r['runout_left_m']:.4f} | {r['runout_right_m']:.4f} | {run_err} | "
+                         f"{deposit} | "
                          f"{r['central_height_m']:.4f} | {height_err} | {r['ke_end_over_peak']:.1e} | "
                          f"{r['wall_crossed']} | {r['wall_depth_dx']:.2f} | {contacts} | {r['max_energy_error']:.1e} | "
                          f"{r['settled_sigma_zz_row_error']:.1%} | {r['settled_k0_row_error']:.1%} |")

@@ -31,7 +31,7 @@ def sand_collapse_deck(model: str, dx: float, output: str = "sand_collapse.h5", 
                        threads: int = 0, width: float = COLUMN_WIDTH, height: float = COLUMN_HEIGHT,
                        remove_plates: bool = True, alpha: float = 0.1, beta: float = 1.0,
                        rest_fraction: float = 0.0, rest_time: float = 0.05,
-                       grain_separation: float = 1.0) -> Deck:
+                       grain_separation: float | None = None) -> Deck:
     """The collapse deck for one soil model at spacing dx (m).
 
     Frames fall on t = -settle_time, on t = 0 (the settled, confined column) and
@@ -40,9 +40,15 @@ def sand_collapse_deck(model: str, dx: float, output: str = "sand_collapse.h5", 
     the kinetic energy has stayed below that fraction of its peak for
     ``rest_time`` (&run rest_fraction, rest_time). ``grain_separation``: a grain
     that has lost contact with the pile (fewer than about one neighbour at the
-    spacing) carries no stress (&numerics grain_separation; 0 keeps it)."""
+    spacing) carries no stress (&numerics grain_separation; 0 keeps it). By
+    default 1 for Drucker-Prager sand, which has nothing else to free such a
+    grain of its stress, and 0 for hypoplastic sand, whose floor does it; the
+    rule's resets of re-stiffening grains to that floor made the 4 mm
+    hypoplastic collapse blow up at t = 0.62 s."""
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: expected one of {MODELS}")
+    if grain_separation is None:
+        grain_separation = 1.0 if model == "drucker_prager" else 0.0
     if not dx > 0 or width / dx < 4 or height / dx < 4:
         raise ValueError(f"dx = {dx}: expected a spacing > 0 with at least 4 particles across the column")
     wall = WALL_LAYERS * dx

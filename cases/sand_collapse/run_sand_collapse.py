@@ -43,11 +43,12 @@ def run_name(model: str, dx_mm: float) -> str:
     return f"{model}_{dx_mm:g}mm"
 
 
-def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end: float = T_END) -> dict:
-    name = run_name(model, dx_mm)
+def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end: float = T_END,
+            grain_separation: float | None = None) -> dict:
+    name = run_name(model, dx_mm) + ("" if grain_separation is None else f"_sep{grain_separation:g}")
     deck = sand_collapse_deck(model, dx_mm * 1e-3, output=str(work / f"{name}.h5"), t_end=t_end,
                               frames=int(round(t_end / 0.05)), threads=threads, rest_fraction=REST_FRACTION,
-                              rest_time=REST_TIME)
+                              rest_time=REST_TIME, grain_separation=grain_separation)
     deck.save(work / f"{name}.nml")
     t0 = time.perf_counter()
     res = pysph_f.run(deck, progress=False)
@@ -221,6 +222,9 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--t-end", type=float, default=T_END,
                     help=f"longest run after the plates are removed, s (default {T_END}; a run stops earlier at rest)")
+    ap.add_argument("--grain-separation", type=float, default=None,
+                    help="&numerics grain_separation instead of the model's default (1 Drucker-Prager, 0 "
+                         "hypoplastic); the run is named <model>_<dx>mm_sep<value> and left out of the report")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     args = ap.parse_args()
     work, out = HERE / "work", HERE / "results"
@@ -231,7 +235,7 @@ def main() -> None:
         if args.only:
             todo = [(s.split(":")[0], float(s.split(":")[1])) for s in args.only]
         for model, dx in todo:
-            run_one(model, dx, args.threads, work, out, args.t_end)
+            run_one(model, dx, args.threads, work, out, args.t_end, args.grain_separation)
     report(work, out)
 
 

@@ -159,14 +159,18 @@ def collapse_measures(res: Results, frame: int = -1, half_width: float = COLUMN_
 
 
 def _deposit_toe(x: np.ndarray, low: np.ndarray, dx: float) -> float:
-    """The largest x >= 0 of the low particles in the run of bins [k dx, (k+1) dx)
-    that hold sand, counted from x = 0 without a gap."""
-    held = set(np.floor(x[x >= 0] / dx).astype(int).tolist())
-    k = 0
-    while k + 1 in held:
-        k += 1
-    toe = low & (x >= 0) & (x < (k + 1) * dx)
-    return float(x[toe].max()) if toe.any() else 0.0
+    """The largest x >= 0 of the low particles that the sand reaches from x = 0
+    without a gap wider than the kernel's support (2 h = 3 dx at h = 1.5 dx):
+    a grain beyond such a gap has no neighbour on the deposit's side."""
+    order = np.argsort(x)
+    xs, ls = x[order], low[order]
+    keep = xs >= 0
+    xs, ls = xs[keep], ls[keep]
+    if len(xs) == 0:
+        return 0.0
+    gaps = np.flatnonzero(np.diff(xs) > 3.0 * dx)
+    end = gaps[0] + 1 if len(gaps) else len(xs)
+    return float(xs[:end][ls[:end]].max()) if ls[:end].any() else 0.0
 
 
 def kinetic_energy_ratio(res: Results) -> float:

@@ -27,16 +27,16 @@ def _case_runner():
 
 
 def test_deposit_toe_leaves_out_grains_past_a_gap():
-    """The deposit's toe: the farthest low particle in the bins of width dx held
-    without a gap from x = 0; a grain one empty bin further out is left out, one
-    in the next bin is not."""
+    """The deposit's toe: the farthest low particle reached from x = 0 without a
+    gap wider than 3 dx (the kernel's support); a grain past a wider gap is left
+    out, one past a narrower gap is not."""
     dx = 0.01
-    x = np.array([0.001, 0.012, 0.025, 0.034, 0.055])     # bins 0, 1, 2, 3, then 5 (bin 4 empty)
+    x = np.array([0.001, 0.012, 0.025, 0.034, 0.065])     # the last one 3.1 dx past its neighbour
     low = np.ones(len(x), bool)
     assert _deposit_toe(x, low, dx) == 0.034
-    assert _deposit_toe(np.append(x, 0.045), np.ones(6, bool), dx) == 0.055
+    assert _deposit_toe(np.append(x, 0.045), np.ones(6, bool), dx) == 0.065
     high = low.copy()
-    high[3] = False                                       # the last bin's grain is not on the floor
+    high[3] = False                                       # the last grain of the deposit is not on the floor
     assert _deposit_toe(x, high, dx) == 0.025
 
 

@@ -92,8 +92,8 @@ def report(work: Path, out: Path) -> None:
             # a run whose script predates the column: complete it from its own diagnostics
             row["wall_contact_steps"] = contact_steps(Results(h5))
             path.write_text(json.dumps(row, indent=1))
-        if "deposit_left_m" not in row and h5.exists():
-            # likewise the deposit run-out, from its last frame
+        if h5.exists():
+            # the deposit run-out from the run's last frame (older runs predate the measure)
             end = collapse_measures(Results(h5), -1)
             row["deposit_left_m"], row["deposit_right_m"] = end.deposit_left, end.deposit_right
             path.write_text(json.dumps(row, indent=1))
@@ -106,7 +106,7 @@ def report(work: Path, out: Path) -> None:
              "the kinetic energy has stayed below that fraction of its peak for that long) or at its t_end; "
              "'stop s' is when it stopped, marked 'rest' when at rest ('0.8, no test': a run from before the "
              "test, made to t_end = 0.8 s). Deposit: the run-out of the deposit alone, without grains thrown "
-             "past a gap in it (mean of both sides; '-': run made before the measure). Run-out: initial edge to the toe (farthest sand "
+             "past a gap wider than the kernel's support, 3 dx (mean of both sides). Run-out: initial edge to the toe (farthest sand "
              "particle within 2 dx of the floor); height: top of the sand at x = 0; error: against the "
              "2 mm run of the same model. Contacts: particle-steps the wall contact (&numerics wall_contact) put a "
              "grain back on a wall's first dummy layer ('-': run made before it existed). Settled: the confined column at t = 0, largest row-mean error of "

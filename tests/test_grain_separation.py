@@ -48,7 +48,7 @@ def test_a_lone_grain_is_stress_free_and_lands(tmp_path):
     zero in every frame, and it comes down to rest on the floor: held by the
     wall contact with its centre half a spacing above the face (a loose grain of
     size dx), without crossing it."""
-    res = _grains(tmp_path, 1.0)
+    res = _grains(tmp_path, 1.0, t_end=0.5)      # it sinks through the dummies' viscosity: down by 0.4 s
     d = res.diagnostics
     assert (d["separated"][1:] == 1).all()
     for k in range(1, res.nframes):
@@ -64,7 +64,7 @@ def test_a_lone_grain_is_stress_free_and_lands(tmp_path):
 def test_a_lone_hypoplastic_grain_sits_at_its_floor(tmp_path):
     """A hypoplastic grain takes its isotropic floor (p_min = 1 Pa), not zero,
     so that it can re-stiffen; the wall contact holds it on the floor."""
-    res = _grains(tmp_path, 1.0, model="hypoplastic")
+    res = _grains(tmp_path, 1.0, model="hypoplastic", t_end=0.5)
     fr = res.frame(-1)
     grain = fr["wall"] == 0
     np.testing.assert_allclose(fr["sigma"][grain][0], [-1, -1, -1, 0, 0, 0])

@@ -2,9 +2,10 @@
 collapse comes to rest (kinetic energy below 1e-4 of its peak, held for 0.05 s:
 &run rest_fraction, rest_time), no particle crosses a wall, no NaN. The full
 runs at the paper's 2 mm are behind the validation marker (hours on 2 cores);
-the default suite runs the Drucker-Prager column at 12.5 mm. The hypoplastic
-column does not come to rest at 12.5 mm by 1.6 s (its sand keeps creeping: see
-the README), so it has no coarse version that could pass."""
+the default suite runs the Drucker-Prager column at 8 mm (at 10 and 12.5 mm it
+had not come to rest by 1.6 s). The hypoplastic column does not come to rest
+by 1.6 s at 8 or 4 mm (its slopes keep creeping: see the README), so it has no
+coarse version that could pass."""
 from __future__ import annotations
 
 import importlib.util
@@ -41,12 +42,12 @@ def test_deposit_toe_leaves_out_grains_past_a_gap():
 
 
 def test_drucker_prager_column_comes_to_rest_coarse(tmp_path):
-    """At 12.5 mm (256 grains, 1 thread, about a minute) the case's deck stops at
+    """At 8 mm (650 grains, 2 threads, about two minutes) the case's deck stops at
     rest before its 1.6 s: the kinetic energy has stayed below 1e-4 of its peak
     for 0.05 s. Symmetric run-out, no crossing, no NaN, energy booked."""
     mod, _ = _case_runner()
-    deck = sand_collapse_deck("drucker_prager", 0.0125, output=str(tmp_path / "coarse.h5"), t_end=mod.T_END,
-                              frames=int(round(mod.T_END / 0.05)), threads=1, rest_fraction=mod.REST_FRACTION,
+    deck = sand_collapse_deck("drucker_prager", 0.008, output=str(tmp_path / "coarse.h5"), t_end=mod.T_END,
+                              frames=int(round(mod.T_END / 0.05)), threads=2, rest_fraction=mod.REST_FRACTION,
                               rest_time=mod.REST_TIME)
     res = pysph_f.run(deck, progress=False)
     d = res.diagnostics

@@ -44,7 +44,7 @@ def sand_collapse_deck(model: str, dx: float, output: str = "sand_collapse.h5", 
     default 1 for Drucker-Prager sand, which has nothing else to free such a
     grain of its stress, and 0 for hypoplastic sand, whose floor does it; the
     rule's resets of re-stiffening grains to that floor made the 4 mm
-    hypoplastic collapse blow up at t = 0.62 s."""
+    hypoplastic collapse blow up after 0.6 s."""
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: expected one of {MODELS}")
     if grain_separation is None:

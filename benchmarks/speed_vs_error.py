@@ -82,18 +82,22 @@ def slab_points(path: Path = CASES / "c4_slab_1d" / "results" / "c4_slab.csv") -
 
 
 def collapse_points(folder: Path = CASES / "sand_collapse" / "results") -> list[Point]:
-    """The sand collapse runs, each against the finest run of its model (which itself has no error)."""
-    runs = [json.loads(p.read_text()) for p in sorted(folder.glob("*.json"))]
+    """The sand collapse runs, each against the finest run of its model (which
+    itself has no error): the deposit run-out where both runs have it (grains
+    thrown past the deposit left out), the run-out otherwise."""
+    runs = [json.loads(p.read_text()) for p in sorted(folder.glob("*mm.json"))]
     out = []
     for model in sorted({r["model"] for r in runs}):
         mine = sorted((r for r in runs if r["model"] == model), key=lambda r: r["dx_mm"])
         ref = mine[0]
-        ref_runout = 0.5 * (ref["runout_left_m"] + ref["runout_right_m"])
         for r in mine[1:]:
-            runout = 0.5 * (r["runout_left_m"] + r["runout_right_m"])
+            key, what = ("deposit", "deposit run-out") if "deposit_left_m" in r and "deposit_left_m" in ref \
+                else ("runout", "run-out")
+            ref_value = 0.5 * (ref[f"{key}_left_m"] + ref[f"{key}_right_m"])
+            value = 0.5 * (r[f"{key}_left_m"] + r[f"{key}_right_m"])
             out.append(Point("sand_collapse", model, f"{r['dx_mm']:g} mm (vs {ref['dx_mm']:g} mm)",
                              int(r["particles"]), int(r["threads"]), float(r["wall_s"]),
-                             abs(runout - ref_runout) / ref_runout, f"run-out vs the {ref['dx_mm']:g} mm run"))
+                             abs(value - ref_value) / ref_value, f"{what} vs the {ref['dx_mm']:g} mm run"))
     return out
 
 

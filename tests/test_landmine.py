@@ -10,6 +10,8 @@ import pytest
 import pysph_f
 from pysph_f.landmine import TABLE3_TIMES, at_times, ejecta, landmine_deck
 
+from case_scripts import load_case_script
+
 DX = 0.0125
 
 
@@ -104,13 +106,7 @@ def test_coarse_quarter_dome_rises_and_spreads(quarter_run):
 
 def _case_runner():
     """The case script's run_one (cases/landmine_3d/run_landmine.py), imported by path."""
-    import importlib.util
-    from pathlib import Path
-    path = Path(__file__).resolve().parents[1] / "cases" / "landmine_3d" / "run_landmine.py"
-    spec = importlib.util.spec_from_file_location("run_landmine", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod, path.parent
+    return load_case_script("landmine_3d", "run_landmine")
 
 
 @pytest.mark.validation

@@ -8,23 +8,18 @@ by 1.6 s at 8 or 4 mm (its slopes keep creeping: see the README), so it has no
 coarse version that could pass."""
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import pysph_f
 from pysph_f.sand import _deposit_toe, collapse_measures, kinetic_energy_ratio, sand_collapse_deck
 
+from case_scripts import load_case_script
+
 
 def _case_runner():
     """The case script (cases/sand_collapse/run_sand_collapse.py), imported by path."""
-    path = Path(__file__).resolve().parents[1] / "cases" / "sand_collapse" / "run_sand_collapse.py"
-    spec = importlib.util.spec_from_file_location("run_sand_collapse", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod, path.parent
+    return load_case_script("sand_collapse", "run_sand_collapse")
 
 
 def test_deposit_toe_leaves_out_grains_past_a_gap():

@@ -116,13 +116,15 @@ contains
       associate (reg => deck%regions(r))
         if (reg%wall == 0 .or. reg%wall == wall_symmetry .or. t >= reg%wall_remove_time) cycle
         shift = max(t, 0.0_dp) * reg%wall_velocity(1:dim)
-        reach = 0.5_dp * reg%spacing
-        if (present(separated)) reach = -0.5_dp * reg%spacing
         ! find first (in parallel, read only) whether anything touches: mostly nothing does
         hits = 0
-        !$omp parallel do num_threads(nthreads) schedule(static) reduction(+:hits)
+        !$omp parallel do num_threads(nthreads) schedule(static) private(reach) reduction(+:hits)
         do i = 1, n
           if (wall(i) /= 0) cycle
+          reach = 0.5_dp * reg%spacing
+          if (present(separated)) then
+            if (separated(i)) reach = -0.5_dp * reg%spacing
+          end if
           if (shape_depth(dim, reg, x(:, i), shift) > reach) hits = hits + 1
         end do
         !$omp end parallel do

@@ -639,27 +639,19 @@ contains
     end associate
   contains
     !> Soil stress rates from the velocity field vf (v, or v with free-slip
-    !> dummies mirrored); with &numerics grain_separation, which particles have
-    !> lost contact with the continuum (the sleeping soil never has).
+    !> dummies mirrored); with &numerics grain_separation (sim%separated
+    !> allocated, else the argument is absent), which particles have lost contact
+    !> with the continuum. A sleeper has no rows, so it would count as separated:
+    !> it is not (its rate is zero either way).
     subroutine stress_rates(vf)
       real(dp), intent(in) :: vf(:, :)
       associate (ps => sim%ps, d => sim%deck)
-        if (.not. allocated(sim%separated)) then
-          call soil_stress_rate(ps%dim, ps%n, ps%x, vf, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
-                                d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, &
-                                sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, &
-                                sim%lgrad, sim%nthreads)
-        else if (sleeping) then
-          call soil_stress_rate(ps%dim, ps%n, ps%x, vf, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
-                                d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, &
-                                sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, &
-                                sim%lgrad, sim%nthreads, separation=d%grain_separation, wake=ps%wake, &
-                                separated=sim%separated)
-        else
-          call soil_stress_rate(ps%dim, ps%n, ps%x, vf, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
-                                d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, &
-                                sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, &
-                                sim%lgrad, sim%nthreads, separation=d%grain_separation, separated=sim%separated)
+        call soil_stress_rate(ps%dim, ps%n, ps%x, vf, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
+                              d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, &
+                              sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, &
+                              sim%lgrad, sim%nthreads, separation=d%grain_separation, separated=sim%separated)
+        if (allocated(sim%separated) .and. sleeping) then
+          where (ps%wake == 0_ip) sim%separated = .false.
         end if
       end associate
     end subroutine stress_rates

@@ -46,11 +46,9 @@ contains
   !> contact with the continuum: separated(i), with a zero stress rate.
   !> Cohesionless sand carries stress only through contacts; its SPH rate alone
   !> would keep a lone grain's stress for ever (a grain thrown off a collapse
-  !> kept its landing stress and bounced on the floor's dummies). wake: given while the
-  !> active set sleeps, wake == 0 marks a sleeper (no rows, never separated).
+  !> kept its landing stress and bounced on the floor's dummies).
   subroutine soil_stress_rate(dim, n, x, v, mass, rho, h, mat, wall, nmat, mats, nreg, free_slip, image, normal, lper, &
-                              start, list, kgc, lmat, sigma, dsigma, rate_max, lgrad, nthreads, separation, wake, &
-                              separated)
+                              start, list, kgc, lmat, sigma, dsigma, rate_max, lgrad, nthreads, separation, separated)
     integer, intent(in) :: dim, n, nmat, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), h(n), lper(3)
     integer(ip), intent(in) :: mat(n), wall(n)
@@ -64,7 +62,6 @@ contains
     real(dp), intent(out) :: dsigma(6, n), rate_max
     real(dp), intent(out) :: lgrad(3, 3, n)   !< the velocity gradient, for soil_stress_advance
     real(dp), intent(in), optional :: separation
-    integer(ip), intent(in), optional :: wake(n)
     logical, intent(out), optional :: separated(n)
     integer :: i, j, a, b, ax(dim), model
     integer(i8) :: k
@@ -125,7 +122,6 @@ contains
       end do
       if (test) then
         separated(i) = contact < threshold * mass(i) / rho(i) * kernel_w(dim, 0.0_dp, h(i))
-        if (present(wake)) separated(i) = separated(i) .and. wake(i) /= 0_ip
         if (separated(i)) cycle
       end if
       lgrad(:, :, i) = lg

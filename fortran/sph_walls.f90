@@ -121,10 +121,7 @@ contains
         !$omp parallel do num_threads(nthreads) schedule(static) private(reach) reduction(+:hits)
         do i = 1, n
           if (wall(i) /= 0) cycle
-          reach = 0.5_dp * reg%spacing
-          if (present(separated)) then
-            if (separated(i)) reach = -0.5_dp * reg%spacing
-          end if
+          reach = contact_limit(i)
           if (shape_depth(dim, reg, x(:, i), shift) > reach) hits = hits + 1
         end do
         !$omp end parallel do
@@ -134,10 +131,7 @@ contains
         do i = 1, n
           if (wall(i) /= 0) cycle
           call shape_face(dim, reg, x(:, i), shift, depth, normal)
-          limit = 0.5_dp * reg%spacing
-          if (present(separated)) then
-            if (separated(i)) limit = -0.5_dp * reg%spacing
-          end if
+          limit = contact_limit(i)
           if (depth <= limit) cycle
           n_contact = n_contact + 1
           ke0 = 0.5_dp * mass(i) * sum(v(:, i)**2)
@@ -152,6 +146,16 @@ contains
         end do
       end associate
     end do
+  contains
+    !> How deep particle i's centre may reach into the region r: to the first
+    !> dummy layer, or for a separated grain to half a spacing off the face.
+    pure real(dp) function contact_limit(i) result(limit)
+      integer, intent(in) :: i
+      limit = 0.5_dp * deck%regions(r)%spacing
+      if (present(separated)) then
+        if (separated(i)) limit = -limit
+      end if
+    end function contact_limit
   end subroutine walls_contact
 
   !> The velocity v of a particle touching a wall of velocity vw and outward

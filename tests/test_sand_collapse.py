@@ -2,8 +2,8 @@
 collapse comes to rest (kinetic energy below 1e-4 of its peak, held for 0.05 s:
 &run rest_fraction, rest_time), no particle crosses a wall, no NaN. The full
 runs at the paper's 2 mm are behind the validation marker (hours on 2 cores);
-the default suite runs the Drucker-Prager column at 8 mm (at 10 and 12.5 mm it
-had not come to rest by 1.6 s). The hypoplastic column does not come to rest
+the default suite runs the Drucker-Prager column at 8 mm (in ad-hoc runs of this
+deck at 10 and 12.5 mm it had not come to rest by 1.6 s). The hypoplastic column does not come to rest
 by 1.6 s at 8 or 4 mm (its slopes keep creeping: see the README), so it has no
 coarse version that could pass."""
 from __future__ import annotations

@@ -1,0 +1,176 @@
+! The declarations and body of sph_neighbours's neighbours_build, included twice in sph_neighbours.f90: by
+! neighbours_build, where dim is an argument, and by neighbours_build_3d, where dim is the constant 3.
+! With dim known the compiler unrolls every loop over the axes (and drops the copies of
+! runtime-length sections); the 3D results are bitwise the generic code's. Edit the pass here.
+! Meson does not track Fortran include files: in a build directory of your own, touch
+! sph_neighbours.f90 after editing this file (pip install . always builds afresh).
+    type(neighbour_list), intent(inout) :: nl
+    integer, intent(in) :: n, nthreads
+    real(dp), intent(in) :: x(dim, n), h(n), grow
+    logical, intent(in), optional :: rowless(n)
+    integer(ip), allocatable :: counts(:), buf(:)
+    integer(i8), allocatable :: local(:)
+    integer(i8) :: used
+    integer :: i, c
+    real(dp) :: hmax
+
+    ! the generic instance hands dim = 3 to the one compiled for it
+    if (.not. dim_is_fixed) then
+      if (dim == 3) then
+        call neighbours_build_3d(nl, n, x, h, grow, nthreads, rowless)
+        return
+      end if
+    end if
+    !$omp parallel do num_threads(nthreads) schedule(static)
+    do c = 1, nl%ncells
+      if (nl%cell_start(c + 1) > nl%cell_start(c)) then
+        nl%cell_hmax(c) = maxval(h(nl%cell_start(c):nl%cell_start(c + 1) - 1))
+      else
+        nl%cell_hmax(c) = -huge(1.0_dp)
+      end if
+    end do
+    !$omp end parallel do
+    hmax = maxval(h)
+
+    ! One scan: each thread appends the rows of its particles to a buffer of its
+    ! own, then copies them into the compressed rows once the offsets are known.
+    allocate (counts(n), local(n))
+    !$omp parallel num_threads(nthreads) private(buf, used)
+    allocate (buf(max(1024, int(2 * (nl%npairs / max(nthreads, 1)) + 1024))))
+    used = 0
+    !$omp do schedule(static, 512)
+    do i = 1, n
+      local(i) = used + 1
+      if (nl%cell_of(i) <= nl%ncells) then
+        if (.not. present(rowless)) then
+          call scan_particle(i, buf, used)
+        else if (.not. rowless(i)) then
+          call scan_particle(i, buf, used)
+        end if
+      end if
+      counts(i) = int(used + 1 - local(i), ip)
+    end do
+    !$omp end do
+    !$omp single
+    if (allocated(nl%start)) then
+      if (size(nl%start) /= n + 1) deallocate (nl%start)
+    end if
+    if (.not. allocated(nl%start)) allocate (nl%start(n + 1))
+    nl%start(1) = 1
+    do i = 1, n
+      nl%start(i + 1) = nl%start(i) + counts(i)
+    end do
+    nl%npairs = nl%start(n + 1) - 1
+    nl%max_count = 0
+    if (n > 0) nl%max_count = maxval(counts)
+    if (allocated(nl%list)) then
+      if (size(nl%list, kind=i8) < nl%npairs .or. size(nl%list, kind=i8) > 2 * nl%npairs + 1024) &
+        deallocate (nl%list)
+    end if
+    if (.not. allocated(nl%list)) allocate (nl%list(max(nl%npairs + nl%npairs / 8, 1_i8)))
+    !$omp end single
+    !$omp do schedule(static, 512)
+    do i = 1, n
+      nl%list(nl%start(i):nl%start(i + 1) - 1) = buf(local(i):local(i) + counts(i) - 1)
+    end do
+    !$omp end do
+    deallocate (buf)
+    !$omp end parallel
+
+  contains
+
+    !> Append the neighbours of particle i to buf (growing it): the cells within
+    !> its reach grow (h_i + h_max), less those farther than grow (h_i + the
+    !> cell's largest h), in a fixed order.
+    subroutine scan_particle(i, buf, used)
+      integer, intent(in) :: i
+      integer(ip), allocatable, intent(inout) :: buf(:)
+      integer(i8), intent(inout) :: used
+      integer(ip), allocatable :: grown(:)
+      integer :: idx(3), first(3), ncand(3), m1, m2, m3, cc(3), cell, j, a, rem, reach_cells, k
+      real(dp) :: d(3), r2, rad, reach, gap, gap2(0:3)
+
+      rem = nl%cell_of(i) - 1
+      idx(1) = mod(rem, nl%ncell(1))
+      rem = rem / nl%ncell(1)
+      idx(2) = mod(rem, nl%ncell(2))
+      idx(3) = rem / nl%ncell(2)
+      reach = grow * (h(i) + hmax)
+      first = 0
+      ncand = 1
+      do a = 1, dim
+        reach_cells = ceiling(reach / nl%csize(a))
+        if (nl%lper(a) > 0.0_dp) then
+          if (2 * reach_cells + 1 >= nl%ncell(a)) then
+            first(a) = 0
+            ncand(a) = nl%ncell(a)
+          else
+            first(a) = idx(a) - reach_cells
+            ncand(a) = 2 * reach_cells + 1
+          end if
+        else
+          first(a) = max(0, idx(a) - reach_cells)
+          ncand(a) = min(nl%ncell(a) - 1, idx(a) + reach_cells) - first(a) + 1
+        end if
+      end do
+      gap2 = 0.0_dp
+      do m3 = 0, ncand(3) - 1
+        call axis_candidate(3, m3, first(3), i, cc(3), gap)
+        gap2(3) = gap
+        do m2 = 0, ncand(2) - 1
+          call axis_candidate(2, m2, first(2), i, cc(2), gap)
+          gap2(2) = gap2(3) + gap
+          do m1 = 0, ncand(1) - 1
+            call axis_candidate(1, m1, first(1), i, cc(1), gap)
+            gap2(1) = gap2(2) + gap
+            cell = 1 + cc(1) + nl%ncell(1) * (cc(2) + nl%ncell(2) * cc(3))
+            rad = grow * (h(i) + nl%cell_hmax(cell))
+            if (gap2(1) >= rad * rad) cycle
+            do j = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
+              if (j == i) cycle
+              d(1:dim) = x(:, i) - x(:, j)
+              call min_image(dim, nl%lper, d(1:dim))
+              r2 = 0.0_dp
+              do a = 1, dim
+                r2 = r2 + d(a) * d(a)
+              end do
+              rad = grow * (h(i) + h(j))
+              if (r2 < rad * rad) then
+                if (used >= size(buf, kind=i8)) then
+                  allocate (grown(size(buf) + size(buf) / 2 + 1024))
+                  grown(1:size(buf)) = buf
+                  call move_alloc(grown, buf)
+                end if
+                used = used + 1
+                buf(used) = j
+              end if
+            end do
+          end do
+        end do
+      end do
+    end subroutine scan_particle
+
+    !> Cell index along axis a of candidate m around particle i (wrapped on
+    !> periodic axes) and the squared gap between the particle and that slab.
+    subroutine axis_candidate(a, m, first_a, this, cell_a, gap_sq)
+      integer, intent(in) :: a, m, first_a, this
+      integer, intent(out) :: cell_a
+      real(dp), intent(out) :: gap_sq
+      real(dp) :: dist, g
+      cell_a = 0
+      gap_sq = 0.0_dp
+      if (a > dim) return
+      cell_a = first_a + m
+      if (nl%lper(a) > 0.0_dp) cell_a = modulo(cell_a, nl%ncell(a))
+      dist = x(a, this) - (nl%lo(a) + (cell_a + 0.5_dp) * nl%csize(a))
+      if (nl%lper(a) > 0.0_dp) then
+        if (dist > 0.5_dp * nl%lper(a)) then
+          dist = dist - nl%lper(a)
+        else if (dist < -0.5_dp * nl%lper(a)) then
+          dist = dist + nl%lper(a)
+        end if
+      end if
+      g = max(0.0_dp, abs(dist) - 0.5_dp * nl%csize(a))
+      gap_sq = g * g
+    end subroutine axis_candidate
+

@@ -1,0 +1,170 @@
+! The declarations and body of sph_rates's momentum_energy_rate, included twice in sph_rates.f90: by
+! momentum_energy_rate, where dim is an argument, and by momentum_energy_rate_3d, where dim is the constant 3.
+! With dim known the compiler unrolls every loop over the axes (and drops the copies of
+! runtime-length sections); the 3D results are bitwise the generic code's. Edit the pass here.
+! Meson does not track Fortran include files: in a build directory of your own, touch
+! sph_rates.f90 after editing this file (pip install . always builds afresh).
+    integer, intent(in) :: n, nreg, nthreads
+    real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), p(n), c(n), h(n), lper(3)
+    real(dp), intent(in) :: alpha, beta, eps_phi
+    logical, intent(in) :: kgc, has_stress, mirror
+    real(dp), intent(in) :: lmat(dim, dim, *), sigma(6, *), normal(dim, nreg)
+    integer(i8), intent(in) :: start(n + 1)
+    integer(ip), intent(in) :: list(*), wall(n), mat(n)
+    integer, intent(in) :: nmat
+    logical, intent(in) :: keep_mass(nmat)
+    logical, intent(in) :: free_slip(nreg)
+    logical, intent(in) :: image(nreg)   !< symmetry regions: their images are ordinary neighbours
+    !> sigma_i/rho_i^2 + sigma_j/rho_j^2 instead of (sigma_i + sigma_j)/(rho_i rho_j)
+    logical, intent(in) :: standard_form
+    real(dp), intent(out) :: dv(dim, n), de(n), phimax(n), wall_power(n)
+    !> pairs of different materials take the kernel gradient held at its peak (q = 2/3) below
+    !> it (Thomas and Couchman 1992), so that they keep repelling at short range; the cubic
+    !> spline's fades to zero at q = 0 and lets a dense products particle through the sand
+    logical, intent(in), optional :: held
+    integer :: i, j, a, b, ax(dim)
+    integer(i8) :: k
+    ! fixed-size locals and explicit loops (see continuity_rate: no temporaries in the pair loop)
+    real(dp) :: d(3), vij(3), gradw(3), g(3), lsum(3, 3), acc(3), f(3), r, r2, hij, fac, vdotx, phi, pi_ij
+    real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair, m_j, rs(3, 3)
+    real(dp) :: refl(3, 3, nreg)
+    logical :: dummy, hold
+
+    ! the generic instance hands dim = 3 to the one compiled for it
+    if (.not. dim_is_fixed) then
+      if (dim == 3) then
+        call momentum_energy_rate_3d(n, x, v, mass, rho, p, c, &
+          h, lper, alpha, beta, eps_phi, start, list, &
+          kgc, lmat, has_stress, sigma, wall, mat, nmat, &
+          keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
+          dv, de, phimax, wall_power, nthreads, held)
+        return
+      end if
+    end if
+    ax = axes_of_dim(dim)
+    do a = 1, nreg
+      call reflection33(normal(:, a), ax, refl(:, :, a))
+    end do
+    hold = .false.
+    if (present(held)) hold = held
+    si = 0.0_dp
+    sj = 0.0_dp
+    d = 0.0_dp
+    vij = 0.0_dp
+    gradw = 0.0_dp
+    g = 0.0_dp
+    lsum = 0.0_dp
+    acc = 0.0_dp
+    f = 0.0_dp
+    rs = 0.0_dp
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
+    !$omp private(j, a, b, k, r, r2, hij, fac, vdotx, phi, pi_ij, pterm, energy, phim, &
+    !$omp power, rho_j, p_j, c_j, spair, dummy, m_j) firstprivate(si, sj, d, vij, gradw, g, lsum, acc, f, rs)
+    do i = 1, n
+      acc = 0.0_dp
+      energy = 0.0_dp
+      phim = 0.0_dp
+      power = 0.0_dp
+      if (wall(i) /= 0) then
+        dv(:, i) = 0.0_dp
+        de(i) = 0.0_dp
+        phimax(i) = 0.0_dp
+        wall_power(i) = 0.0_dp
+        cycle
+      end if
+      if (has_stress) call deviator33(sigma(:, i), si)
+      do k = start(i), start(i + 1) - 1
+        j = list(k)
+        d(1:dim) = x(:, i) - x(:, j)
+        call min_image(dim, lper, d(1:dim))
+        r2 = sum(d(1:dim) * d(1:dim))
+        r = sqrt(r2)
+        hij = 0.5_dp * (h(i) + h(j))
+        if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
+        fac = kernel_dwdr(dim, r, hij) / r
+        if (hold) then
+          if (mat(j) /= mat(i) .and. r < 2.0_dp / 3.0_dp * hij) &
+            fac = kernel_dwdr(dim, 2.0_dp / 3.0_dp * hij, hij) / r
+        end if
+        gradw(1:dim) = fac * d(1:dim)
+        if (kgc) then
+          do b = 1, dim
+            do a = 1, dim
+              lsum(a, b) = lmat(a, b, i) + lmat(a, b, j)
+            end do
+          end do
+          do a = 1, dim
+            g(a) = sum(lsum(a, 1:dim) * gradw(1:dim))
+          end do
+          gradw(1:dim) = 0.5_dp * g(1:dim)
+        end if
+        vij(1:dim) = v(:, i) - v(:, j)
+        dummy = wall(j) > 0
+        if (dummy) dummy = .not. image(wall(j))
+        m_j = mass(j)
+        if (dummy) then
+          rho_j = rho(i)
+          c_j = c(i)
+          if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(mass(j), rho(j), rho(i))
+          if (mirror) then
+            p_j = p(i)
+            if (has_stress) then
+              sj = si
+              ! a free-slip wall is a symmetry plane: the image's stress is R si R,
+              ! R = I - 2 n n, so the shear across the plane changes sign and the
+              ! wall exerts no shear traction (sj = si made it a no-slip wall for
+              ! the stress: the quarter landmine's axis jet ran at half the speed
+              ! of the whole container's)
+              if (free_slip(wall(j))) call reflect33(refl(:, :, wall(j)), sj, rs)
+            end if
+          else
+            p_j = p(j)
+            if (has_stress) call deviator33(sigma(:, j), sj)
+          end if
+          if (free_slip(wall(j))) vij(1:dim) = 2.0_dp * sum(vij(1:dim) * normal(:, wall(j))) * normal(:, wall(j))
+        else
+          rho_j = rho(j)
+          p_j = p(j)
+          c_j = c(j)
+          if (has_stress) call deviator33(sigma(:, j), sj)
+        end if
+        vdotx = sum(vij(1:dim) * d(1:dim))
+        pi_ij = 0.0_dp
+        if (vdotx < 0.0_dp) then
+          phi = hij * vdotx / (r2 + (eps_phi * hij)**2)
+          pi_ij = (-alpha * 0.5_dp * (c(i) + c_j) * phi + beta * phi * phi) / (0.5_dp * (rho(i) + rho_j))
+          phim = max(phim, abs(phi))
+        end if
+        if (standard_form) then
+          pterm = m_j * (p(i) / rho(i)**2 + p_j / rho_j**2 + pi_ij)
+        else
+          pterm = m_j * ((p(i) + p_j) / (rho(i) * rho_j) + pi_ij)
+        end if
+        f(1:dim) = -pterm * gradw(1:dim)
+        if (has_stress) then
+          if (standard_form) then
+            do a = 1, dim
+              do b = 1, dim
+                f(a) = f(a) + m_j * (si(ax(a), ax(b)) / rho(i)**2 + sj(ax(a), ax(b)) / rho_j**2) * gradw(b)
+              end do
+            end do
+          else
+            spair = m_j / (rho(i) * rho_j)
+            do a = 1, dim
+              do b = 1, dim
+                f(a) = f(a) + spair * (si(ax(a), ax(b)) + sj(ax(a), ax(b))) * gradw(b)
+              end do
+            end do
+          end if
+        end if
+        acc(1:dim) = acc(1:dim) + f(1:dim)
+        energy = energy - 0.5_dp * sum(vij(1:dim) * f(1:dim))
+        ! the total-energy rate of this pair, m_i (v_i . f + de), is work done by the wall
+        if (dummy) power = power + mass(i) * (sum(v(:, i) * f(1:dim)) - 0.5_dp * sum(vij(1:dim) * f(1:dim)))
+      end do
+      dv(:, i) = acc(1:dim)
+      de(i) = energy
+      phimax(i) = phim
+      wall_power(i) = power
+    end do
+    !$omp end parallel do

@@ -126,8 +126,14 @@
             cell = 1 + cc(1) + nl%ncell(1) * (cc(2) + nl%ncell(2) * cc(3))
             rad = grow * (h(i) + nl%cell_hmax(cell))
             if (gap2(1) >= rad * rad) cycle
+            ! room for the whole cell first, so that the test below needs no branch:
+            ! each candidate is written, and kept by advancing `used` only for a pair
+            if (used + (nl%cell_start(cell + 1) - nl%cell_start(cell)) > size(buf, kind=i8)) then
+              allocate (grown(size(buf) + size(buf) / 2 + 1024 + (nl%cell_start(cell + 1) - nl%cell_start(cell))))
+              grown(1:size(buf)) = buf
+              call move_alloc(grown, buf)
+            end if
             do j = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
-              if (j == i) cycle
               d(1:dim) = x(:, i) - x(:, j)
               call min_image(dim, nl%lper, d(1:dim))
               r2 = 0.0_dp
@@ -135,15 +141,8 @@
                 r2 = r2 + d(a) * d(a)
               end do
               rad = grow * (h(i) + h(j))
-              if (r2 < rad * rad) then
-                if (used >= size(buf, kind=i8)) then
-                  allocate (grown(size(buf) + size(buf) / 2 + 1024))
-                  grown(1:size(buf)) = buf
-                  call move_alloc(grown, buf)
-                end if
-                used = used + 1
-                buf(used) = j
-              end if
+              buf(used + 1) = j
+              used = used + merge(1, 0, r2 < rad * rad .and. j /= i)
             end do
           end do
         end do

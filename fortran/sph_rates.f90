@@ -8,32 +8,13 @@ module sph_rates
   use sph_kinds, only: dp, ip, i8
   use sph_kernel, only: kernel_dwdr, kernel_w
   use sph_neighbours, only: min_image
-  use sph_tensor, only: axes_of_dim, corrected_gradient
+  use sph_tensor, only: axes_of_dim
   implicit none
   private
-  public :: continuity_rate, momentum_energy_rate, smoothing_length_rate, summation_density
-  public :: density_ratio_log, kgc_matrices, body_forces
+  public :: kinematic_rates, momentum_energy_rate, smoothing_length_rate, summation_density
+  public :: density_ratio_log, body_forces
 
 contains
-
-  !> Kernel gradient correction (eq. 21-22): L_i = [sum_j V_j x_ji (x) grad_i W_ij]^-1,
-  !> V_j = m_j/rho_j, so that L_i grad_i W_ij differentiates linear fields exactly.
-  !> Where det(M) < det_min (free surfaces, isolated particles) L_i = I and the
-  !> particle is counted in n_fallback.
-  !> keep (the active set): particles whose matrix is left as it was.
-  subroutine kgc_matrices(dim, n, x, mass, rho, h, lper, start, list, det_min, lmat, n_fallback, nthreads, keep)
-    integer, intent(in) :: dim
-    logical, parameter :: dim_is_fixed = .false.
-    include 'sph_rates_kgc_matrices_body.f90'
-  end subroutine kgc_matrices
-
-  !> kgc_matrices for dim = 3, the constant the compiler unrolls the axis loops for.
-  recursive subroutine kgc_matrices_3d(n, x, mass, rho, h, lper, start, &
-      list, det_min, lmat, n_fallback, nthreads, keep)
-    integer, parameter :: dim = 3
-    logical, parameter :: dim_is_fixed = .true.
-    include 'sph_rates_kgc_matrices_body.f90'
-  end subroutine kgc_matrices_3d
 
   !> Inverse and determinant of a 1x1, 2x2 or 3x3 matrix (inverse undefined if det = 0).
   pure subroutine invert_small(dim, m, inv, det)
@@ -100,7 +81,15 @@ contains
     !$omp end parallel do
   end subroutine density_ratio_log
 
-  !> Mass (eq. 8a), or with `modified` the modified form (eq. 11-13) in its
+  !> The first pass over the pairs of a step (Fig. 4: kernel gradient
+  !> correction, mass, strain rate), in one sweep of each particle's row:
+  !> - With kgc, the kernel gradient correction (eq. 21-22): L_i = [sum_j V_j
+  !>   x_ji (x) grad_i W_ij]^-1, V_j = m_j/rho_j (dummies at their own density),
+  !>   so that L_i grad_i W_ij differentiates linear fields exactly. Where det(M)
+  !>   < det_min (free surfaces, isolated particles) L_i = I and the particle is
+  !>   counted in n_fallback; a particle without a row gets I uncounted, and
+  !>   keep(i) (the active set's sleepers) leaves L_i as it was.
+  !> - Mass (eq. 8a), or with `modified` the modified form (eq. 11-13) in its
   !> singularity-free form (PHYSICS.md):
   !>   drho_i/dt = sum_j m_j f_ij v_ij . grad_i W_ij,
   !>   f_ij = (rho_i ln k_i + rho_j) / ((1 + ln k_i) rho_j),
@@ -120,22 +109,39 @@ contains
   !> gas and products expand by orders of magnitude, and with its own mass a
   !> dummy beside them stood for rho(j)/rho_i times its cell (over 1000 for
   !> the landmine's products): their density and acceleration ran away.
-  subroutine continuity_rate(dim, n, x, v, mass, rho, h, log_k, modified, lper, start, list, kgc, lmat, &
-                             wall, mat, nmat, keep_mass, nreg, free_slip, image, normal, drho, nthreads)
+  !> - With gradient, for the real particles of the materials gradient_of (the
+  !>   soil), the velocity gradient (grad v)_ab = sum_j V_j (v_j - v_i)_a (L_i
+  !>   grad_i W_ij)_b (eq. 31-32) from the field vg (v with free-slip dummies
+  !>   mirrored, sph_walls), into lgrad on the 3D axes (0 elsewhere). A dummy
+  !>   moves with its wall, takes rho_j = rho_i and, free-slip, only the normal
+  !>   part of the relative velocity. With separation > 0 (&numerics
+  !>   grain_separation) such a particle whose real neighbours of its own material
+  !>   (images included, dummies not) weigh, as sum_j V_j W_ij, less than
+  !>   separation times its own V_i W_ii has lost contact with the continuum:
+  !>   separated(i), with a zero gradient. Cohesionless sand carries stress only
+  !>   through contacts; its SPH rate alone would keep a lone grain's stress for
+  !>   ever (a grain thrown off a collapse kept its landing stress and bounced on
+  !>   the floor's dummies).
+  !> L_i enters the density rate and the gradient linearly, so both sum the plain
+  !> kernel gradient and apply L_i once. One pass instead of three (matrix,
+  !> density, gradient) reads each pair's geometry once.
+  subroutine kinematic_rates(dim, n, x, v, vg, mass, rho, h, lper, start, list, kgc, det_min, lmat, n_fallback, &
+                             keep, log_k, modified, wall, mat, nmat, keep_mass, gradient, gradient_of, nreg, &
+                             free_slip, image, normal, drho, lgrad, separation, separated, nthreads)
     integer, intent(in) :: dim
     logical, parameter :: dim_is_fixed = .false.
-    include 'sph_rates_continuity_rate_body.f90'
-  end subroutine continuity_rate
+    include 'sph_rates_kinematic_rates_body.f90'
+  end subroutine kinematic_rates
 
-  !> continuity_rate for dim = 3, the constant the compiler unrolls the axis loops for.
-  recursive subroutine continuity_rate_3d(n, x, v, mass, rho, h, log_k, &
-      modified, lper, start, list, kgc, lmat, wall, &
-      mat, nmat, keep_mass, nreg, free_slip, image, normal, &
-      drho, nthreads)
+  !> kinematic_rates for dim = 3, the constant the compiler unrolls the axis loops for.
+  recursive subroutine kinematic_rates_3d(n, x, v, vg, mass, rho, h, lper, start, list, kgc, det_min, lmat, &
+                                          n_fallback, keep, log_k, modified, wall, mat, nmat, keep_mass, gradient, &
+                                          gradient_of, nreg, free_slip, image, normal, drho, lgrad, separation, &
+                                          separated, nthreads)
     integer, parameter :: dim = 3
     logical, parameter :: dim_is_fixed = .true.
-    include 'sph_rates_continuity_rate_body.f90'
-  end subroutine continuity_rate_3d
+    include 'sph_rates_kinematic_rates_body.f90'
+  end subroutine kinematic_rates_3d
 
   !> Momentum (eq. 8b, 15 with the dissipative sign of PHYSICS.md) and energy
   !> (eq. 8c in the one form that the momentum conserves):
@@ -147,7 +153,7 @@ contains
   !> antisymmetric in i, j, so momentum and energy stay exactly conserved.
   !> A dummy j takes rho_j = rho_i, c_j = c_i and, with mirror, sigma_j = sigma_i
   !> (the paper's rule), else its own (extrapolated) stress, and its mass as in
-  !> continuity_rate; the power of those
+  !> kinematic_rates; the power of those
   !> pairs on i goes to wall_power(i), so the balance can book it.
   subroutine momentum_energy_rate(dim, n, x, v, mass, rho, p, c, h, lper, alpha, beta, eps_phi, start, list, &
                                   kgc, lmat, has_stress, sigma, wall, mat, nmat, keep_mass, mirror, nreg, &
@@ -217,7 +223,7 @@ contains
     real(dp), intent(in) :: s6(6)
     real(dp), intent(out) :: s33(3, 3)
     real(dp) :: mean
-    mean = (s6(1) + s6(2) + s6(3)) / 3.0_dp
+    mean = (s6(1) + s6(2) + s6(3)) * (1.0_dp / 3.0_dp)   ! a product: this runs for every pair
     s33(1, 1) = s6(1) - mean
     s33(2, 2) = s6(2) - mean
     s33(3, 3) = s6(3) - mean

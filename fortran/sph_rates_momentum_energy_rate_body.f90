@@ -24,9 +24,9 @@
     logical, intent(in), optional :: held
     integer :: i, j, a, b, ax(dim)
     integer(i8) :: k
-    ! fixed-size locals and explicit loops (see continuity_rate: no temporaries in the pair loop)
+    ! fixed-size locals and explicit loops (see kinematic_rates: no temporaries in the pair loop)
     real(dp) :: d(3), vij(3), gradw(3), g(3), lsum(3, 3), acc(3), f(3), r, r2, hij, fac, vdotx, phi, pi_ij
-    real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair, m_j, rs(3, 3)
+    real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair, m_j, rs(3, 3), rr, rr_i
     real(dp) :: refl(3, 3, nreg)
     logical :: dummy, hold
 
@@ -59,7 +59,7 @@
     rs = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
     !$omp private(j, a, b, k, r, r2, hij, fac, vdotx, phi, pi_ij, pterm, energy, phim, &
-    !$omp power, rho_j, p_j, c_j, spair, dummy, m_j) firstprivate(si, sj, d, vij, gradw, g, lsum, acc, f, rs)
+    !$omp power, rho_j, p_j, c_j, spair, dummy, m_j, rr, rr_i) firstprivate(si, sj, d, vij, gradw, g, lsum, acc, f, rs)
     do i = 1, n
       acc = 0.0_dp
       energy = 0.0_dp
@@ -73,6 +73,7 @@
         cycle
       end if
       if (has_stress) call deviator33(sigma(:, i), si)
+      rr_i = 1.0_dp / rho(i)**2
       do k = start(i), start(i + 1) - 1
         j = list(k)
         d(1:dim) = x(:, i) - x(:, j)
@@ -135,21 +136,24 @@
           pi_ij = (-alpha * 0.5_dp * (c(i) + c_j) * phi + beta * phi * phi) / (0.5_dp * (rho(i) + rho_j))
           phim = max(phim, abs(phi))
         end if
+        ! one division a pair for the density factors (divisions, not products, bound these loops)
         if (standard_form) then
-          pterm = m_j * (p(i) / rho(i)**2 + p_j / rho_j**2 + pi_ij)
+          rr = 1.0_dp / rho_j**2
+          pterm = m_j * (p(i) * rr_i + p_j * rr + pi_ij)
         else
-          pterm = m_j * ((p(i) + p_j) / (rho(i) * rho_j) + pi_ij)
+          rr = 1.0_dp / (rho(i) * rho_j)
+          pterm = m_j * ((p(i) + p_j) * rr + pi_ij)
         end if
         f(1:dim) = -pterm * gradw(1:dim)
         if (has_stress) then
           if (standard_form) then
             do a = 1, dim
               do b = 1, dim
-                f(a) = f(a) + m_j * (si(ax(a), ax(b)) / rho(i)**2 + sj(ax(a), ax(b)) / rho_j**2) * gradw(b)
+                f(a) = f(a) + m_j * (si(ax(a), ax(b)) * rr_i + sj(ax(a), ax(b)) * rr) * gradw(b)
               end do
             end do
           else
-            spair = m_j / (rho(i) * rho_j)
+            spair = m_j * rr
             do a = 1, dim
               do b = 1, dim
                 f(a) = f(a) + spair * (si(ax(a), ax(b)) + sj(ax(a), ax(b))) * gradw(b)

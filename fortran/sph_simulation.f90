@@ -10,8 +10,8 @@ module sph_simulation
   use sph_particles, only: particle_set, particles_permute
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
   use sph_materials, only: materials_eos, is_soil
-  use sph_rates, only: continuity_rate, momentum_energy_rate, smoothing_length_rate, summation_density, &
-                       density_ratio_log, kgc_matrices, body_forces
+  use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate, summation_density, &
+                       density_ratio_log, body_forces
   use sph_soil, only: soil_stress_rate, soil_stress_advance, soil_admissible, soil_release_separated
   use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror, walls_contact, &
     contact_none, contact_frictionless, contact_friction
@@ -95,6 +95,7 @@ module sph_simulation
                                               !< (3 reals a particle beyond bytes_per_particle, soil with free slip only)
     real(dp), allocatable :: rho_min(:)    !< density floor of each material (0: none)
     logical, allocatable :: keep_mass(:)   !< soil: a dummy of its own material keeps its mass in a pair
+    logical, allocatable :: soil_material(:)   !< the materials with a stress (whose velocity gradient is made)
     integer :: n_pressure_floor = 0        !< particles at the pressure floor this step
     integer :: n_sound_floor = 0           !< particles whose c^2 came out negative this step
     integer :: n_lit = 0                   !< explosive particles lit so far
@@ -165,10 +166,11 @@ contains
     if (sim%ps%has_stress .and. deck%grain_separation > 0.0_dp) allocate (sim%separated(sim%ps%n))
     if (sim%ps%has_stress) call soil_admissible(sim%ps%n, sim%ps%mat, sim%ps%wall, deck%nmat, deck%materials, &
                                                 sim%ps%sigma, sim%n_mapped, sim%n_floored, sim%nthreads)
-    allocate (sim%keep_mass(deck%nmat))
+    allocate (sim%soil_material(deck%nmat), sim%keep_mass(deck%nmat))
     do a = 1, deck%nmat
-      sim%keep_mass(a) = is_soil(deck%materials(a))
+      sim%soil_material(a) = is_soil(deck%materials(a))
     end do
+    sim%keep_mass = sim%soil_material
     allocate (sim%rho_min(deck%nmat))
     sim%rho_min = deck%materials(1:deck%nmat)%rho_min
     sim%has_density_floor = any(sim%rho_min > 0.0_dp)
@@ -475,40 +477,39 @@ contains
       call symmetry_sync(sim%sym, ps, sync_eos)
       if (d%has_walls .and. d%wall_stress == 'extrapolate') call symmetry_sync(sim%sym, ps, sync_dummy_stress)
 
-      ! kernel gradient correction (eq. 21-22), where the deck asks for it
-      ! (a sleeping particle keeps its matrix: its awake neighbours use it in their momentum pairs)
-      if (d%kgc) call kgc_matrices(ps%dim, ps%n, ps%x, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
-                                   sim%nl%list, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, nt, &
-                                   keep=sleeping .and. ps%wake == 0)
+      ! kernel gradient correction (eq. 21-22) where the deck asks for it, mass (eq. 8a, or eq.
+      ! 11-13 at high density ratios) and the soil's velocity gradient (eq. 31-32), in one pass
+      modified = .not. (d%continuity == 'standard' .or. (d%continuity == 'auto' .and. d%nmat == 1))
+      if (modified) call density_ratio_log(ps%n, ps%rho, ps%mat, d%nmat, d%modified_pair, sim%nl%start, &
+                                           sim%nl%list, d%continuity == 'auto', d%ratio_threshold, ps%log_k, nt)
+      if (ps%has_stress .and. sim%has_free_slip) then
+        ! the velocity gradient sees each free-slip dummy carry the mirror image of the velocity beside it
+        sim%v_mirror = ps%v
+        call wall_velocity_mirror(ps%dim, ps%n, ps%x, ps%h, ps%wall, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, &
+                                  sim%lper, sim%nl%start, sim%nl%list, sim%v_mirror, nt)
+        call kinematics(sim%v_mirror)
+      else
+        call kinematics(ps%v)
+      end if
       if (d%kgc) then
         call symmetry_sync(sim%sym, ps, sync_kgc)
         call symmetry_sync(sim%sym, ps, sync_dummy_kgc)
       end if
-
-      ! mass: continuity, eq. 8a, or the modified form (eq. 11-13) at high density ratios
-      modified = .not. (d%continuity == 'standard' .or. (d%continuity == 'auto' .and. d%nmat == 1))
-      if (modified) call density_ratio_log(ps%n, ps%rho, ps%mat, d%nmat, d%modified_pair, sim%nl%start, &
-                                           sim%nl%list, d%continuity == 'auto', d%ratio_threshold, ps%log_k, nt)
-      call continuity_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%h, ps%log_k, modified, sim%lper, &
-                           sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%wall, ps%mat, d%nmat, sim%keep_mass, &
-                           sim%nreg, sim%free_slip, sim%image, &
-                           sim%wall_normal, ps%drho, nt)
       ! a density at its material's floor may not fall further
       if (sim%has_density_floor) call density_floor(ps%n, ps%mat, ps%wall, d%nmat, sim%rho_min, ps%rho, ps%drho, &
                                                     sim%n_density_floored)
       call smoothing_length_rate(ps%dim, ps%n, ps%h, ps%rho, ps%drho, ps%dh)
       call timer_stop(sim%timers, ph_continuity)
 
-      ! soil: strain rate and spin (eq. 31-32), constitutive stress rate with Jaumann terms
-      if (ps%has_stress .and. sim%has_free_slip) then
-        ! the velocity gradient sees each free-slip dummy carry the mirror image of the velocity beside it
-        sim%v_mirror = ps%v
-        call wall_velocity_mirror(ps%dim, ps%n, ps%x, ps%h, ps%wall, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, &
-                                  sim%lper, sim%nl%start, sim%nl%list, sim%v_mirror, nt)
-        call stress_rates(sim%v_mirror)
-        call timer_stop(sim%timers, ph_stress)
-      else if (ps%has_stress) then
-        call stress_rates(ps%v)
+      ! soil: the constitutive stress rate with its Jaumann terms
+      if (ps%has_stress) then
+        if (allocated(sim%separated)) then
+          call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
+                                sim%stress_rate_max, nt, separated=sim%separated)
+        else
+          call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
+                                sim%stress_rate_max, nt)
+        end if
         call timer_stop(sim%timers, ph_stress)
       end if
       ! a grain separated from the continuum keeps its density and size: both are continuum measures, and a
@@ -638,23 +639,40 @@ contains
       sim%particle_steps = sim%particle_steps + ps%n
     end associate
   contains
-    !> Soil stress rates from the velocity field vf (v, or v with free-slip
-    !> dummies mirrored); with &numerics grain_separation (sim%separated
-    !> allocated, else the argument is absent), which particles have lost contact
-    !> with the continuum. A sleeper has no rows, so it would count as separated:
-    !> it is not (its rate is zero either way).
-    subroutine stress_rates(vf)
+    !> kinematic_rates with vf the velocity field of the soil's gradient (v, or v
+    !> with free-slip dummies mirrored); with &numerics grain_separation
+    !> (sim%separated allocated) it also tells which soil particles have lost
+    !> contact with the continuum. A sleeper has no row, so it would count as
+    !> separated: it is not (its rates are zero either way).
+    subroutine kinematics(vf)
       real(dp), intent(in) :: vf(:, :)
+      real(dp) :: no_gradient(3, 3, 1)
+      logical :: no_separated(1)
       associate (ps => sim%ps, d => sim%deck)
-        call soil_stress_rate(ps%dim, ps%n, ps%x, vf, ps%mass, ps%rho, ps%h, ps%mat, ps%wall, d%nmat, &
-                              d%materials, sim%nreg, sim%free_slip, sim%image, sim%wall_normal, sim%lper, &
-                              sim%nl%start, sim%nl%list, d%kgc, ps%lmat, ps%sigma, ps%dsigma, sim%stress_rate_max, &
-                              sim%lgrad, sim%nthreads, separation=d%grain_separation, separated=sim%separated)
-        if (allocated(sim%separated) .and. sleeping) then
-          where (ps%wake == 0_ip) sim%separated = .false.
+        if (allocated(sim%separated)) then
+          call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
+                               sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
+                               sleeping .and. ps%wake == 0, ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
+                               sim%keep_mass, .true., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
+                               sim%wall_normal, ps%drho, sim%lgrad, d%grain_separation, sim%separated, sim%nthreads)
+          if (sleeping) then
+            where (ps%wake == 0_ip) sim%separated = .false.
+          end if
+        else if (ps%has_stress) then
+          call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
+                               sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
+                               sleeping .and. ps%wake == 0, ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
+                               sim%keep_mass, .true., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
+                               sim%wall_normal, ps%drho, sim%lgrad, 0.0_dp, no_separated, sim%nthreads)
+        else
+          call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
+                               sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
+                               sleeping .and. ps%wake == 0, ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
+                               sim%keep_mass, .false., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
+                               sim%wall_normal, ps%drho, no_gradient, 0.0_dp, no_separated, sim%nthreads)
         end if
       end associate
-    end subroutine stress_rates
+    end subroutine kinematics
   end subroutine single_step
 
   !> The particle guards (sph_guards) on the state at time n.

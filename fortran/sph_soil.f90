@@ -1,68 +1,60 @@
 !> Soil over the particle set: the stress rate from the SPH velocity gradient
-!> (eq. 31-32) through each particle's constitutive model, the admissibility
+!> (eq. 31-32, made by sph_rates' kinematic_rates) through each particle's constitutive model, the admissibility
 !> step after each stress update (return mapping, hypoplastic floor) and the
 !> geostatic initial stress.
 !>
 !> Stress is a 3D tensor in every dim (Voigt xx yy zz xy xz yz): in 2D the plane
 !> is (x, z) and plane strain keeps sigma_yy; in 1D the axis is z.
 module sph_soil
-  use sph_kinds, only: dp, ip, i8
-  use sph_kernel, only: kernel_dwdr, kernel_w
-  use sph_neighbours, only: min_image
+  use sph_kinds, only: dp, ip
   use sph_materials, only: material_t, model_drucker_prager, model_hypoplastic
   use sph_drucker_prager, only: dp_stress_rate, dp_return_map
   use sph_hypoplastic, only: hypo_stress_rate, hypo_floor
-  use sph_tensor, only: axes_of_dim, corrected_gradient
   implicit none
   private
-  public :: soil_stress_rate, soil_stress_advance, soil_admissible, soil_release_separated, geostatic_stress, &
-            pair_velocity
+  public :: soil_stress_rate, soil_stress_advance, soil_admissible, soil_release_separated, geostatic_stress
 
 contains
 
-  !> v_i - v_j as the pair sees it: a free-slip dummy j keeps only the normal
-  !> part of the relative velocity (the wall exerts no tangential friction).
-  pure function pair_velocity(dim, vi, vj, free_slip, normal) result(vij)
-    integer, intent(in) :: dim
-    real(dp), intent(in) :: vi(dim), vj(dim), normal(dim)
-    logical, intent(in) :: free_slip
-    real(dp) :: vij(dim)
-    vij = vi - vj
-    if (free_slip) vij = sum(vij * normal) * normal
-  end function pair_velocity
-
-  !> dsigma_i/dt of every real soil particle (0 elsewhere): the velocity
-  !> gradient (grad v)_ab = sum_j V_j (v_j - v_i)_a (grad_i W_ij)_b, with the
-  !> corrected gradient under kgc, then the particle's model with its Jaumann
-  !> terms. A dummy j (wall(j) > 0) moves with its wall and, in the pair, takes
-  !> rho_j = rho_i (PHYSICS.md, walls).
+  !> dsigma_i/dt of every real soil particle (0 elsewhere): its model with its
+  !> Jaumann terms at the velocity gradient lgrad (on the 3D axes) that
+  !> sph_rates' kinematic_rates made (eq. 31-32, with the corrected gradient under
+  !> kgc). A particle separated from the continuum (separated, there) gets no rate.
   !> rate_max: the largest relative stress rate |dsigma|/|sigma| of a hypoplastic
   !> particle. Its stiffness is proportional to its stress, so a step longer than
   !> a fraction of 1/rate_max lets a floored particle that hits the floor (or a
   !> wall, or other sand) compress far past the stress that would stop it.
-  !> separation > 0 (&numerics grain_separation): a particle whose real
-  !> neighbours of its own material (images included, dummies not) weigh, as
-  !> sum_j V_j W_ij, less than separation times its own V_i W_ii has lost
-  !> contact with the continuum: separated(i), with a zero stress rate.
-  !> Cohesionless sand carries stress only through contacts; its SPH rate alone
-  !> would keep a lone grain's stress for ever (a grain thrown off a collapse
-  !> kept its landing stress and bounced on the floor's dummies).
-  subroutine soil_stress_rate(dim, n, x, v, mass, rho, h, mat, wall, nmat, mats, nreg, free_slip, image, normal, lper, &
-                              start, list, kgc, lmat, sigma, dsigma, rate_max, lgrad, nthreads, separation, separated)
-    integer, intent(in) :: dim
-    logical, parameter :: dim_is_fixed = .false.
-    include 'sph_soil_stress_rate_body.f90'
+  subroutine soil_stress_rate(n, mat, wall, nmat, mats, lgrad, sigma, dsigma, rate_max, nthreads, separated)
+    integer, intent(in) :: n, nmat, nthreads
+    integer(ip), intent(in) :: mat(n), wall(n)
+    type(material_t), intent(in) :: mats(nmat)
+    real(dp), intent(in) :: lgrad(3, 3, n), sigma(6, n)
+    real(dp), intent(out) :: dsigma(6, n), rate_max
+    logical, intent(in), optional :: separated(n)
+    integer :: i, model
+    rate_max = 0.0_dp
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) private(model) reduction(max:rate_max)
+    do i = 1, n
+      dsigma(:, i) = 0.0_dp
+      if (wall(i) /= 0) cycle
+      model = mats(mat(i))%model
+      if (model /= model_drucker_prager .and. model /= model_hypoplastic) cycle
+      if (present(separated)) then
+        if (separated(i)) cycle
+      end if
+      associate (m => mats(mat(i)))
+        if (model == model_drucker_prager) then
+          call dp_stress_rate(sigma(:, i), lgrad(:, :, i), m%bulk, m%shear, m%alpha_phi, m%k_c, m%a_psi, &
+                              dsigma(:, i))
+        else
+          call hypo_stress_rate(sigma(:, i), lgrad(:, :, i), m%hypo(1), m%hypo(2), m%hypo(3), m%hypo(4), &
+                                m%p_max, dsigma(:, i))
+          rate_max = max(rate_max, voigt_norm(dsigma(:, i)) / max(voigt_norm(sigma(:, i)), tiny(1.0_dp)))
+        end if
+      end associate
+    end do
+    !$omp end parallel do
   end subroutine soil_stress_rate
-
-  !> soil_stress_rate for dim = 3, the constant the compiler unrolls the axis loops for.
-  recursive subroutine soil_stress_rate_3d(n, x, v, mass, rho, h, mat, &
-      wall, nmat, mats, nreg, free_slip, image, normal, &
-      lper, start, list, kgc, lmat, sigma, dsigma, &
-      rate_max, lgrad, nthreads, separation, separated)
-    integer, parameter :: dim = 3
-    logical, parameter :: dim_is_fixed = .true.
-    include 'sph_soil_stress_rate_body.f90'
-  end subroutine soil_stress_rate_3d
 
   !> The stress update to the half step n+1/2, sigma_half holding sigma_{n-1/2}
   !> and sigma sigma_n: the leapfrog sigma_{n+1/2} = sigma_{n-1/2} + w dsigma_n,

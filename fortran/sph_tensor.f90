@@ -6,7 +6,7 @@ module sph_tensor
   use sph_kinds, only: dp, pi
   implicit none
   private
-  public :: axes_of_dim, corrected_gradient
+  public :: axes_of_dim
   public :: trace6, deviator6, j2_6, ddot6, norm6, sym6_to_33, m33_to_sym6, &
             strain_spin, jaumann_rate, eigenvalues6, spectral_radius6, identity6
 
@@ -140,20 +140,5 @@ contains
     real(dp) :: r
     r = maxval(abs(eigenvalues6(s)))
   end function spectral_radius6
-
-  !> g := L g for a KGC matrix L of order dim (the rate passes' corrected kernel
-  !> gradient), in place and with no temporaries: a plain loop over an explicit
-  !> shape, so the pair loops that call it allocate nothing.
-  pure subroutine corrected_gradient(dim, l, g)
-    integer, intent(in) :: dim
-    real(dp), intent(in) :: l(dim, dim)
-    real(dp), intent(inout) :: g(dim)
-    real(dp) :: w(3)
-    integer :: a
-    do a = 1, dim
-      w(a) = sum(l(a, :) * g)
-    end do
-    g = w(1:dim)
-  end subroutine corrected_gradient
 
 end module sph_tensor

@@ -133,6 +133,59 @@ def test_kgc_gradient_exact_for_linear_fields_on_a_disordered_set(dim):
     assert np.max(np.abs(drho_std[away] - exact[away])) > 1e-2 * np.abs(exact).max()   # uncorrected: not exact
 
 
+def jittered_lattice(dim, seed):
+    """A jittered lattice of the unit cube with uniform density and scattered masses."""
+    rng = np.random.default_rng(seed)
+    side = {1: 40, 2: 20, 3: 14}[dim]
+    dx = 1.0 / side
+    k = (np.arange(side) + 0.5) * dx
+    x = np.stack([g.ravel() for g in np.meshgrid(*([k] * dim), indexing="ij")], axis=1)
+    x += rng.uniform(-0.3, 0.3, size=x.shape) * dx
+    n = len(x)
+    rho = np.full(n, 2.0)
+    m = rho * dx**dim * rng.uniform(0.7, 1.3, n)
+    h = np.full(n, 1.5 * dx)
+    away = np.all((x > 4 * dx) & (x < 1 - 4 * dx), axis=1) if dim > 1 else np.ones(n, bool)
+    return rng, x, rho, m, h, away
+
+
+AXES = {1: [2], 2: [0, 2], 3: [0, 1, 2]}   # the 3D axes of each dim's coordinates (sph_tensor.axes_of_dim)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_velocity_gradient_exact_for_linear_fields_and_consistent_with_continuity(dim):
+    """The first pass (kinematic_rates: KGC matrix, density rate and velocity
+    gradient in one sweep, L_i applied after the sums): on v = A x the corrected
+    velocity gradient is A on the 3D axes (zero elsewhere) wherever the correction
+    applies, the uncorrected one is not, and with uniform density and V_j = m_j/rho
+    the density rate is -rho tr(grad v) of the same pass, with and without KGC."""
+    rng, x, rho, m, h, away = jittered_lattice(dim, 17 + dim)
+    a = rng.normal(size=(dim, dim))
+    v = x @ a.T
+    exact = np.zeros((3, 3))
+    exact[np.ix_(AXES[dim], AXES[dim])] = a
+    out = {}
+    for kgc in (1, 0):
+        lgrad, drho, nfall, status = api.kinematic_fields(x.T, v.T, rho, h, m, kgc, 2)
+        assert status == 0
+        out[kgc] = lgrad.transpose(2, 0, 1), drho
+        np.testing.assert_allclose(drho, -rho * np.trace(out[kgc][0], axis1=1, axis2=2), rtol=1e-12,
+                                   atol=1e-12 * np.abs(drho).max())
+    err_kgc = np.abs(out[1][0][away] - exact).max()
+    err_std = np.abs(out[0][0][away] - exact).max()
+    assert err_kgc < 1e-10 * np.abs(a).max()
+    assert err_std > 1e-2 * np.abs(a).max()   # uncorrected: not exact
+
+
+def test_velocity_gradient_on_the_same_threads_bitwise():
+    """The pass gives the same bits on 1 and 2 threads."""
+    rng, x, rho, m, h, _ = jittered_lattice(3, 5)
+    v = rng.normal(size=x.shape)
+    one = api.kinematic_fields(x.T, v.T, rho, h, m, 1, 1)
+    two = api.kinematic_fields(x.T, v.T, rho, h, m, 1, 2)
+    assert np.array_equal(one[0], two[0]) and np.array_equal(one[1], two[1]) and one[2] == two[2]
+
+
 @pytest.mark.parametrize("dim", [1, 3])
 def test_kgc_keeps_momentum_and_energy_conserved(dim):
     x, v, rho, e, h, m = cloud(dim, 500, 20 + dim)

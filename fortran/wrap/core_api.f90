@@ -374,7 +374,7 @@ contains
   subroutine gas_rates(dim, n, x, v, rho, e, h, m, gamma, alpha, beta, eps_phi, kgc, threads, standard, &
                        mat, held, drho, dv, de, dh, p, status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
-    use sph_rates, only: continuity_rate, momentum_energy_rate, smoothing_length_rate, kgc_matrices
+    use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate
     use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed
     integer(c_int), intent(in) :: dim, n, threads, kgc, standard, held
     integer(c_int), intent(in) :: mat(n)
@@ -385,8 +385,10 @@ contains
     type(neighbour_list) :: nl
     real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), es(:), hs(:), ms(:), ps(:), cs(:)
     real(c_double), allocatable :: drs(:), dvs(:, :), des(:), dhs(:), phim(:), lmat(:, :, :), power(:)
-    real(c_double) :: lper(3), no_normal(dim, 1), no_sigma(6, 1)
+    real(c_double) :: lper(3), no_normal(dim, 1), no_sigma(6, 1), no_gradient(3, 3, 1)
     integer(c_int), allocatable :: no_wall(:), mats(:)
+    logical, allocatable :: no_keep(:)
+    logical :: no_separated(1)
     integer :: i, k, st, nfall
     !f2py threadsafe
     call neighbours_sort(nl, int(dim), int(n), x, h, [.false., .false., .false.], [0d0, 0d0, 0d0], &
@@ -409,18 +411,18 @@ contains
     cs = ideal_gas_sound_speed(gamma, rs, ps)
     lper = 0
     allocate (lmat(dim, dim, n))
-    if (kgc /= 0) call kgc_matrices(int(dim), int(n), xs, ms, rs, hs, lper, nl%start, nl%list, 0.1d0, lmat, &
-                                    nfall, int(threads))
     des = 0    ! no density ratios here: the standard form; des is overwritten by the momentum pass
-    allocate (no_wall(n), power(n), mats(n))
+    allocate (no_wall(n), power(n), mats(n), no_keep(n))
     no_wall = 0
+    no_keep = .false.
     do i = 1, n
       mats(i) = mat(nl%perm(i))
     end do
     no_normal = 0
     no_sigma = 0
-    call continuity_rate(int(dim), int(n), xs, vs, ms, rs, hs, des, .false., lper, nl%start, nl%list, &
-                         kgc /= 0, lmat, no_wall, no_wall, 1, [.false.], 1, [.false.], [.false.], no_normal, drs, int(threads))
+    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
+                         nfall, no_keep, des, .false., no_wall, no_wall, 1, [.false.], .false., [.false.], 1, &
+                         [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
     call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
     call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
                               nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, mats, &
@@ -437,13 +439,64 @@ contains
     end do
   end subroutine gas_rates
 
+  !> The first pass of a step (sph_rates' kinematic_rates) over one soil material
+  !> in free space, for particles in any order: the velocity gradient on the 3D
+  !> axes (lgrad(a, b, i) = d v_a / d x_b), the standard density rate, and with
+  !> kgc /= 0 the corrected gradient; nfall counts the KGC fallbacks.
+  subroutine kinematic_fields(dim, n, x, v, rho, h, m, kgc, threads, lgrad, drho, nfall, status)
+    use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
+    use sph_rates, only: kinematic_rates
+    integer(c_int), intent(in) :: dim, n, kgc, threads
+    real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), h(n), m(n)
+    real(c_double), intent(out) :: lgrad(3, 3, n), drho(n)
+    integer(c_int), intent(out) :: nfall, status
+    type(neighbour_list) :: nl
+    real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), hs(:), ms(:), drs(:), lks(:), lmat(:, :, :), lgs(:, :, :)
+    integer(c_int), allocatable :: no_wall(:), mats(:)
+    logical, allocatable :: no_keep(:)
+    real(c_double) :: lper(3), no_normal(dim, 1)
+    logical :: no_separated(1)
+    integer :: i, k, st, nf
+    !f2py threadsafe
+    call neighbours_sort(nl, int(dim), int(n), x, h, [.false., .false., .false.], [0d0, 0d0, 0d0], &
+                         [0d0, 0d0, 0d0], 1.0d0, int(threads), st)
+    status = st
+    if (st /= 0) return
+    allocate (xs(dim, n), vs(dim, n), rs(n), hs(n), ms(n), drs(n), lks(n), lmat(dim, dim, n), lgs(3, 3, n))
+    do i = 1, n
+      k = nl%perm(i)
+      xs(:, i) = x(:, k)
+      vs(:, i) = v(:, k)
+      rs(i) = rho(k)
+      hs(i) = h(k)
+      ms(i) = m(k)
+    end do
+    call neighbours_build(nl, int(dim), int(n), xs, hs, 1.0d0, int(threads))
+    lper = 0
+    lks = 0
+    no_normal = 0
+    allocate (no_wall(n), mats(n), no_keep(n))
+    no_wall = 0
+    mats = 1
+    no_keep = .false.
+    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
+                         nf, no_keep, lks, .false., no_wall, mats, 1, [.true.], .true., [.true.], 1, &
+                         [.false.], [.false.], no_normal, drs, lgs, 0d0, no_separated, int(threads))
+    nfall = nf
+    do i = 1, n
+      k = nl%perm(i)
+      lgrad(:, :, k) = lgs(:, :, i)
+      drho(k) = drs(i)
+    end do
+  end subroutine kinematic_fields
+
   !> Density rate by the standard (mode 0), modified everywhere (1) or modified
   !> at interfaces (2) continuity equation, for particles in any order.
   !> pair(a, b) /= 0: materials a and b may use the modified form (mode 2).
   subroutine continuity_rates(dim, n, x, v, rho, h, m, mat, mode, ratio_threshold, nm, pair, threads, drho, log_k, &
                               status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
-    use sph_rates, only: continuity_rate, density_ratio_log
+    use sph_rates, only: kinematic_rates, density_ratio_log
     integer(c_int), intent(in) :: dim, n, mode, threads, nm
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), h(n), m(n), ratio_threshold
     integer(c_int), intent(in) :: mat(n), pair(nm, nm)
@@ -452,8 +505,10 @@ contains
     type(neighbour_list) :: nl
     real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), hs(:), ms(:), drs(:), lks(:), lmat(:, :, :)
     integer(c_int), allocatable :: mats(:), no_wall(:)
-    real(c_double) :: lper(3), no_normal(dim, 1)
-    integer :: i, k, st
+    real(c_double) :: lper(3), no_normal(dim, 1), no_gradient(3, 3, 1)
+    logical, allocatable :: no_keep(:)
+    logical :: no_separated(1)
+    integer :: i, k, st, nfall
     !f2py threadsafe
     call neighbours_sort(nl, int(dim), int(n), x, h, [.false., .false., .false.], [0d0, 0d0, 0d0], &
                          [0d0, 0d0, 0d0], 1.0d0, int(threads), st)
@@ -483,8 +538,11 @@ contains
     allocate (no_wall(n))
     no_wall = 0
     no_normal = 0
-    call continuity_rate(int(dim), int(n), xs, vs, ms, rs, hs, lks, mode /= 0, lper, nl%start, nl%list, .false., &
-                         lmat, no_wall, no_wall, 1, [.false.], 1, [.false.], [.false.], no_normal, drs, int(threads))
+    allocate (no_keep(n))
+    no_keep = .false.
+    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, hs, lper, nl%start, nl%list, .false., 0.1d0, lmat, &
+                         nfall, no_keep, lks, mode /= 0, no_wall, no_wall, 1, [.false.], .false., [.false.], 1, &
+                         [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
     do i = 1, n
       drho(nl%perm(i)) = drs(i)
       log_k(nl%perm(i)) = lks(i)

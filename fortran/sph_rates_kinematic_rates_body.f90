@@ -1,0 +1,182 @@
+! The declarations and body of sph_rates's kinematic_rates, included twice in sph_rates.f90: by
+! kinematic_rates, where dim is an argument, and by kinematic_rates_3d, where dim is the constant 3.
+! With dim known the compiler unrolls every loop over the axes (and drops the copies of
+! runtime-length sections); the 3D results are bitwise the generic code's. Edit the pass here.
+! Meson does not track Fortran include files: in a build directory of your own, touch
+! sph_rates.f90 after editing this file (pip install . always builds afresh).
+    integer, intent(in) :: n, nmat, nreg, nthreads
+    real(dp), intent(in) :: x(dim, n), v(dim, n), vg(dim, n), mass(n), rho(n), h(n), lper(3)
+    integer(i8), intent(in) :: start(n + 1)
+    integer(ip), intent(in) :: list(*), wall(n), mat(n)
+    logical, intent(in) :: kgc, keep(n), modified, gradient
+    real(dp), intent(in) :: det_min, log_k(n)
+    real(dp), intent(inout) :: lmat(dim, dim, *)
+    integer, intent(out) :: n_fallback
+    logical, intent(in) :: keep_mass(nmat), gradient_of(nmat)
+    logical, intent(in) :: free_slip(nreg), image(nreg)
+    real(dp), intent(in) :: normal(dim, nreg)
+    real(dp), intent(out) :: drho(n)
+    real(dp), intent(inout) :: lgrad(3, 3, *)
+    real(dp), intent(in) :: separation
+    logical, intent(inout) :: separated(*)
+    integer :: i, j, a, b, c, ax(dim)
+    integer(i8) :: k
+    ! fixed-size locals and explicit loops: a runtime-size temporary in the pair
+    ! loop is a malloc per pair, which serialises the threads
+    real(dp) :: d(3), vij(3), vji(3), r, hij, fac, f, w, rho_j, m_j, vol, contact, det, s_rho
+    real(dp) :: mom(3, 3), lin(3, 3), t_rho(3, 3), g_v(3, 3), lg(3, 3)
+    logical :: real_i, grad_i, dummy, test
+    ! the generic instance hands dim = 3 to the one compiled for it
+    if (.not. dim_is_fixed) then
+      if (dim == 3) then
+        call kinematic_rates_3d(n, x, v, vg, mass, rho, h, &
+          lper, start, list, kgc, det_min, lmat, n_fallback, &
+          keep, log_k, modified, wall, mat, nmat, keep_mass, &
+          gradient, gradient_of, nreg, free_slip, image, normal, drho, &
+          lgrad, separation, separated, nthreads)
+        return
+      end if
+    end if
+    ax = axes_of_dim(dim)
+    test = gradient .and. separation > 0.0_dp
+    n_fallback = 0
+    d = 0.0_dp
+    vij = 0.0_dp
+    vji = 0.0_dp
+    lin = 0.0_dp
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
+    !$omp private(j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol, contact, det, s_rho, mom, t_rho, g_v, lg, &
+    !$omp real_i, grad_i, dummy) firstprivate(d, vij, vji, lin) reduction(+:n_fallback)
+    do i = 1, n
+      real_i = wall(i) == 0
+      grad_i = .false.
+      if (gradient) then
+        grad_i = real_i .and. gradient_of(mat(i))
+        lgrad(:, :, i) = 0.0_dp
+        if (test) separated(i) = .false.
+      end if
+      drho(i) = 0.0_dp
+      mom = 0.0_dp
+      t_rho = 0.0_dp
+      g_v = 0.0_dp
+      s_rho = 0.0_dp
+      contact = 0.0_dp
+      do k = start(i), start(i + 1) - 1
+        j = list(k)
+        d(1:dim) = x(:, i) - x(:, j)
+        call min_image(dim, lper, d(1:dim))
+        r = sqrt(sum(d(1:dim) * d(1:dim)))
+        hij = 0.5_dp * (h(i) + h(j))
+        if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
+        fac = kernel_dwdr(dim, r, hij) / r
+        dummy = wall(j) > 0
+        if (dummy) dummy = .not. image(wall(j))
+        ! the moment matrix of eq. 21 (every neighbour, dummies at their own density)
+        if (kgc) then
+          w = mass(j) / rho(j) * fac
+          do b = 1, dim
+            do a = 1, dim
+              mom(a, b) = mom(a, b) - w * d(a) * d(b)     ! x_ji = -x_ij
+            end do
+          end do
+        end if
+        if (.not. real_i) cycle
+        ! mass (eq. 8a or 11-13), with the dummies' pair rule above
+        vij(1:dim) = v(:, i) - v(:, j)
+        rho_j = rho(j)
+        m_j = mass(j)
+        if (dummy) then
+          rho_j = rho(i)
+          if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(mass(j), rho(j), rho(i))
+          if (free_slip(wall(j))) vij(1:dim) = 2.0_dp * sum(vij(1:dim) * normal(:, wall(j))) * normal(:, wall(j))
+        end if
+        f = 1.0_dp
+        if (modified) f = (rho(i) * log_k(i) + rho_j) / ((1.0_dp + log_k(i)) * rho_j)
+        w = m_j * f * fac
+        if (kgc) then
+          do b = 1, dim
+            do a = 1, dim
+              t_rho(a, b) = t_rho(a, b) + w * vij(a) * d(b)
+            end do
+          end do
+        else
+          s_rho = s_rho + w * sum(vij(1:dim) * d(1:dim))
+        end if
+        if (.not. grad_i) cycle
+        ! the velocity gradient of the soil (eq. 31-32) from vg; a dummy takes rho_i and,
+        ! free-slip, only the normal part of the relative velocity
+        if (test .and. mat(j) == mat(i)) then
+          ! real sand, or its mirror image across a symmetry plane; not the dummies of a wall
+          if (.not. dummy) contact = contact + mass(j) / rho(j) * kernel_w(dim, r, hij)
+        end if
+        if (dummy) then
+          vol = mass(j) / rho(i)
+          vji(1:dim) = vg(:, i) - vg(:, j)
+          if (free_slip(wall(j))) vji(1:dim) = sum(vji(1:dim) * normal(:, wall(j))) * normal(:, wall(j))
+          vji(1:dim) = -vji(1:dim)
+        else
+          vol = mass(j) / rho(j)
+          vji(1:dim) = vg(:, j) - vg(:, i)
+        end if
+        do c = 1, dim
+          do a = 1, dim
+            g_v(a, c) = g_v(a, c) + vol * vji(a) * (fac * d(c))
+          end do
+        end do
+      end do
+      ! L_i enters every sum linearly: it is applied once, here, not in every pair
+      if (kgc) then
+        if (keep(i)) then
+          ! the active set: a sleeper keeps its matrix (its awake neighbours use it)
+          lin(1:dim, 1:dim) = lmat(:, :, i)
+        else if (start(i + 1) == start(i)) then
+          ! no row (parked, or a mirror image that takes its source's): the identity, not a fallback
+          lin = 0.0_dp
+          do a = 1, dim
+            lin(a, a) = 1.0_dp
+          end do
+          lmat(:, :, i) = lin(1:dim, 1:dim)
+        else
+          call invert_small(dim, mom(1:dim, 1:dim), lin(1:dim, 1:dim), det)
+          if (.not. (det >= det_min)) then
+            n_fallback = n_fallback + 1
+            lin = 0.0_dp
+            do a = 1, dim
+              lin(a, a) = 1.0_dp
+            end do
+          end if
+          lmat(:, :, i) = lin(1:dim, 1:dim)
+        end if
+      end if
+      if (.not. real_i) cycle
+      if (kgc) then
+        ! v_ij . (L_i g) = sum_ab L_ab v_ij,a g_b
+        s_rho = 0.0_dp
+        do b = 1, dim
+          do a = 1, dim
+            s_rho = s_rho + lin(a, b) * t_rho(a, b)
+          end do
+        end do
+      end if
+      drho(i) = s_rho
+      if (.not. grad_i) cycle
+      if (test) then
+        separated(i) = contact < separation * mass(i) / rho(i) * kernel_w(dim, 0.0_dp, h(i))
+        if (separated(i)) cycle
+      end if
+      ! (grad v)_ab = sum_j V_j (v_j - v_i)_a (L_i g)_b = sum_c G_ac L_bc
+      lg = 0.0_dp
+      do b = 1, dim
+        do a = 1, dim
+          if (kgc) then
+            do c = 1, dim
+              lg(ax(a), ax(b)) = lg(ax(a), ax(b)) + g_v(a, c) * lin(b, c)
+            end do
+          else
+            lg(ax(a), ax(b)) = g_v(a, b)
+          end if
+        end do
+      end do
+      lgrad(:, :, i) = lg
+    end do
+    !$omp end parallel do

@@ -108,31 +108,6 @@ def test_momentum_and_energy_conserved_to_round_off(dim, standard):
     assert abs(power) < 1e-13 * scale
 
 
-@pytest.mark.parametrize("dim", [1, 2, 3])
-def test_kgc_gradient_exact_for_linear_fields_on_a_disordered_set(dim):
-    """With the kernel gradient correction, continuity on v = A x with uniform
-    density gives exactly -rho tr(A) on a jittered lattice, wherever the
-    correction applies (corners, where det M < 0.1, fall back: kept out here)."""
-    rng = np.random.default_rng(7 + dim)
-    side = {1: 40, 2: 20, 3: 14}[dim]
-    dx = 1.0 / side
-    k = (np.arange(side) + 0.5) * dx
-    x = np.stack([g.ravel() for g in np.meshgrid(*([k] * dim), indexing="ij")], axis=1)
-    x += rng.uniform(-0.3, 0.3, size=x.shape) * dx
-    n = len(x)
-    a = rng.normal(size=(dim, dim))
-    v = x @ a.T
-    rho = np.full(n, 2.0)
-    m = rho * dx**dim * rng.uniform(0.7, 1.3, n)
-    h = np.full(n, 1.5 * dx)
-    drho_kgc, *_ = rates(x, v, rho, np.ones(n), h, m, kgc=True)
-    drho_std, *_ = rates(x, v, rho, np.ones(n), h, m, kgc=False)
-    exact = -rho * np.trace(a)
-    away = np.all((x > 4 * dx) & (x < 1 - 4 * dx), axis=1) if dim > 1 else np.ones(n, bool)
-    np.testing.assert_allclose(drho_kgc[away], exact[away], rtol=1e-10, atol=1e-10 * np.abs(exact).max())
-    assert np.max(np.abs(drho_std[away] - exact[away])) > 1e-2 * np.abs(exact).max()   # uncorrected: not exact
-
-
 def jittered_lattice(dim, seed):
     """A jittered lattice of the unit cube with uniform density and scattered masses."""
     rng = np.random.default_rng(seed)
@@ -150,6 +125,22 @@ def jittered_lattice(dim, seed):
 
 
 AXES = {1: [2], 2: [0, 2], 3: [0, 1, 2]}   # the 3D axes of each dim's coordinates (sph_tensor.axes_of_dim)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_kgc_gradient_exact_for_linear_fields_on_a_disordered_set(dim):
+    """With the kernel gradient correction, continuity on v = A x with uniform
+    density gives exactly -rho tr(A) on a jittered lattice, wherever the
+    correction applies (corners, where det M < 0.1, fall back: kept out here)."""
+    rng, x, rho, m, h, away = jittered_lattice(dim, 7 + dim)
+    n = len(x)
+    a = rng.normal(size=(dim, dim))
+    v = x @ a.T
+    drho_kgc, *_ = rates(x, v, rho, np.ones(n), h, m, kgc=True)
+    drho_std, *_ = rates(x, v, rho, np.ones(n), h, m, kgc=False)
+    exact = -rho * np.trace(a)
+    np.testing.assert_allclose(drho_kgc[away], exact[away], rtol=1e-10, atol=1e-10 * np.abs(exact).max())
+    assert np.max(np.abs(drho_std[away] - exact[away])) > 1e-2 * np.abs(exact).max()   # uncorrected: not exact
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])

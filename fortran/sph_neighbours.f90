@@ -199,6 +199,13 @@ contains
     include 'sph_neighbours_build_body.f90'
   end subroutine neighbours_build_3d
 
+  !> neighbours_build for dim = 2 (plane strain), the constant the compiler unrolls the axis loops for.
+  recursive subroutine neighbours_build_2d(nl, n, x, h, grow, nthreads, rowless)
+    integer, parameter :: dim = 2
+    logical, parameter :: dim_is_fixed = .true.
+    include 'sph_neighbours_build_body.f90'
+  end subroutine neighbours_build_2d
+
   !> Neighbours of a particle inside a lattice of spacing dx with h = h_over_dx dx:
   !> the lattice points closer than the support 2h, less the particle itself.
   pure real(dp) function expected_neighbours(dim, h_over_dx) result(nb)

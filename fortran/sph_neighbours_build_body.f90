@@ -1,7 +1,8 @@
-! The declarations and body of sph_neighbours's neighbours_build, included twice in sph_neighbours.f90: by
-! neighbours_build, where dim is an argument, and by neighbours_build_3d, where dim is the constant 3.
-! With dim known the compiler unrolls every loop over the axes (and drops the copies of
-! runtime-length sections); the 3D results are bitwise the generic code's. Edit the pass here.
+! The declarations and body of sph_neighbours's neighbours_build, included three times in
+! sph_neighbours.f90: by neighbours_build, where dim is an argument, and by
+! neighbours_build_3d and neighbours_build_2d, where it is the constant 3 or 2. With dim
+! known the compiler unrolls every loop over the axes (and drops the copies of
+! runtime-length sections); the results are bitwise the generic code's. Edit the pass here.
 ! Meson does not track Fortran include files: in a build directory of your own, touch
 ! sph_neighbours.f90 after editing this file (pip install . always builds afresh).
     type(neighbour_list), intent(inout) :: nl
@@ -14,10 +15,13 @@
     integer :: i, c
     real(dp) :: hmax
 
-    ! the generic instance hands dim = 3 to the one compiled for it
+    ! the generic instance hands dim = 2 and 3 to the ones compiled for them
     if (.not. dim_is_fixed) then
       if (dim == 3) then
         call neighbours_build_3d(nl, n, x, h, grow, nthreads, rowless)
+        return
+      else if (dim == 2) then
+        call neighbours_build_2d(nl, n, x, h, grow, nthreads, rowless)
         return
       end if
     end if

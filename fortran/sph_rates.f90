@@ -143,6 +143,16 @@ contains
     include 'sph_rates_kinematic_rates_body.f90'
   end subroutine kinematic_rates_3d
 
+  !> kinematic_rates for dim = 2 (plane strain), the constant the compiler unrolls the axis loops for.
+  recursive subroutine kinematic_rates_2d(n, x, v, vg, mass, rho, h, lper, start, list, kgc, det_min, lmat, &
+                                          n_fallback, keep, log_k, modified, wall, mat, nmat, keep_mass, gradient, &
+                                          gradient_of, nreg, free_slip, image, normal, drho, lgrad, separation, &
+                                          separated, nthreads)
+    integer, parameter :: dim = 2
+    logical, parameter :: dim_is_fixed = .true.
+    include 'sph_rates_kinematic_rates_body.f90'
+  end subroutine kinematic_rates_2d
+
   !> Momentum (eq. 8b, 15 with the dissipative sign of PHYSICS.md) and energy
   !> (eq. 8c in the one form that the momentum conserves):
   !>   dv_i/dt = sum_j m_j [(sigma_i + sigma_j)/(rho_i rho_j) - Pi_ij I] . grad_i W_ij,
@@ -174,6 +184,17 @@ contains
     logical, parameter :: dim_is_fixed = .true.
     include 'sph_rates_momentum_energy_rate_body.f90'
   end subroutine momentum_energy_rate_3d
+
+  !> momentum_energy_rate for dim = 2 (plane strain), the constant the compiler unrolls the axis loops for.
+  recursive subroutine momentum_energy_rate_2d(n, x, v, mass, rho, p, c, &
+      h, lper, alpha, beta, eps_phi, start, list, &
+      kgc, lmat, has_stress, sigma, wall, mat, nmat, &
+      keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
+      dv, de, phimax, wall_power, nthreads, held)
+    integer, parameter :: dim = 2
+    logical, parameter :: dim_is_fixed = .true.
+    include 'sph_rates_momentum_energy_rate_body.f90'
+  end subroutine momentum_energy_rate_2d
 
   !> The mass a dummy of mass m_w and own density rho_w carries in a pair with a
   !> particle of density rho_i: its volume m_w/rho_w of i's material.

@@ -1,9 +1,10 @@
-! The declarations and body of sph_rates's kinematic_rates, included twice in sph_rates.f90: by
-! kinematic_rates, where dim is an argument, and by kinematic_rates_3d, where dim is the constant 3.
-! With dim known the compiler unrolls every loop over the axes (and drops the copies of
-! runtime-length sections); the 3D results are bitwise the generic code's. Edit the pass here.
-! Meson does not track Fortran include files: in a build directory of your own, touch
-! sph_rates.f90 after editing this file (pip install . always builds afresh).
+! The declarations and body of sph_rates's kinematic_rates, included three times in
+! sph_rates.f90: by kinematic_rates, where dim is an argument, and by kinematic_rates_3d and
+! kinematic_rates_2d, where it is the constant 3 or 2. With dim known the compiler unrolls
+! every loop over the axes (and drops the copies of runtime-length sections); the results
+! are bitwise the generic code's. Edit the pass here. Meson does not track Fortran include
+! files: in a build directory of your own, touch sph_rates.f90 after editing this file (pip
+! install . always builds afresh).
     integer, intent(in) :: n, nmat, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), vg(dim, n), mass(n), rho(n), h(n), lper(3)
     integer(i8), intent(in) :: start(n + 1)
@@ -26,10 +27,17 @@
     real(dp) :: d(3), vij(3), vji(3), r, hij, fac, f, w, rho_j, m_j, vol, contact, det, s_rho
     real(dp) :: mom(3, 3), lin(3, 3), t_rho(3, 3), g_v(3, 3), lg(3, 3)
     logical :: real_i, grad_i, dummy, test
-    ! the generic instance hands dim = 3 to the one compiled for it
+    ! the generic instance hands dim = 2 and 3 to the ones compiled for them
     if (.not. dim_is_fixed) then
       if (dim == 3) then
         call kinematic_rates_3d(n, x, v, vg, mass, rho, h, &
+          lper, start, list, kgc, det_min, lmat, n_fallback, &
+          keep, log_k, modified, wall, mat, nmat, keep_mass, &
+          gradient, gradient_of, nreg, free_slip, image, normal, drho, &
+          lgrad, separation, separated, nthreads)
+        return
+      else if (dim == 2) then
+        call kinematic_rates_2d(n, x, v, vg, mass, rho, h, &
           lper, start, list, kgc, det_min, lmat, n_fallback, &
           keep, log_k, modified, wall, mat, nmat, keep_mass, &
           gradient, gradient_of, nreg, free_slip, image, normal, drho, &

@@ -1,7 +1,8 @@
-! The declarations and body of sph_rates's momentum_energy_rate, included twice in sph_rates.f90: by
-! momentum_energy_rate, where dim is an argument, and by momentum_energy_rate_3d, where dim is the constant 3.
-! With dim known the compiler unrolls every loop over the axes (and drops the copies of
-! runtime-length sections); the 3D results are bitwise the generic code's. Edit the pass here.
+! The declarations and body of sph_rates's momentum_energy_rate, included three times in
+! sph_rates.f90: by momentum_energy_rate, where dim is an argument, and by
+! momentum_energy_rate_3d and momentum_energy_rate_2d, where it is the constant 3 or 2. With
+! dim known the compiler unrolls every loop over the axes (and drops the copies of
+! runtime-length sections); the results are bitwise the generic code's. Edit the pass here.
 ! Meson does not track Fortran include files: in a build directory of your own, touch
 ! sph_rates.f90 after editing this file (pip install . always builds afresh).
     integer, intent(in) :: n, nreg, nthreads
@@ -30,10 +31,17 @@
     real(dp) :: refl(3, 3, nreg)
     logical :: dummy, hold
 
-    ! the generic instance hands dim = 3 to the one compiled for it
+    ! the generic instance hands dim = 2 and 3 to the ones compiled for them
     if (.not. dim_is_fixed) then
       if (dim == 3) then
         call momentum_energy_rate_3d(n, x, v, mass, rho, p, c, &
+          h, lper, alpha, beta, eps_phi, start, list, &
+          kgc, lmat, has_stress, sigma, wall, mat, nmat, &
+          keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
+          dv, de, phimax, wall_power, nthreads, held)
+        return
+      else if (dim == 2) then
+        call momentum_energy_rate_2d(n, x, v, mass, rho, p, c, &
           h, lper, alpha, beta, eps_phi, start, list, &
           kgc, lmat, has_stress, sigma, wall, mat, nmat, &
           keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &

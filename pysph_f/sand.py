@@ -1,7 +1,7 @@
 """The sand-collapse case (the paper's Sec. 4.2) and its measures.
 
 A plane-strain column of dry sand (Table 2), 0.4 m wide and 0.1 m high, centred
-on x = 0 on a no-slip floor 1.0 m long, held between two vertical plates. The
+on x = 0 on a no-slip floor 1.4 m long, held between two vertical plates. The
 deck starts it from the geostatic stress, lets it settle between the plates
 (t < 0, damped), removes both plates at t = 0 and runs the collapse to rest.
 The case script and the tests measure it with the functions below, so a test
@@ -20,7 +20,7 @@ G = 9.81
 RHO_SAND = 2100.0
 COLUMN_WIDTH = 0.4
 COLUMN_HEIGHT = 0.1
-FLOOR_HALF_LENGTH = 0.5      # 0.3 m of floor beyond each side of the column
+FLOOR_HALF_LENGTH = 0.7      # 0.5 m of floor beyond each side of the column (at 2 mm grains thrown off the toes reached 0.5 m)
 WALL_LAYERS = 3
 MODELS = ("drucker_prager", "hypoplastic")
 K0_JAKY = 1.0 - np.sin(np.radians(30.0))

@@ -2,10 +2,10 @@
 collapse comes to rest (kinetic energy below 1e-4 of its peak, held for 0.05 s:
 &run rest_fraction, rest_time), no particle crosses a wall, no NaN. The full
 runs at the paper's 2 mm are behind the validation marker (hours on 2 cores);
-the default suite runs the Drucker-Prager column at 8 mm (in ad-hoc runs of this
-deck at 10 and 12.5 mm it had not come to rest by 1.6 s). The hypoplastic column does not come to rest
-by 1.6 s at 8 or 4 mm (its slopes keep creeping: see the README), so it has no
-coarse version that could pass."""
+the default suite runs both columns at 8 mm (in ad-hoc runs of the Drucker-Prager
+deck at 10 and 12.5 mm it had not come to rest by 1.6 s). The hypoplastic slopes
+creep for longer: at 8 mm that column comes to rest only at about 2 s, which is
+why the case's t_end is 3 s."""
 from __future__ import annotations
 
 import numpy as np
@@ -36,12 +36,14 @@ def test_deposit_toe_leaves_out_grains_past_a_gap():
     assert _deposit_toe(x, high, dx) == 0.025
 
 
-def test_drucker_prager_column_comes_to_rest_coarse(tmp_path):
-    """At 8 mm (650 grains, 2 threads, about two minutes) the case's deck stops at
-    rest before its 1.6 s: the kinetic energy has stayed below 1e-4 of its peak
-    for 0.05 s. Symmetric run-out, no crossing, no NaN, energy booked."""
+@pytest.mark.parametrize("model", ["drucker_prager", "hypoplastic"])
+def test_column_comes_to_rest_coarse(model, tmp_path):
+    """At 8 mm (650 grains, 2 threads, one to two minutes each) the case's deck
+    stops at rest before its t_end: the kinetic energy has stayed below 1e-4 of
+    its peak for 0.05 s (Drucker-Prager from about 0.6 s, hypoplastic about 2 s).
+    Symmetric run-out, no crossing, no NaN, energy booked."""
     mod, _ = _case_runner()
-    deck = sand_collapse_deck("drucker_prager", 0.008, output=str(tmp_path / "coarse.h5"), t_end=mod.T_END,
+    deck = sand_collapse_deck(model, 0.008, output=str(tmp_path / "coarse.h5"), t_end=mod.T_END,
                               frames=int(round(mod.T_END / 0.05)), threads=2, rest_fraction=mod.REST_FRACTION,
                               rest_time=mod.REST_TIME)
     res = pysph_f.run(deck, progress=False)
@@ -61,7 +63,7 @@ def test_drucker_prager_column_comes_to_rest_coarse(tmp_path):
 def test_collapse_acceptance_at_the_papers_resolution(model):
     """dx = 2 mm (10,000 grains), run by the case script into its results/:
     settled sigma_zz within 5 % of rho g depth and sigma_xx/sigma_zz within 10 %
-    of K0 below the top two rows; at rest before 1.6 s; no crossing, no NaN."""
+    of K0 below the top two rows; at rest before the case's t_end; no crossing, no NaN."""
     mod, case = _case_runner()
     work, out = case / "work", case / "results"
     work.mkdir(exist_ok=True)

@@ -34,7 +34,8 @@ from pysph_f.sand import (MODELS, collapse_measures, kinetic_energy_ratio, sand_
 
 HERE = Path(__file__).resolve().parent
 SPACINGS_MM = [8, 4, 2]
-T_END = 1.6            # s: the longest a run may take after the plates are removed ...
+T_END = 3.0            # s: the longest a run may take after the plates are removed (the hypoplastic
+                       # column at 8 mm creeps until about 2 s) ...
 REST_FRACTION = 1e-4   # ... it stops earlier, at rest: kinetic energy below 1e-4 of its peak (the acceptance) ...
 REST_TIME = 0.05       # ... for 0.05 s, several periods of the pile's slowest elastic ringing
 

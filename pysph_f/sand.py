@@ -173,6 +173,26 @@ def _deposit_toe(x: np.ndarray, low: np.ndarray, dx: float) -> float:
     return float(xs[:end][ls[:end]].max()) if ls[:end].any() else 0.0
 
 
+def surface_reach(c: Collapse, height: float, half_width: float = COLUMN_WIDTH / 2) -> tuple[float, float]:
+    """Run-out (left, right) of the sand thicker than ``height``: from the initial
+    edge to the outer edge of the last surface bin, walking out from x = 0, whose
+    top is at least ``height``. Unlike the toe, which at best is one particle row
+    thick (dx), this measure resolves the same physical depth at every spacing, so
+    the runs of a resolution study can be compared on the body of the deposit."""
+    x, z = c.surface_x, c.surface_z
+    half_bin = 0.5 * float(x[1] - x[0]) if len(x) > 1 else 0.0
+    thick = np.nan_to_num(z, nan=0.0) >= height
+    reach = []
+    for side in (x < 0, x >= 0):
+        xs, ts = np.abs(x[side]), thick[side]
+        order = np.argsort(xs)
+        xs, ts = xs[order], ts[order]
+        thin = np.flatnonzero(~ts)
+        n = thin[0] if len(thin) else len(xs)
+        reach.append(float(xs[n - 1] + half_bin - half_width) if n > 0 else -half_width)
+    return reach[0], reach[1]
+
+
 def kinetic_energy_ratio(res: Results) -> float:
     """Kinetic energy at the end over its peak after the plates were removed (t >= 0)."""
     d = res.diagnostics

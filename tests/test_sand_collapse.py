@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import pysph_f
-from pysph_f.sand import _deposit_toe, collapse_measures, kinetic_energy_ratio, sand_collapse_deck
+from pysph_f.sand import (Collapse, _deposit_toe, collapse_measures, kinetic_energy_ratio, sand_collapse_deck,
+                          surface_reach)
 
 from case_scripts import load_case_script
 
@@ -34,6 +35,23 @@ def test_deposit_toe_leaves_out_grains_past_a_gap():
     high = low.copy()
     high[3] = False                                       # the last grain of the deposit is not on the floor
     assert _deposit_toe(x, high, dx) == 0.025
+
+
+def test_surface_reach_stops_at_the_first_thin_bin():
+    """The reach of the sand thicker than a height walks out from x = 0 and stops at
+    the first bin below it (or empty): a thicker heap beyond a thin stretch does
+    not count. Bins of 1 cm, the column's edge at 0.2 m."""
+    x = np.arange(-0.345, 0.35, 0.01)
+    z = np.clip(0.1 - 0.25 * np.maximum(np.abs(x) - 0.1, 0.0), 0.0, None)   # 0.1 m flat top, slopes of 1:4
+    z[np.abs(x) > 0.3] = np.nan                                             # nothing past 0.3 m
+    z[(x > 0.25) & (x < 0.26)] = 0.001                                       # a thin spot on the right
+    c = Collapse(0.0, 0.0, 0.0, 0.1, x, z)
+    left, right = surface_reach(c, 0.05)
+    assert left == pytest.approx(0.3 - 0.2)      # z >= 0.05 out to |x| = 0.3
+    assert right == pytest.approx(0.25 - 0.2)    # stopped by the thin spot, not the thicker sand past it
+    left, _ = surface_reach(c, 0.06)
+    assert left == pytest.approx(0.26 - 0.2)     # z >= 0.06 out to |x| = 0.26
+    assert surface_reach(c, 0.2) == (-0.2, -0.2)                                    # nothing that thick
 
 
 @pytest.mark.parametrize("model", ["drucker_prager", "hypoplastic"])

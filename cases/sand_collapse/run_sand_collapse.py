@@ -30,13 +30,14 @@ import numpy as np  # noqa: E402
 import pysph_f  # noqa: E402
 from pysph_f.results import Results  # noqa: E402
 from pysph_f.sand import (MODELS, collapse_measures, kinetic_energy_ratio, sand_collapse_deck,  # noqa: E402
-                          settled_stress)
+                          settled_stress, surface_reach)
 
 HERE = Path(__file__).resolve().parent
 SPACINGS_MM = [8, 4, 2]
 T_END = 3.0            # s: the longest a run may take after the plates are removed (the hypoplastic
                        # column at 8 mm creeps until about 2 s) ...
 REST_FRACTION = 1e-4   # ... it stops earlier, at rest: kinetic energy below 1e-4 of its peak (the acceptance) ...
+REACH_HEIGHTS = (0.01, 0.02, 0.04, 0.06)   # m: the depths whose reach the report compares across spacings
 REST_TIME = 0.05       # ... for 0.05 s, several periods of the pile's slowest elastic ringing
 
 
@@ -45,11 +46,13 @@ def run_name(model: str, dx_mm: float) -> str:
 
 
 def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end: float = T_END,
-            grain_separation: float | None = None) -> dict:
-    name = run_name(model, dx_mm) + ("" if grain_separation is None else f"_sep{grain_separation:g}")
+            grain_separation: float | None = None, alpha: float | None = None) -> dict:
+    name = (run_name(model, dx_mm) + ("" if grain_separation is None else f"_sep{grain_separation:g}")
+            + ("" if alpha is None else f"_alpha{alpha:g}"))
+    viscosity = {} if alpha is None else {"alpha": alpha}
     deck = sand_collapse_deck(model, dx_mm * 1e-3, output=str(work / f"{name}.h5"), t_end=t_end,
                               frames=int(round(t_end / 0.05)), threads=threads, rest_fraction=REST_FRACTION,
-                              rest_time=REST_TIME, grain_separation=grain_separation)
+                              rest_time=REST_TIME, grain_separation=grain_separation, **viscosity)
     deck.save(work / f"{name}.nml")
     t0 = time.perf_counter()
     res = pysph_f.run(deck, progress=False)
@@ -69,10 +72,13 @@ def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end
            "max_energy_error": float(np.abs(d["energy_error"]).max()),
            "nan": bool(not np.isfinite(res.frame(-1)["sigma"]).all()),
            "settled_sigma_zz_row_error": settled["sigma_zz_row_error"],
-           "settled_k0_row_error": settled["k0_row_error"]}
+           "settled_k0_row_error": settled["k0_row_error"],
+           "alpha": float(deck.get("numerics", "alpha")),
+           "reach_m": {f"{z:g}": 0.5 * sum(surface_reach(end, z)) for z in REACH_HEIGHTS}}
     (out / f"{name}.json").write_text(json.dumps(row, indent=1))
     print(f"{name}: {row['particles']} particles, {row['steps']} steps, {wall:.0f} s, run-out "
-          f"{end.runout_left:.4f}/{end.runout_right:.4f} m, height {end.central_height:.4f} m", flush=True)
+          f"{end.runout_left:.4f}/{end.runout_right:.4f} m, height {end.central_height:.4f} m, reach of "
+          + ", ".join(f"{100 * float(z):g} cm {r:.4f} m" for z, r in row["reach_m"].items()), flush=True)
     return row
 
 
@@ -97,6 +103,7 @@ def report(work: Path, out: Path) -> None:
             # the deposit run-out from the run's last frame (older runs predate the measure)
             end = collapse_measures(Results(h5), -1)
             row["deposit_left_m"], row["deposit_right_m"] = end.deposit_left, end.deposit_right
+            row["reach_m"] = {f"{z:g}": 0.5 * sum(surface_reach(end, z)) for z in REACH_HEIGHTS}
             path.write_text(json.dumps(row, indent=1))
         rows.append(row)
     if not rows:
@@ -139,8 +146,11 @@ def report(work: Path, out: Path) -> None:
                          f"{r['central_height_m']:.4f} | {height_err} | {r['ke_end_over_peak']:.1e} | "
                          f"{r['wall_crossed']} | {r['wall_depth_dx']:.2f} | {contacts} | {r['max_energy_error']:.1e} | "
                          f"{r['settled_sigma_zz_row_error']:.1%} | {r['settled_k0_row_error']:.1%} |")
-    (out / "sand_collapse.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    reach_lines = ["", "Reach of the deposit's body: the run-out (m, mean of both sides) of the sand thicker than "
+                   "a given depth (`pysph_f.sand.surface_reach` on the final surface profile, bins of dx); the toe, "
+                   "at best one particle row thick, is left out, so every spacing resolves these depths.", "",
+                   "| model | dx mm | " + " | ".join(f"z >= {100 * z:g} cm" for z in REACH_HEIGHTS) + " | deposit |",
+                   "|" + "---|" * (3 + len(REACH_HEIGHTS))]
     for model in MODELS:
         done = sorted((r["dx_mm"] for r in rows if r["model"] == model))
         if not done:
@@ -160,6 +170,11 @@ def report(work: Path, out: Path) -> None:
         for dx in done:
             c = collapse_measures(Results(work / f"{run_name(model, dx)}.h5"), -1)
             profiles[dx] = c
+        for dx in sorted(done, reverse=True):
+            c = profiles[dx]
+            cells = [f"{0.5 * sum(surface_reach(c, z)):.4f}" for z in REACH_HEIGHTS]
+            reach_lines.append(f"| {model} | {dx:g} | " + " | ".join(cells) +
+                               f" | {0.5 * (c.deposit_left + c.deposit_right):.4f} |")
         with open(out / f"profiles_{model}.csv", "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["dx_mm", "x_m", "surface_z_m"])
@@ -175,6 +190,38 @@ def report(work: Path, out: Path) -> None:
         fig.tight_layout()
         fig.savefig(out / f"profile_{model}.png", dpi=120)
         plt.close(fig)
+    _write_report(out, lines + viscosity_table(rows, out), reach_lines)
+
+
+def viscosity_table(rows: list[dict], out: Path) -> list[str]:
+    """The runs made with --alpha beside the case's own (alpha = 0.1) of the same model:
+    how far the deposit runs out against the artificial viscosity's length alpha dx."""
+    extra = [json.loads(p.read_text()) for p in sorted(out.glob("*mm_alpha*.json"))]
+    if not extra:
+        return []
+    models = {r["model"] for r in extra}
+    table = [r for r in rows if r["model"] in models] + extra
+    table.sort(key=lambda r: (r["model"], -r.get("alpha", 0.1) * r["dx_mm"], -r["dx_mm"]))
+    lines = ["", "Artificial viscosity (`--alpha A`, runs named *_alpha<A>, beside the case's alpha = 0.1): "
+             "the linear term's viscosity scales with alpha h, so alpha dx is the length it acts over.", "",
+             "| model | dx mm | alpha | alpha dx mm | stop s | deposit m | run-out m | "
+             + " | ".join(f"reach z >= {100 * z:g} cm" for z in REACH_HEIGHTS) + " |",
+             "|" + "---|" * (7 + len(REACH_HEIGHTS))]
+    for r in table:
+        alpha = r.get("alpha", 0.1)
+        reach = r.get("reach_m", {})
+        stop = f"{r['t_stop_s']:.3f}" + (" rest" if r["rest_since_s"] >= 0 else "") if "t_stop_s" in r else "-"
+        cells = [f"{reach[f'{z:g}']:.4f}" if f"{z:g}" in reach else "-" for z in REACH_HEIGHTS]
+        lines.append(f"| {r['model']} | {r['dx_mm']:g} | {alpha:g} | {alpha * r['dx_mm']:g} | {stop} | "
+                     f"{0.5 * (r['deposit_left_m'] + r['deposit_right_m']):.4f} | "
+                     f"{0.5 * (r['runout_left_m'] + r['runout_right_m']):.4f} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def _write_report(out: Path, lines: list[str], reach_lines: list[str]) -> None:
+    text = "\n".join(lines + (reach_lines if len(reach_lines) > 5 else [])) + "\n"
+    (out / "sand_collapse.md").write_text(text)
+    print(text)
 
 
 def snapshots(res: Results, model: str, path: Path) -> None:
@@ -226,6 +273,9 @@ def main() -> None:
     ap.add_argument("--grain-separation", type=float, default=None,
                     help="&numerics grain_separation instead of the model's default (1 Drucker-Prager, 0 "
                          "hypoplastic); the run is named <model>_<dx>mm_sep<value> and left out of the report")
+    ap.add_argument("--alpha", type=float, default=None,
+                    help="&numerics alpha (the linear artificial viscosity) instead of the case's 0.1; the run "
+                         "is named <model>_<dx>mm_alpha<value> and left out of the report")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     args = ap.parse_args()
     work, out = HERE / "work", HERE / "results"
@@ -236,7 +286,7 @@ def main() -> None:
         if args.only:
             todo = [(s.split(":")[0], float(s.split(":")[1])) for s in args.only]
         for model, dx in todo:
-            run_one(model, dx, args.threads, work, out, args.t_end, args.grain_separation)
+            run_one(model, dx, args.threads, work, out, args.t_end, args.grain_separation, args.alpha)
     report(work, out)
 
 

@@ -26,6 +26,8 @@ import pytest
 
 from pysph_f import soil
 
+from case_scripts import load_case_script
+
 P0 = 100e3
 SQ3 = math.sqrt(3.0)
 RNG_SEED = 20190412
@@ -604,3 +606,21 @@ def test_stiffness_bound_is_objective():
 def test_stiffness_bound_parameter_errors():
     with pytest.raises(soil.SoilError, match="p_max"):
         soil.Hypoplastic(p_max=-1.0)
+
+
+def test_hypoplastic_point_ratchets_under_small_strain_cycles():
+    """cases/sand_collapse/cyclic_point.py: a slope-like point (sigma_zz = -1 kPa,
+    K0 = 0.5, tau = 0.1 |sigma_zz|) sheared to and fro by 1e-5 with zero mean. The
+    paper's hypoplastic law, with no elastic range, loses more than a tenth of its
+    mean stress in 100 cycles (21 %); the Drucker-Prager point, inside its cone, comes
+    back to its start within 1e-4. This is the README's account of the hypoplastic
+    pile's long creep."""
+    mod, _ = load_case_script("sand_collapse", "cyclic_point")
+    sigma0 = np.array([mod.K0 * mod.SIGMA_ZZ, mod.K0 * mod.SIGMA_ZZ, mod.SIGMA_ZZ, 0.0, 0.0,
+                       mod.SHEAR * abs(mod.SIGMA_ZZ)])
+    hypo = soil.drive(soil.Hypoplastic(), sigma0, mod.cycles(1e-5)).sigma
+    dp = soil.drive(soil.DruckerPrager(), sigma0, mod.cycles(1e-5)).sigma
+    p = lambda s: -(s[:, 0] + s[:, 1] + s[:, 2]) / 3   # noqa: E731
+    assert p(hypo)[-1] < 0.9 * p(hypo)[0]
+    # (8e-6 of sigma_zz: the second-order residue of the Jaumann spin over finite steps)
+    assert np.abs(dp[-1] - sigma0).max() < 1e-4 * abs(mod.SIGMA_ZZ)

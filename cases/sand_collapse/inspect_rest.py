@@ -23,6 +23,9 @@ def main() -> None:
     ap.add_argument("run", help="a collapse run's HDF5 output")
     ap.add_argument("--frames", type=int, default=3, help="how many of the last frames")
     ap.add_argument("--top", type=int, default=4, help="how many of the fastest grains to list")
+    ap.add_argument("--window", type=float, default=0.0, metavar="S",
+                    help="also the kinetic energy's least and largest over its peak in each window of S seconds "
+                         "from t = 0 (the history a rest test sees)")
     args = ap.parse_args()
     res = Results(args.run)
     d = res.diagnostics
@@ -30,6 +33,12 @@ def main() -> None:
     peak = float(d["kinetic"][after].max())
     print(f"{args.run}: kinetic energy peak {peak:.4g} J (per m) from t = 0; "
           f"at the end {d['kinetic'][-1] / peak:.2e} of it at t = {d['t'][-1]:.4f} s")
+    if args.window > 0:
+        t, ke = d["t"][after], d["kinetic"][after] / peak
+        for lo in np.arange(0.0, t[-1], args.window):
+            inside = (t >= lo) & (t < lo + args.window)
+            if inside.any():
+                print(f"  {lo:.2f}-{lo + args.window:.2f} s: {ke[inside].min():.1e} - {ke[inside].max():.1e}")
     for k in range(max(res.nframes - args.frames, 0), res.nframes):
         fr = res.frame(k)
         sand = fr["wall"] == 0

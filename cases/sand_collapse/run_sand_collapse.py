@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import re
 import time
 from pathlib import Path
 
@@ -56,7 +57,13 @@ def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end
     deck.save(work / f"{name}.nml")
     t0 = time.perf_counter()
     res = pysph_f.run(deck, progress=False)
-    wall = time.perf_counter() - t0
+    return write_row(model, dx_mm, res, time.perf_counter() - t0, t_end, float(deck.get("numerics", "alpha")),
+                     name, out)
+
+
+def write_row(model: str, dx_mm: float, res: Results, wall: float, t_end: float, alpha: float, name: str,
+              out: Path) -> dict:
+    """The run's row of the report, written to results/<name>.json (and returned)."""
     end = collapse_measures(res, -1)
     settled = settled_stress(res, t=0.0)
     d = res.diagnostics
@@ -73,7 +80,7 @@ def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end
            "nan": bool(not np.isfinite(res.frame(-1)["sigma"]).all()),
            "settled_sigma_zz_row_error": settled["sigma_zz_row_error"],
            "settled_k0_row_error": settled["k0_row_error"],
-           "alpha": float(deck.get("numerics", "alpha")),
+           "alpha": alpha,
            "reach_m": {f"{z:g}": 0.5 * sum(surface_reach(end, z)) for z in REACH_HEIGHTS}}
     (out / f"{name}.json").write_text(json.dumps(row, indent=1))
     print(f"{name}: {row['particles']} particles, {row['steps']} steps, {wall:.0f} s, run-out "
@@ -276,12 +283,26 @@ def main() -> None:
     ap.add_argument("--alpha", type=float, default=None,
                     help="&numerics alpha (the linear artificial viscosity) instead of the case's 0.1; the run "
                          "is named <model>_<dx>mm_alpha<value> and left out of the report")
+    ap.add_argument("--measure", metavar="H5", help="write the row of a run stopped before its end (by a signal: "
+                    "it has a checkpoint, and pysph_f.restart continues it) from its output, then the report; "
+                    "the run's name is the file's")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     args = ap.parse_args()
     work, out = HERE / "work", HERE / "results"
     work.mkdir(exist_ok=True)
     out.mkdir(exist_ok=True)
-    if not args.report:
+    if args.measure:
+        h5 = Path(args.measure)
+        res = Results(h5)
+        deck = pysph_f.Deck.load(h5.with_suffix(".nml"))
+        model = deck.get("material", "model")
+        spacing = re.search(r"_(\d+(?:\.\d+)?)mm", h5.stem)
+        if spacing is None:
+            raise SystemExit(f"{h5}: expected a run named <model>_<dx>mm[...].h5 by this script")
+        dx_mm = float(spacing.group(1))
+        write_row(model, dx_mm, res, float(res.attrs["wall_seconds"]), float(deck.get("run", "t_end")),
+                  float(deck.get("numerics", "alpha")), h5.stem, out)
+    elif not args.report:
         todo = [(m, dx) for dx in SPACINGS_MM for m in MODELS]
         if args.only:
             todo = [(s.split(":")[0], float(s.split(":")[1])) for s in args.only]

@@ -30,7 +30,7 @@ import numpy as np  # noqa: E402
 
 import pysph_f  # noqa: E402
 from pysph_f.results import Results  # noqa: E402
-from pysph_f.sand import (MODELS, collapse_measures, kinetic_energy_ratio, sand_collapse_deck,  # noqa: E402
+from pysph_f.sand import (MODELS, Collapse, collapse_measures, kinetic_energy_ratio, sand_collapse_deck,  # noqa: E402
                           settled_stress, surface_reach)
 
 HERE = Path(__file__).resolve().parent
@@ -81,12 +81,17 @@ def write_row(model: str, dx_mm: float, res: Results, wall: float, t_end: float,
            "settled_sigma_zz_row_error": settled["sigma_zz_row_error"],
            "settled_k0_row_error": settled["k0_row_error"],
            "alpha": alpha,
-           "reach_m": {f"{z:g}": 0.5 * sum(surface_reach(end, z)) for z in REACH_HEIGHTS}}
+           "reach_m": mean_reach(end)}
     (out / f"{name}.json").write_text(json.dumps(row, indent=1))
     print(f"{name}: {row['particles']} particles, {row['steps']} steps, {wall:.0f} s, run-out "
           f"{end.runout_left:.4f}/{end.runout_right:.4f} m, height {end.central_height:.4f} m, reach of "
           + ", ".join(f"{100 * float(z):g} cm {r:.4f} m" for z, r in row["reach_m"].items()), flush=True)
     return row
+
+
+def mean_reach(c: Collapse) -> dict[str, float]:
+    """The reach of the sand thicker than each of REACH_HEIGHTS, mean of both sides, keyed by the depth in m."""
+    return {f"{z:g}": 0.5 * sum(surface_reach(c, z)) for z in REACH_HEIGHTS}
 
 
 def contact_steps(res: Results) -> int:
@@ -110,7 +115,7 @@ def report(work: Path, out: Path) -> None:
             # the deposit run-out from the run's last frame (older runs predate the measure)
             end = collapse_measures(Results(h5), -1)
             row["deposit_left_m"], row["deposit_right_m"] = end.deposit_left, end.deposit_right
-            row["reach_m"] = {f"{z:g}": 0.5 * sum(surface_reach(end, z)) for z in REACH_HEIGHTS}
+            row["reach_m"] = mean_reach(end)
             path.write_text(json.dumps(row, indent=1))
         rows.append(row)
     if not rows:
@@ -179,7 +184,7 @@ def report(work: Path, out: Path) -> None:
             profiles[dx] = c
         for dx in sorted(done, reverse=True):
             c = profiles[dx]
-            cells = [f"{0.5 * sum(surface_reach(c, z)):.4f}" for z in REACH_HEIGHTS]
+            cells = [f"{r:.4f}" for r in mean_reach(c).values()]
             reach_lines.append(f"| {model} | {dx:g} | " + " | ".join(cells) +
                                f" | {0.5 * (c.deposit_left + c.deposit_right):.4f} |")
         with open(out / f"profiles_{model}.csv", "w", newline="") as f:

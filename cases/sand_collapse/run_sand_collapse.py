@@ -89,6 +89,13 @@ def write_row(model: str, dx_mm: float, res: Results, wall: float, t_end: float,
     return row
 
 
+def stop_label(r: dict) -> str:
+    """When a run stopped: 'rest' at rest, 'stopped' when a signal ended it before t_end."""
+    if r["rest_since_s"] >= 0:
+        return f"{r['t_stop_s']:.3f} rest"
+    return f"{r['t_stop_s']:.3f}" + (" stopped" if r["t_stop_s"] < r["t_end_s"] - 1e-9 else "")
+
+
 def mean_reach(c: Collapse) -> dict[str, float]:
     """The reach of the sand thicker than each of REACH_HEIGHTS, mean of both sides, keyed by the depth in m."""
     return {f"{z:g}": 0.5 * sum(surface_reach(c, z)) for z in REACH_HEIGHTS}
@@ -124,8 +131,8 @@ def report(work: Path, out: Path) -> None:
              "Produced by `python cases/sand_collapse/run_sand_collapse.py` (settle 0.05 s, plates removed at "
              f"t = 0). Each run stops at rest (&run rest_fraction = {REST_FRACTION:g}, rest_time = {REST_TIME:g} s: "
              "the kinetic energy has stayed below that fraction of its peak for that long) or at its t_end; "
-             "'stop s' is when it stopped, marked 'rest' when at rest ('0.8, no test': a run from before the "
-             "test, made to t_end = 0.8 s). Deposit: the run-out of the deposit alone, without grains thrown "
+             "'stop s' is when it stopped, marked 'rest' when at rest and 'stopped' when a signal ended it "
+             "before its t_end (a checkpoint: pysph_f.restart continues it). Deposit: the run-out of the deposit alone, without grains thrown "
              "past a gap wider than the kernel's support, 3 dx (mean of both sides). Run-out: initial edge to the toe (farthest sand "
              "particle within 2 dx of the floor); height: top of the sand at x = 0; error: against the "
              "2 mm run of the same model. Contacts: particle-steps the wall contact (&numerics wall_contact) put a "
@@ -147,7 +154,7 @@ def report(work: Path, out: Path) -> None:
             contacts = r.get("wall_contact_steps", -1)
             contacts = "-" if contacts < 0 else contacts
             if "t_stop_s" in r:
-                stop = f"{r['t_stop_s']:.3f}" + (" rest" if r["rest_since_s"] >= 0 else "")
+                stop = stop_label(r)
             else:
                 stop = "0.8, no test"
             deposit = (f"{0.5 * (r['deposit_left_m'] + r['deposit_right_m']):.4f}" if "deposit_left_m" in r
@@ -222,7 +229,7 @@ def viscosity_table(rows: list[dict], out: Path) -> list[str]:
     for r in table:
         alpha = r.get("alpha", 0.1)
         reach = r.get("reach_m", {})
-        stop = f"{r['t_stop_s']:.3f}" + (" rest" if r["rest_since_s"] >= 0 else "") if "t_stop_s" in r else "-"
+        stop = stop_label(r) if "t_stop_s" in r else "-"
         cells = [f"{reach[f'{z:g}']:.4f}" if f"{z:g}" in reach else "-" for z in REACH_HEIGHTS]
         lines.append(f"| {r['model']} | {r['dx_mm']:g} | {alpha:g} | {alpha * r['dx_mm']:g} | {stop} | "
                      f"{0.5 * (r['deposit_left_m'] + r['deposit_right_m']):.4f} | "

@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import re
 import time
 from pathlib import Path
 
@@ -308,10 +307,7 @@ def main() -> None:
         res = Results(h5)
         deck = pysph_f.Deck.load(h5.with_suffix(".nml"))
         model = deck.get("material", "model")
-        spacing = re.search(r"_(\d+(?:\.\d+)?)mm", h5.stem)
-        if spacing is None:
-            raise SystemExit(f"{h5}: expected a run named <model>_<dx>mm[...].h5 by this script")
-        dx_mm = float(spacing.group(1))
+        dx_mm = 1e3 * float(deck.get("region", "spacing"))   # the column's spacing, the first region
         write_row(model, dx_mm, res, float(res.attrs["wall_seconds"]), float(deck.get("run", "t_end")),
                   float(deck.get("numerics", "alpha")), h5.stem, out)
     elif not args.report:

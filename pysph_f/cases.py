@@ -109,9 +109,9 @@ C4_SLAB_T_END = 12.0e-6     # the front reaches the free ends at 0.1/8193 = 12.2
 
 def c4_slab_deck(particles: int = 2000, output: str = "c4_slab.h5", threads: int = 0, ramp: float = 0.0,
                  t_end: float = C4_SLAB_T_END, frames: int = 6, kgc: bool = True, beta_burn: bool = True,
-                 alpha: float = 1.0) -> Deck:
+                 alpha: float = 1.0, beta: float = 10.0) -> Deck:
     """The paper's 1D C4 slab (Sec. 4.1): 0.2 m of C4 (Table 1) initiated at its
-    midpoint, h = 1.5 dx, free ends, alpha = 1, beta = 10, kernel gradient
+    midpoint, h = 1.5 dx, free ends, the paper's viscosity alpha = 1, beta = 10, kernel gradient
     correction on (without it the cubic spline's 1.2 % lattice error at h = 1.5 dx,
     amplified by the tangency of the CJ point, leaves the front 14 % under p_CJ),
     and the compression (beta) burn on (without it, explosive compressed ahead of
@@ -120,7 +120,7 @@ def c4_slab_deck(particles: int = 2000, output: str = "c4_slab.h5", threads: int
     deck = Deck.from_dict({
         "run": {"dim": 1, "t_end": t_end, "threads": threads, "title": f"C4 slab 1D, {particles} particles"},
         "output": {"path": output, "interval": t_end / frames, "progress": 0.0},
-        "numerics": {"alpha": alpha, "beta": 10.0, "kgc": kgc},
+        "numerics": {"alpha": alpha, "beta": beta, "kgc": kgc},
         "material": {"name": "C4", "model": "jwl"},
         "detonation": {"shape": "point", "points": [0.0], "time": 0.0, "ramp": ramp, "beta_burn": beta_burn},
     })
@@ -141,6 +141,20 @@ def detonation_front(res: Results) -> dict[str, np.ndarray]:
         xs.append(x[right][i])
         ps.append(fr["p"][right][i])
     return {"t": np.array(t), "x": np.array(xs), "p": np.array(ps)}
+
+
+def front_rise(x: np.ndarray, p: np.ndarray, fraction: float = 0.1) -> float:
+    """The width of a right-running detonation front: the distance from the
+    pressure peak (of x > 0) forward to the first point, sorted by x, whose
+    pressure is below `fraction` of the peak (in the units of x)."""
+    right = x > 0
+    order = np.argsort(x[right])
+    xs, ps = x[right][order], p[right][order]
+    i = int(np.argmax(ps))
+    ahead = np.nonzero(ps[i:] < fraction * ps[i])[0]
+    if ahead.size == 0:
+        raise ValueError(f"no point ahead of the peak at x = {xs[i]:g} falls below {fraction:g} of it")
+    return float(xs[i + ahead[0]] - xs[i])
 
 
 def slab_summary(res: Results) -> dict[str, float]:

@@ -4,7 +4,7 @@ import pytest
 
 import pysph_f
 from pysph_f import _core
-from pysph_f.cases import c4_slab_deck, detonation_front, slab_summary
+from pysph_f.cases import c4_slab_deck, detonation_front, front_rise, slab_summary
 from pysph_f.jwl import C4, cj_state, hugoniot_pressure
 
 api = _core.core_api
@@ -132,6 +132,20 @@ def test_without_kgc_the_front_settles_14_percent_low(workdir):
     Hugoniot. This pins the mechanism: if it stops holding, the case notes are stale."""
     res = pysph_f.run(c4_slab_deck(1000, output="nokgc.h5", kgc=False, beta_burn=False), progress=False)
     assert 0.80 * cj_state().p < res.diagnostics["max_pressure"].max() < 0.92 * cj_state().p
+
+
+def test_front_rise_runs_from_the_peak_to_the_foot():
+    """A triangular front on the right half (peak 0.8 at x = 0.3, linear to 0 at
+    x = 0.52) and a higher pressure on the left half, which it must ignore: 10 % of
+    the peak is passed at x = 0.498, so the first grid point below it is 0.50."""
+    x = np.linspace(-1.0, 1.0, 201)
+    p = np.where(x <= 0.3, 0.5 + x, np.clip(0.8 * (0.52 - x) / 0.22, 0.0, None))
+    p[x < 0] = 5.0
+    assert p[x > 0].max() == pytest.approx(0.8)
+    assert front_rise(x, p) == pytest.approx(0.50 - 0.3)
+    assert front_rise(x[::-1], p[::-1]) == pytest.approx(0.50 - 0.3)      # order does not matter
+    with pytest.raises(ValueError, match="falls below"):
+        front_rise(x, np.where(x > 0, 1.0, 0.0))
 
 
 @pytest.mark.validation

@@ -7,6 +7,7 @@ ramp without beta burn, and KGC off.
 
     python cases/c4_slab_1d/run_c4_slab.py           # 250 ... 8000 particles
     python cases/c4_slab_1d/run_c4_slab.py --quick   # 250 ... 1000
+    python cases/c4_slab_1d/run_c4_slab.py --viscosity 1:10 --viscosity 1:2   # alpha:beta at 2000-8000
 """
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import pysph_f  # noqa: E402
-from pysph_f.cases import c4_slab_deck, slab_summary  # noqa: E402
+from pysph_f.cases import c4_slab_deck, front_rise, slab_summary  # noqa: E402
 from pysph_f.jwl import C4, cj_state  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -38,6 +39,9 @@ def main() -> None:
     ap.add_argument("--alpha", type=float, default=None,
                     help="only the default variant, with this linear viscosity (the paper's 1 otherwise); "
                          "writes results/c4_slab_alpha<A>.md")
+    ap.add_argument("--viscosity", action="append", default=[], metavar="ALPHA:BETA",
+                    help="only the default variant at 2000, 4000 and 8000 particles with this artificial "
+                         "viscosity (repeatable); writes results/c4_slab_viscosity.md")
     args = ap.parse_args()
     work, out = HERE / "work", HERE / "results"
     work.mkdir(exist_ok=True)
@@ -45,6 +49,10 @@ def main() -> None:
     cj = cj_state(C4)
     if args.replot:
         plot(read_rows(out / "c4_slab.csv", work), cj, out)
+        return
+    if args.viscosity:
+        viscosity_study([tuple(float(v) for v in pair.split(":")) for pair in args.viscosity], args.threads, cj,
+                        work, out)
         return
     rows = []
     resolutions = RESOLUTIONS[:3] if args.quick else RESOLUTIONS
@@ -92,6 +100,55 @@ def write_alpha_table(rows, cj, alpha: float, out: Path) -> None:
                      f"{100 * r['speed_error_vs_D']:+.2f} % | {r['energy_error']:.1e} | {r['pressure_floor']} | "
                      f"{r['sound_floor']} | {r['min_rho']:.0f} | {r['finite']} |")
     (out / f"c4_slab_alpha{alpha:g}.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+VISCOSITY_RESOLUTIONS = [2000, 4000, 8000]   # the issue's 3 % bound holds at these
+
+
+def viscosity_study(pairs: list[tuple[float, float]], threads: int, cj, work: Path, out: Path) -> None:
+    """The default variant at the resolutions the 3 % bound names, for each (alpha, beta);
+    also the front's rise in the last frame (peak to 10 % of it ahead, in dx)."""
+    rows = []
+    for alpha, beta in pairs:
+        for n in VISCOSITY_RESOLUTIONS:
+            name = f"slab_{n}_alpha{alpha:g}_beta{beta:g}"
+            deck = c4_slab_deck(n, output=str(work / f"{name}.h5"), threads=threads, frames=12, alpha=alpha, beta=beta)
+            deck.save(work / f"{name}.nml")
+            t0 = time.perf_counter()
+            res = pysph_f.run(deck, progress=False)
+            wall = time.perf_counter() - t0
+            s = slab_summary(res)
+            last = res.frame(-1)
+            dx = float(deck.get("region", "spacing"))
+            rows.append({"alpha": alpha, "beta": beta, "particles": n, "steps": int(res.attrs["steps"]),
+                         "threads": int(res.attrs["threads"]), "wall_s": wall,
+                         "peak_error": s["peak"] / cj.p - 1, "speed_error": s["speed"] / C4.D - 1,
+                         "rise_dx": front_rise(last["x"][:, 0], last["p"]) / dx, "energy_error": s["energy_error"],
+                         "clean": bool(s["finite"] and s["min_rho"] > 0 and s["pressure_floor"] == 0
+                                       and s["sound_floor"] == 0)})
+            r = rows[-1]
+            print(f"alpha {alpha:g}, beta {beta:g}, {n} particles: peak {100 * r['peak_error']:+.2f} % vs CJ, front "
+                  f"rise {r['rise_dx']:.1f} dx, {wall:.1f} s", flush=True)
+    lines = ["# C4 slab, 1D: the default variant against the artificial viscosity", "",
+             "Produced by `python cases/c4_slab_1d/run_c4_slab.py " + " ".join(f"--viscosity {a:g}:{b:g}" for a, b in pairs)
+             + "`. KGC and beta burn on, no ramp, to 12 us (the front has run 983 dx at 2000 particles, 1966 and",
+             "3933 at 4000 and 8000 by 12 us). Peak: the largest pressure of the frames, against the computed p_CJ. Rise: in",
+             "the last frame, the distance from the pressure peak forward to the first particle below 10 % of it. Clean:",
+             "no NaN, no density <= 0, no pressure or sound-speed floor hit. Within 3 %: the issue's bound at all three.", "",
+             "| alpha | beta | 2000: peak vs CJ | 4000 | 8000 | within 3 % at all three | rise at 2000 (dx) | front vs D, 2000 "
+             "| energy error (max) | clean | steps at 2000 | wall s (2000 / 4000 / 8000, threads) |",
+             "|" + "---|" * 12]
+    for alpha, beta in pairs:
+        sub = {r["particles"]: r for r in rows if r["alpha"] == alpha and r["beta"] == beta}
+        ok = all(abs(sub[n]["peak_error"]) <= 0.03 for n in VISCOSITY_RESOLUTIONS)
+        lines.append(f"| {alpha:g} | {beta:g} | " + " | ".join(f"{100 * sub[n]['peak_error']:+.2f} %"
+                                                            for n in VISCOSITY_RESOLUTIONS)
+                     + f" | {'yes' if ok else 'no'} | {sub[2000]['rise_dx']:.1f} | {100 * sub[2000]['speed_error']:+.2f} % | "
+                     f"{max(r['energy_error'] for r in sub.values()):.1e} | {all(r['clean'] for r in sub.values())} | "
+                     f"{sub[2000]['steps']} | " + " / ".join(f"{sub[n]['wall_s']:.0f}" for n in VISCOSITY_RESOLUTIONS)
+                     + f", {sub[2000]['threads']} |")
+    (out / "c4_slab_viscosity.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

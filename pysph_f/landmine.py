@@ -259,17 +259,24 @@ def ejecta(res: Results, dx: float, quarter: bool = True, sand_mat: int = 1) -> 
         ts.append(fr["t"])
         hs.append(rise[0])
         hp.append(s.z_particle[0] - s0.z_particle[0])
-        above = np.nonzero(rise > dx / 4)[0]
-        if above.size == 0:
-            ws.append(0.0)
-            continue
-        j = above[-1]
-        r_star = s.r[j]
-        if j + 1 < len(rise) and np.isfinite(rise[j + 1]):
-            f = (rise[j] - dx / 4) / (rise[j] - rise[j + 1])
-            r_star = s.r[j] + f * dx
-        ws.append(2 * r_star)
+        ws.append(2 * outer_radius(s.r, rise, dx / 4, dx))
     return Ejecta(np.array(ts), np.array(hs), np.array(ws), np.array(hp))
+
+
+def outer_radius(r: np.ndarray, rise: np.ndarray, threshold: float, bin_width: float) -> float:
+    """r*: the largest bin centre r where the surface's rise exceeds threshold, moved on
+    into the next bin (bin_width on) as far as the rise falls linearly to it; 0 where it
+    nowhere does. The issue's width W = 2 r* at
+    threshold dx/4; larger thresholds leave out a shallow swell ahead of the dome."""
+    above = np.nonzero(rise > threshold)[0]
+    if above.size == 0:
+        return 0.0
+    j = above[-1]
+    r_star = float(r[j])
+    if j + 1 < len(rise) and np.isfinite(rise[j + 1]):
+        f = (rise[j] - threshold) / (rise[j] - rise[j + 1])
+        r_star += f * bin_width
+    return r_star
 
 
 def at_times(ej: Ejecta, times=TABLE3_TIMES) -> dict[str, np.ndarray]:

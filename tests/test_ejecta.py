@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pysph_f.landmine import Ejecta, at_times, sand_surface
+from pysph_f.landmine import Ejecta, at_times, outer_radius, sand_surface
 
 DX = 0.01
 
@@ -50,3 +50,16 @@ def test_times_are_interpolated_between_frames():
                 np.array([0.0, 0.05, 0.1]))
     at = at_times(ej, [0.5e-4, 1.8e-4])
     assert np.allclose(at["height"], [0.025, 0.09]) and np.allclose(at["width"], [0.05, 0.18])
+
+
+def test_outer_radius_leaves_out_a_swell_below_its_threshold():
+    # a dome 20 mm high to r = 30 mm, then a swell falling linearly from 3 mm to 0 at r = 80 mm
+    r = (np.arange(12) + 0.5) * DX
+    rise = np.where(r < 0.03, 0.02, np.clip(0.003 * (0.08 - r) / 0.05, 0.0, None))
+    # threshold dx/4 = 2.5 mm: inside the swell, where it falls to 2.5 mm (r = 38.3 mm)
+    assert abs(outer_radius(r, rise, DX / 4, DX) - (0.08 - 0.05 * 2.5 / 3)) < 1e-12
+    # 5 mm: the dome's edge, between the last dome bin (25 mm) and the first swell bin (35 mm)
+    f = (0.02 - 0.005) / (0.02 - rise[3])
+    assert abs(outer_radius(r, rise, 0.005, DX) - (0.025 + f * DX)) < 1e-12
+    assert outer_radius(r, rise, 0.03, DX) == 0.0
+    assert outer_radius(r, np.where(r < 0.115, 0.01, np.nan), 0.005, DX) == r[-2]  # no bin beyond: its centre

@@ -27,6 +27,7 @@ from pysph_f.results import Results
 
 SAND = 1
 THRESHOLDS_MM = (2.0, 5.0, 10.0)   # beside dx/4: fixed rises, the same at every spacing
+COMPACTION = 0.01                  # the volumetric strain that marks the compaction front
 
 
 def shown_path(path: str) -> str:
@@ -87,6 +88,13 @@ def main() -> None:
               "| r (mm) | rise (mm) | top dz (mm) | top dr (mm) | top vz (m/s) | top strain | top p (kPa) "
               "| below dz (mm) | below dr (mm) | below vz (m/s) | below strain | below p (kPa) |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    # the compaction front: the last bin where the layer below is compacted by more than 1 %
+    compaction = np.array([-strain[below & (np.abs(r0 - r) < 0.5 * dx)].mean()
+                           if (below & (np.abs(r0 - r) < 0.5 * dx)).any() else np.nan for r in s.r])
+    front = outer_radius(s.r, compaction, COMPACTION, dx)
+    lines.insert(-2, f"Compaction front (the layer below compacted by more than {COMPACTION:.0%}, "
+                     f"rho0/rho - 1 < -{COMPACTION:g}): r = {front * 1e3:.1f} mm.")
+    lines.insert(-2, "")
     for b, r in enumerate(s.r):
         if r > 0.2:
             break

@@ -203,7 +203,13 @@ def report(work: Path, out: Path) -> None:
     for r in rows:
         cost = r.get("cost")
         if cost is None and (work / f"{r['name']}.h5").exists():
+            # rows written before the JSON carried the cost: take it from the run once and keep it
+            # there, so the table does not lose the row when work/ is cleaned (a new checkout)
             cost = phase_cost(Results(work / f"{r['name']}.h5"))
+            path = out / f"{r['name']}.json"
+            saved = json.loads(path.read_text())
+            saved["cost"] = cost
+            path.write_text(json.dumps(saved, indent=1))
         if cost is None:
             continue
         ph = cost["phases"]

@@ -81,29 +81,33 @@ def main() -> None:
     vz = fr["v"][:, 2]
     strain = f0["rho"] / fr["rho"] - 1.0
     p = -fr["sigma"][:, :3].sum(axis=1) / 3.0 if "sigma" in fr else fr["p"]
+    # each particle's radial bin by where it started (bin b has its centre at s.r[b])
+    start_bin = np.floor(r0 / dx).astype(int)
+
+    def bin_mean(values: np.ndarray, group: np.ndarray, b: int) -> float:
+        sel = group & (start_bin == b)
+        return float(values[sel].mean()) if sel.any() else np.nan
+
+    # the compaction front: the last bin where the layer below is compacted by more than COMPACTION
+    compaction = np.array([-bin_mean(strain, below, b) for b in range(len(s.r))])
+    front = outer_radius(s.r, compaction, COMPACTION, dx)
     lines += ["", f"At t = {fr['t'] * 1e3:.3f} ms, by radial bin of the sand's starting radius: the surface's "
               f"rise, and the mean of what the top layer (starting 0-{args.layers} dx deep) and the layer below "
               f"({args.layers}-{args.depth} dx) did since t = 0: vertical and radial displacement, vertical "
               "velocity, volumetric strain rho0/rho - 1 (positive: dilated), pressure -tr(sigma)/3.", "",
+              f"Compaction front (the layer below compacted by more than {COMPACTION:.0%}, "
+              f"rho0/rho - 1 < -{COMPACTION:g}): r = {front * 1e3:.1f} mm.", "",
               "| r (mm) | rise (mm) | top dz (mm) | top dr (mm) | top vz (m/s) | top strain | top p (kPa) "
               "| below dz (mm) | below dr (mm) | below vz (m/s) | below strain | below p (kPa) |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    # the compaction front: the last bin where the layer below is compacted by more than 1 %
-    compaction = np.array([-strain[below & (np.abs(r0 - r) < 0.5 * dx)].mean()
-                           if (below & (np.abs(r0 - r) < 0.5 * dx)).any() else np.nan for r in s.r])
-    front = outer_radius(s.r, compaction, COMPACTION, dx)
-    lines.insert(-2, f"Compaction front (the layer below compacted by more than {COMPACTION:.0%}, "
-                     f"rho0/rho - 1 < -{COMPACTION:g}): r = {front * 1e3:.1f} mm.")
-    lines.insert(-2, "")
     for b, r in enumerate(s.r):
         if r > 0.2:
             break
         cells = []
         for group in (top, below):
-            sel = group & (np.abs(r0 - r) < 0.5 * dx)
-            cells.append(" | ".join(["", "", "", "", ""]) if not sel.any() else
-                         f"{dz[sel].mean() * 1e3:.2f} | {dr[sel].mean() * 1e3:.2f} | {vz[sel].mean():.1f} | "
-                         f"{strain[sel].mean():.4f} | {p[sel].mean() * 1e-3:.1f}")
+            dz_b, dr_b, vz_b, strain_b, p_b = (bin_mean(v, group, b) for v in (dz, dr, vz, strain, p))
+            cells.append(" | " * 4 if np.isnan(dz_b) else
+                         f"{dz_b * 1e3:.2f} | {dr_b * 1e3:.2f} | {vz_b:.1f} | {strain_b:.4f} | {p_b * 1e-3:.1f}")
         lines.append(f"| {r * 1e3:.1f} | {rise[b] * 1e3:.2f} | {cells[0]} | {cells[1]} |")
     text = "\n".join(lines) + "\n"
     print(text, end="")

@@ -62,4 +62,7 @@ def test_outer_radius_leaves_out_a_swell_below_its_threshold():
     f = (0.02 - 0.005) / (0.02 - rise[3])
     assert abs(outer_radius(r, rise, 0.005, DX) - (0.025 + f * DX)) < 1e-12
     assert outer_radius(r, rise, 0.03, DX) == 0.0
-    assert outer_radius(r, np.where(r < 0.115, 0.01, np.nan), 0.005, DX) == r[-2]  # no bin beyond: its centre
+    # the last bin above the threshold has no finite bin beyond it: r* is that bin's centre
+    no_sand_beyond = np.full(len(r), 0.01)
+    no_sand_beyond[-1] = np.nan
+    assert outer_radius(r, no_sand_beyond, 0.005, DX) == r[-2]

@@ -199,3 +199,43 @@ def kinetic_energy_ratio(res: Results) -> float:
     after = d["t"] >= 0
     ke = d["kinetic"][after]
     return float(ke[-1] / ke.max()) if ke.max() > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class Creep:
+    """How fast the sand still moves between two frames: displacements of the same
+    grains (matched by id) over the time between, in m/s."""
+    t0: float
+    t1: float
+    mean_speed: float       #: mean |displacement| / (t1 - t0) over every sand grain
+    outward_speed: float    #: mean of sign(x) dx / (t1 - t0) over the grains of the band (away from x = 0)
+    down_speed: float       #: mean of -dz / (t1 - t0) over the same grains
+    band_grains: int        #: grains in the band at t0
+
+
+def creep_between(first: dict, second: dict, band: tuple[float, float] = (0.1, np.inf)) -> Creep:
+    """Creep of the sand from frame ``first`` to frame ``second`` (Results.frame
+    dicts). The band is the range of |x| at the first frame whose grains give the
+    outward and downward rates: by default the slopes and what lies beyond them
+    (|x| >= 0.1 m), not the column's middle, which barely moves. A pile can hold
+    its kinetic energy below a rest threshold and still creep; this says whether it does."""
+    span = float(second["t"] - first["t"])
+    if not span > 0:
+        raise ValueError(f"frames at t = {first['t']} and {second['t']}: expected the second later than the first")
+    ids0, ids1 = first["id"][_sand(first)], second["id"][_sand(second)]
+    common, i0, i1 = np.intersect1d(ids0, ids1, assume_unique=True, return_indices=True)
+    if len(common) == 0:
+        raise ValueError("the two frames share no sand grain (by id): expected frames of one run")
+    x0 = first["x"][_sand(first)][i0]
+    x1 = second["x"][_sand(second)][i1]
+    step = x1 - x0
+    inside = (np.abs(x0[:, 0]) >= band[0]) & (np.abs(x0[:, 0]) < band[1])
+    outward = float(np.mean(np.sign(x0[inside, 0]) * step[inside, 0])) / span if inside.any() else 0.0
+    down = float(np.mean(-step[inside, -1])) / span if inside.any() else 0.0
+    return Creep(float(first["t"]), float(second["t"]), float(np.linalg.norm(step, axis=1).mean()) / span,
+                 outward, down, int(inside.sum()))
+
+
+def creep(res: Results, t0: float, t1: float, band: tuple[float, float] = (0.1, np.inf)) -> Creep:
+    """creep_between on the frames of ``res`` nearest t0 and t1."""
+    return creep_between(res.frame(res.frame_at(t0)), res.frame(res.frame_at(t1)), band)

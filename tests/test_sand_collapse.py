@@ -4,16 +4,17 @@ collapse comes to rest (kinetic energy below 1e-4 of its peak, held for 0.05 s:
 runs at the paper's 2 mm are behind the validation marker (hours on 2 cores);
 the default suite runs both columns at 8 mm (in ad-hoc runs of the Drucker-Prager
 deck at 10 and 12.5 mm it had not come to rest by 1.6 s). The hypoplastic slopes
-creep for longer: at 8 mm that column comes to rest only at about 2 s, which is
-why the case's t_end is 3 s."""
+creep for longer: at 8 mm that column passes under the threshold only at about
+2 s, which is why the case's t_end is 3 s. Under it both piles still creep
+(README, "Not yet right"): the test asserts the issue's figure, not stillness."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
 import pysph_f
-from pysph_f.sand import (Collapse, _deposit_toe, collapse_measures, kinetic_energy_ratio, sand_collapse_deck,
-                          surface_reach)
+from pysph_f.sand import (Collapse, _deposit_toe, collapse_measures, creep_between, kinetic_energy_ratio,
+                          sand_collapse_deck, surface_reach)
 
 from case_scripts import load_case_script
 
@@ -52,6 +53,31 @@ def test_surface_reach_stops_at_the_first_thin_bin():
     left, _ = surface_reach(c, 0.06)
     assert left == pytest.approx(0.26 - 0.2)     # z >= 0.06 out to |x| = 0.26
     assert surface_reach(c, 0.2) == (-0.2, -0.2)                                    # nothing that thick
+
+
+def test_creep_matches_grains_by_id_and_reads_the_band_only():
+    """Two frames 0.5 s apart, the second's grains in another order: the grains
+    with |x| >= 0.1 m move 1 mm away from x = 0 and 0.5 mm down, those of the
+    middle stay, a wall dummy moves 1 m (and must be left out)."""
+    x = np.array([[-0.15, 0.05], [-0.05, 0.08], [0.0, 0.09], [0.12, 0.06], [0.2, 0.01], [0.3, -0.004]])
+    ids = np.arange(6)
+    wall = np.array([0, 0, 0, 0, 0, 1])
+    moved = x.copy()
+    slope = np.abs(x[:, 0]) >= 0.1
+    moved[slope, 0] += np.sign(x[slope, 0]) * 1e-3
+    moved[slope, 1] -= 0.5e-3
+    moved[5] += 1.0
+    order = np.array([4, 2, 5, 0, 3, 1])
+    first = {"t": 2.0, "id": ids, "x": x, "wall": wall, "m": np.ones(6)}
+    second = {"t": 2.5, "id": ids[order], "x": moved[order], "wall": wall[order], "m": np.ones(6)}
+    c = creep_between(first, second)
+    assert c.band_grains == 3                              # the three sand grains past 0.1 m, not the dummy
+    assert c.outward_speed == pytest.approx(2e-3)          # 1 mm in 0.5 s, away from the middle on both sides
+    assert c.down_speed == pytest.approx(1e-3)
+    assert c.mean_speed == pytest.approx(3 * np.hypot(1e-3, 0.5e-3) / 5 / 0.5)   # over the five sand grains
+    assert creep_between(first, second, band=(0.0, 0.1)).outward_speed == 0.0     # the middle stays
+    with pytest.raises(ValueError, match="later"):
+        creep_between(second, first)
 
 
 @pytest.mark.parametrize("model", ["drucker_prager", "hypoplastic"])

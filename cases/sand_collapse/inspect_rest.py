@@ -5,7 +5,7 @@ grains hold, and those grains (position, speed, mean stress, whether
 grain_separation made them stress-free), then the energy by |x| band. What a
 run that will not come to rest needs looked at first.
 
-    python cases/sand_collapse/inspect_rest.py cases/sand_collapse/work/drucker_prager_4mm.h5 [--frames 3] [--top 4]
+    python cases/sand_collapse/inspect_rest.py cases/sand_collapse/work/drucker_prager_4mm.h5 [--frames 3] [--top 4] [--window S] [--creep S]
 """
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ import argparse
 import numpy as np
 
 from pysph_f.results import Results
+from pysph_f.sand import creep
 
 BANDS = [(0.0, 0.1), (0.1, 0.2), (0.2, 0.3), (0.3, 0.4), (0.4, np.inf)]
 
@@ -26,6 +27,10 @@ def main() -> None:
     ap.add_argument("--window", type=float, default=0.0, metavar="S",
                     help="also the kinetic energy's least and largest over its peak in each window of S seconds "
                          "from t = 0 (the history a rest test sees)")
+    ap.add_argument("--creep", type=float, default=0.0, metavar="S",
+                    help="also how fast the grains past |x| = 0.1 m still move, from frame to frame S seconds "
+                         "apart from t = S on (pysph_f.sand.creep): a pile can hold its kinetic energy below "
+                         "the rest threshold and still creep")
     args = ap.parse_args()
     res = Results(args.run)
     d = res.diagnostics
@@ -39,6 +44,13 @@ def main() -> None:
             inside = (t >= lo) & (t < lo + args.window)
             if inside.any():
                 print(f"  {lo:.2f}-{lo + args.window:.2f} s: {ke[inside].min():.1e} - {ke[inside].max():.1e}")
+    if args.creep > 0:
+        t_last = float(res.times[-1])
+        for t0 in np.arange(args.creep, t_last - args.creep + 1e-9, args.creep):
+            c = creep(res, t0, t0 + args.creep)
+            print(f"  creep {c.t0:.2f}-{c.t1:.2f} s: outward {c.outward_speed * 1e3:+.3f} mm/s, "
+                  f"down {c.down_speed * 1e3:+.3f} mm/s over {c.band_grains} grains past |x| = 0.1 m; "
+                  f"mean speed of all grains {c.mean_speed * 1e3:.3f} mm/s")
     for k in range(max(res.nframes - args.frames, 0), res.nframes):
         fr = res.frame(k)
         sand = fr["wall"] == 0

@@ -10,7 +10,7 @@ consecutive sizes (what one more particle costs). Every particle the solver hold
 container dummies, images and the parked pool alike), so the figure is the cost of the
 scene, not of its busy part. Not a test: nothing here asserts a time.
 
-    python benchmarks/bench_landmine.py [--steps 20] [--dx 12.5 8.34 5.6] [--model drucker_prager]
+    python benchmarks/bench_landmine.py [--steps 20] [--dx 12.5 8.34 5.6] [--model drucker_prager] [--repeat 3]
 """
 from __future__ import annotations
 
@@ -49,29 +49,49 @@ def measure(model: str, dx_mm: float, steps: int, threads: int, tmp: Path) -> di
     return timed_run(deck, tmp / f"lm_{model}_{dx_mm:g}_{threads}.nml", threads, model=model, dx_mm=dx_mm)
 
 
+def median_run(runs: list[dict]) -> dict:
+    """The run of median wall time (the lower middle one of an even count), with
+    the range of core-us per particle-step over all of them."""
+    ordered = sorted(runs, key=lambda r: r["wall_s"])
+    row = dict(ordered[(len(ordered) - 1) // 2])
+    row["core_us_range"] = (ordered[0]["core_us"], ordered[-1]["core_us"])
+    return row
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--dx", type=float, nargs="+", default=[12.5, 8.34, 5.6], help="spacings in mm")
     ap.add_argument("--model", choices=SOIL_MODELS, action="append", help="default: both")
+    ap.add_argument("--repeat", type=int, default=1, metavar="N",
+                    help="measure each size N times, 1 and 2 threads in turn: the row is the run of median "
+                         "wall time, with the range over the N (this machine's timings vary by a quarter "
+                         "from run to run)")
     args = ap.parse_args()
+    if args.repeat < 1:
+        ap.error(f"--repeat {args.repeat}: expected at least 1")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         for model in args.model or SOIL_MODELS:
             for dx in args.dx:
-                pair = [measure(model, dx, args.steps, t, tmp) for t in (1, 2)]
+                runs = [[measure(model, dx, args.steps, t, tmp) for t in (1, 2)] for _ in range(args.repeat)]
+                pair = [median_run([r[k] for r in runs]) for k in (0, 1)]
                 pair[1]["speedup"] = pair[0]["wall_s"] / pair[1]["wall_s"]
+                ratios = [r[0]["wall_s"] / r[1]["wall_s"] for r in runs]
+                pair[1]["speedup_range"] = (min(ratios), max(ratios))
                 rows += pair
     lines = [f"# Landmine scene (quarter), {args.steps} steps from t = 0", "",
              "Produced by `python benchmarks/bench_landmine.py`. core-us = wall x threads / particle-steps, "
              "every particle held counting (real, dummies, images, parked pool); per-phase columns in the "
              "same unit. Memory: peak resident set of sphf per particle, and its slope against the previous "
-             "size of the same model and threads.", "",
+             "size of the same model and threads."
+             + (f" Each row is the run of median wall time of {args.repeat}, 1 and 2 threads measured in turn; "
+                "the ranges are over those runs (a speed-up's over the pairs)." if args.repeat > 1 else ""), "",
              "| model | dx (mm) | particles | threads | wall (s) | core-us/p-step | "
              + " | ".join(ALL_PHASES) + " | neighbours/particle | RSS bytes/particle | slope bytes/particle | "
-             "speed-up 1->2 |",
-             "|---" * (11 + len(ALL_PHASES)) + "|"]
+             "speed-up 1->2 |" + (" core-us range | speed-up range |" if args.repeat > 1 else ""),
+             "|---" * (10 + len(ALL_PHASES) + (2 if args.repeat > 1 else 0)) + "|"]
     previous: dict = {}
     for r in rows:
         prev = previous.get((r["model"], r["threads"]))
@@ -81,7 +101,10 @@ def main() -> None:
         lines.append(f"| {r['model']} | {r['dx_mm']:g} | {r['n']} | {r['threads']} | {r['wall_s']:.2f} | "
                      f"{r['core_us']:.2f} | " + " | ".join(f"{r[f'phase_{p}']:.2f}" for p in ALL_PHASES)
                      + f" | {r['neighbours']:.1f} | {r['peak_bytes'] / r['n']:.0f} | {slope} | "
-                     + (f"{r['speedup']:.2f}x" if "speedup" in r else "") + " |")
+                     + (f"{r['speedup']:.2f}x" if "speedup" in r else "") + " |"
+                     + (f" {r['core_us_range'][0]:.2f}-{r['core_us_range'][1]:.2f} | "
+                        + (f"{r['speedup_range'][0]:.2f}-{r['speedup_range'][1]:.2f}x" if "speedup_range" in r else "")
+                        + " |" if args.repeat > 1 else ""))
     text = "\n".join(lines) + "\n"
     print(text)
     (HERE / "results").mkdir(exist_ok=True)

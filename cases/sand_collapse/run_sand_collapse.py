@@ -9,6 +9,7 @@ reference of the speed-against-error table).
     python cases/sand_collapse/run_sand_collapse.py                 # every run, then the report
     python cases/sand_collapse/run_sand_collapse.py --only hypoplastic:4
     python cases/sand_collapse/run_sand_collapse.py --report        # tables and PNGs from results/
+    python cases/sand_collapse/run_sand_collapse.py --only hypoplastic:8 --creep 0.5 --t-end 4   # past rest
 
 Each run leaves work/<name>.h5 and results/<name>.json; the report writes
 results/sand_collapse.md, results/profiles_<model>.csv and the PNGs.
@@ -29,13 +30,13 @@ import numpy as np  # noqa: E402
 
 import pysph_f  # noqa: E402
 from pysph_f.results import Results  # noqa: E402
-from pysph_f.sand import (MODELS, Collapse, collapse_measures, kinetic_energy_ratio, sand_collapse_deck,  # noqa: E402
-                          settled_stress, surface_reach)
+from pysph_f.sand import (MODELS, Collapse, collapse_measures, creep, kinetic_energy_ratio,  # noqa: E402
+                          sand_collapse_deck, settled_stress, surface_reach)
 
 HERE = Path(__file__).resolve().parent
 SPACINGS_MM = [8, 4, 2]
 T_END = 3.0            # s: the longest a run may take after the plates are removed (the hypoplastic
-                       # column at 8 mm creeps until about 2 s) ...
+                       # column at 8 mm passes under the rest threshold at about 2 s, and creeps on) ...
 REST_FRACTION = 1e-4   # ... it stops earlier, at rest: kinetic energy below 1e-4 of its peak (the acceptance) ...
 REACH_HEIGHTS = (0.01, 0.02, 0.04, 0.06)   # m: the depths whose reach the report compares across spacings
 REST_TIME = 0.05       # ... for 0.05 s, several periods of the pile's slowest elastic ringing
@@ -46,18 +47,73 @@ def run_name(model: str, dx_mm: float) -> str:
 
 
 def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end: float = T_END,
-            grain_separation: float | None = None, alpha: float | None = None) -> dict:
+            grain_separation: float | None = None, alpha: float | None = None, p_min: float | None = None,
+            creep_window: float = 0.0) -> dict:
+    """One run and its row (results/<name>.json); with creep_window > 0 the run goes on
+    to t_end past rest and writes its creep instead (results/creep/<name>.json)."""
     name = (run_name(model, dx_mm) + ("" if grain_separation is None else f"_sep{grain_separation:g}")
-            + ("" if alpha is None else f"_alpha{alpha:g}"))
+            + ("" if alpha is None else f"_alpha{alpha:g}") + ("" if p_min is None else f"_pmin{p_min:g}")
+            + ("_creep" if creep_window > 0 else ""))
     viscosity = {} if alpha is None else {"alpha": alpha}
     deck = sand_collapse_deck(model, dx_mm * 1e-3, output=str(work / f"{name}.h5"), t_end=t_end,
-                              frames=int(round(t_end / 0.05)), threads=threads, rest_fraction=REST_FRACTION,
+                              frames=int(round(t_end / 0.05)), threads=threads,
+                              rest_fraction=0.0 if creep_window > 0 else REST_FRACTION,
                               rest_time=REST_TIME, grain_separation=grain_separation, **viscosity)
+    if p_min is not None:
+        deck.set("material", "p_min", p_min)
     deck.save(work / f"{name}.nml")
     t0 = time.perf_counter()
     res = pysph_f.run(deck, progress=False)
+    if creep_window > 0:
+        return write_creep(model, dx_mm, res, deck, creep_window, name, out)
     return write_row(model, dx_mm, res, time.perf_counter() - t0, t_end, float(deck.get("numerics", "alpha")),
                      name, out)
+
+
+def write_creep(model: str, dx_mm: float, res: Results, deck: pysph_f.Deck, window: float, name: str,
+                out: Path) -> dict:
+    """How a run carried on past rest still moves: in each window of `window` seconds
+    from t = window on, the kinetic energy's range over its peak (from t = 0) and the
+    creep of the grains past |x| = 0.1 m (pysph_f.sand.creep), to results/creep/<name>.json."""
+    d = res.diagnostics
+    after = d["t"] >= 0
+    t, ke = d["t"][after], d["kinetic"][after] / d["kinetic"][after].max()
+    windows = []
+    for lo in np.arange(window, float(res.times[-1]) - window + 1e-9, window):
+        inside = (t >= lo) & (t < lo + window)
+        c = creep(res, lo, lo + window)
+        windows.append({"t0": c.t0, "t1": c.t1, "ke_min": float(ke[inside].min()), "ke_max": float(ke[inside].max()),
+                        "outward_m_s": c.outward_speed, "down_m_s": c.down_speed, "mean_speed_m_s": c.mean_speed,
+                        "grains": c.band_grains})
+    row = {"name": name, "model": model, "dx_mm": dx_mm, "alpha": float(deck.get("numerics", "alpha")),
+           "p_min": float(deck.get("material", "p_min", default=1.0)),   # 1 Pa: &material p_min's default
+           "t_end_s": float(deck.get("run", "t_end")), "window_s": window, "windows": windows}
+    (out / "creep").mkdir(exist_ok=True)
+    (out / "creep" / f"{name}.json").write_text(json.dumps(row, indent=1))
+    print(f"{name}: outward creep by window (mm/s) "
+          + ", ".join(f"{1e3 * w['outward_m_s']:.2f}" for w in windows), flush=True)
+    return row
+
+
+def creep_report(out: Path) -> None:
+    """results/creep.md from results/creep/*.json (nothing if there are none)."""
+    rows = [json.loads(p.read_text()) for p in sorted((out / "creep").glob("*.json"))]
+    if not rows:
+        return
+    lines = ["# Sand collapse: creep past rest", "",
+             "Produced by `python cases/sand_collapse/run_sand_collapse.py --only MODEL:DX --creep 0.5 --t-end T "
+             "[--alpha A] [--p-min P]`: the case's deck run on to t_end without the rest stop. Kinetic energy over "
+             "its peak (from t = 0), least and largest in each window; creep: the mean displacement rate, away "
+             "from x = 0 and down, of the grains past |x| = 0.1 m between the frames that open and close the "
+             "window (`pysph_f.sand.creep`), mm/s.", "",
+             "| run | model | dx mm | alpha | p_min Pa | window s | kinetic energy / peak | outward mm/s | "
+             "down mm/s |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        for w in r["windows"]:
+            lines.append(f"| {r['name']} | {r['model']} | {r['dx_mm']:g} | {r['alpha']:g} | {r['p_min']:g} | "
+                         f"{w['t0']:.2f}-{w['t1']:.2f} | {w['ke_min']:.1e} - {w['ke_max']:.1e} | "
+                         f"{1e3 * w['outward_m_s']:+.2f} | {1e3 * w['down_m_s']:+.2f} |")
+    (out / "creep.md").write_text("\n".join(lines) + "\n")
 
 
 def write_row(model: str, dx_mm: float, res: Results, wall: float, t_end: float, alpha: float, name: str,
@@ -294,6 +350,12 @@ def main() -> None:
     ap.add_argument("--alpha", type=float, default=None,
                     help="&numerics alpha (the linear artificial viscosity) instead of the case's 0.1; the run "
                          "is named <model>_<dx>mm_alpha<value> and left out of the report")
+    ap.add_argument("--p-min", type=float, default=None,
+                    help="&material p_min (the hypoplastic floor, Pa) instead of the preset's 1; the run is named "
+                         "<model>_<dx>mm_pmin<value> and left out of the report")
+    ap.add_argument("--creep", type=float, default=0.0, metavar="S",
+                    help="run on to --t-end past rest and write the creep in windows of S seconds "
+                         "(results/creep/<name>_creep.json, results/creep.md) instead of a row of the report")
     ap.add_argument("--measure", metavar="H5", help="write the row of a run stopped before its end (by a signal: "
                     "it has a checkpoint, and pysph_f.restart continues it) from its output, then the report; "
                     "the run's name is the file's")
@@ -315,7 +377,11 @@ def main() -> None:
         if args.only:
             todo = [(s.split(":")[0], float(s.split(":")[1])) for s in args.only]
         for model, dx in todo:
-            run_one(model, dx, args.threads, work, out, args.t_end, args.grain_separation, args.alpha)
+            run_one(model, dx, args.threads, work, out, args.t_end, args.grain_separation, args.alpha, args.p_min,
+                    args.creep)
+    creep_report(out)
+    if args.creep > 0:
+        return
     report(work, out)
 
 

@@ -239,3 +239,20 @@ def creep_between(first: dict, second: dict, band: tuple[float, float] = (0.1, n
 def creep(res: Results, t0: float, t1: float, band: tuple[float, float] = (0.1, np.inf)) -> Creep:
     """creep_between on the frames of ``res`` nearest t0 and t1."""
     return creep_between(res.frame(res.frame_at(t0)), res.frame(res.frame_at(t1)), band)
+
+
+def mobilised_friction(sigma: np.ndarray) -> np.ndarray:
+    """The friction angle (degrees) each plane-strain stress mobilises in the x-z plane:
+    asin of the in-plane Mohr circle's radius over its centre, compression positive.
+    sigma is (n, 6) in the output order xx yy zz xy yz zx, tension positive; NaN where
+    the circle's centre is not in compression. Compared with the soil's plane-strain
+    peak angle it says how far inside its limit a grain's stress is."""
+    s = np.atleast_2d(np.asarray(sigma, dtype=float))
+    if s.shape[-1] != 6:
+        raise ValueError(f"sigma of shape {s.shape}: expected (n, 6) in the order xx yy zz xy yz zx")
+    centre = -0.5 * (s[:, 0] + s[:, 2])
+    radius = np.hypot(0.5 * (s[:, 0] - s[:, 2]), s[:, 5])
+    angle = np.full(len(s), np.nan)
+    ok = centre > 0
+    angle[ok] = np.degrees(np.arcsin(np.minimum(radius[ok] / centre[ok], 1.0)))
+    return angle

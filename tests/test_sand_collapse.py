@@ -14,7 +14,7 @@ import pytest
 
 import pysph_f
 from pysph_f.sand import (Collapse, _deposit_toe, collapse_measures, creep_between, kinetic_energy_ratio,
-                          sand_collapse_deck, surface_reach)
+                          mobilised_friction, sand_collapse_deck, surface_reach)
 
 from case_scripts import load_case_script
 
@@ -53,6 +53,23 @@ def test_surface_reach_stops_at_the_first_thin_bin():
     left, _ = surface_reach(c, 0.06)
     assert left == pytest.approx(0.26 - 0.2)     # z >= 0.06 out to |x| = 0.26
     assert surface_reach(c, 0.2) == (-0.2, -0.2)                                    # nothing that thick
+
+
+def test_mobilised_friction_of_rotated_and_isotropic_stresses():
+    """Principal in-plane stresses -3 and -1 (sigma1/sigma3 = 3, so sin phi = 1/2) give
+    30 deg in any orientation in x-z, whatever the out-of-plane yy and the shears that
+    leave the plane; an isotropic stress 0; a circle centred in tension NaN."""
+    def rotated(theta: float, yy: float) -> list[float]:
+        c, s = np.cos(theta), np.sin(theta)
+        m = np.array([[c, -s], [s, c]]) @ np.diag([-3.0, -1.0]) @ np.array([[c, s], [-s, c]])
+        return [m[0, 0], yy, m[1, 1], 0.7, -0.4, m[0, 1]]          # xx yy zz xy yz zx
+    sig = np.array([rotated(0.0, -2.0), rotated(0.6, -5.0), rotated(2.1, 0.0),
+                    [-2.0, -2.0, -2.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.5, 0.0, 0.0, 0.2]])
+    phi = mobilised_friction(sig)
+    assert phi[:3] == pytest.approx([30.0, 30.0, 30.0], abs=1e-9)
+    assert phi[3] == 0.0 and np.isnan(phi[4])
+    with pytest.raises(ValueError, match="xx yy zz xy yz zx"):
+        mobilised_friction(np.zeros((3, 3)))
 
 
 def test_creep_matches_grains_by_id_and_reads_the_band_only():

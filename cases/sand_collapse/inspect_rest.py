@@ -14,7 +14,7 @@ import argparse
 import numpy as np
 
 from pysph_f.results import Results
-from pysph_f.sand import creep
+from pysph_f.sand import creep, mobilised_friction
 
 BANDS = [(0.0, 0.1), (0.1, 0.2), (0.2, 0.3), (0.3, 0.4), (0.4, np.inf)]
 
@@ -29,7 +29,8 @@ def main() -> None:
                          "from t = 0 (the history a rest test sees)")
     ap.add_argument("--creep", type=float, default=0.0, metavar="S",
                     help="also how fast the grains past |x| = 0.1 m still move, from frame to frame S seconds "
-                         "apart from t = S on (pysph_f.sand.creep): a pile can hold its kinetic energy below "
+                         "apart from t = S on (pysph_f.sand.creep), and the in-plane friction angle their stress "
+                         "mobilises (pysph_f.sand.mobilised_friction): a pile can hold its kinetic energy below "
                          "the rest threshold and still creep")
     args = ap.parse_args()
     res = Results(args.run)
@@ -48,9 +49,14 @@ def main() -> None:
         t_last = float(res.times[-1])
         for t0 in np.arange(args.creep, t_last - args.creep + 1e-9, args.creep):
             c = creep(res, t0, t0 + args.creep)
+            fr = res.frame(res.frame_at(t0 + args.creep))
+            band = (fr["wall"] == 0) & (np.abs(fr["x"][:, 0]) >= 0.1)
+            phi = mobilised_friction(fr["sigma"][band])
+            phi = phi[np.isfinite(phi)]
             print(f"  creep {c.t0:.2f}-{c.t1:.2f} s: outward {c.outward_speed * 1e3:+.3f} mm/s, "
                   f"down {c.down_speed * 1e3:+.3f} mm/s over {c.band_grains} grains past |x| = 0.1 m; "
-                  f"mean speed of all grains {c.mean_speed * 1e3:.3f} mm/s")
+                  f"mean speed of all grains {c.mean_speed * 1e3:.3f} mm/s; friction they mobilise at "
+                  f"{c.t1:.2f} s (deg): median {np.median(phi):.1f}, 90th percentile {np.percentile(phi, 90):.1f}")
     for k in range(max(res.nframes - args.frames, 0), res.nframes):
         fr = res.frame(k)
         sand = fr["wall"] == 0

@@ -226,6 +226,12 @@ def report(work: Path, out: Path) -> None:
                    "| model | dx mm | " + " | ".join(f"z >= {100 * z:g} cm" for z in REACH_HEIGHTS) + " | deposit |",
                    "|" + "---|" * (3 + len(REACH_HEIGHTS))]
     for model in MODELS:
+        # from the rows (each JSON keeps its reach), so that a clone without work/ keeps the table
+        for r in sorted((r for r in rows if r["model"] == model and "reach_m" in r), key=lambda r: -r["dx_mm"]):
+            cells = [f"{r['reach_m'][f'{z:g}']:.4f}" for z in REACH_HEIGHTS]
+            reach_lines.append(f"| {model} | {r['dx_mm']:g} | " + " | ".join(cells) +
+                               f" | {0.5 * (r['deposit_left_m'] + r['deposit_right_m']):.4f} |")
+    for model in MODELS:
         done = sorted((r["dx_mm"] for r in rows if r["model"] == model))
         if not done:
             continue
@@ -244,11 +250,6 @@ def report(work: Path, out: Path) -> None:
         for dx in done:
             c = collapse_measures(Results(work / f"{run_name(model, dx)}.h5"), -1)
             profiles[dx] = c
-        for dx in sorted(done, reverse=True):
-            c = profiles[dx]
-            cells = [f"{r:.4f}" for r in mean_reach(c).values()]
-            reach_lines.append(f"| {model} | {dx:g} | " + " | ".join(cells) +
-                               f" | {0.5 * (c.deposit_left + c.deposit_right):.4f} |")
         with open(out / f"profiles_{model}.csv", "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["dx_mm", "x_m", "surface_z_m"])

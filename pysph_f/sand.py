@@ -256,3 +256,36 @@ def mobilised_friction(sigma: np.ndarray) -> np.ndarray:
     ok = centre > 0
     angle[ok] = np.degrees(np.arcsin(np.minimum(radius[ok] / centre[ok], 1.0)))
     return angle
+
+
+@dataclass(frozen=True)
+class CreepWindow:
+    """One window of a run's history past rest: its kinetic energy's range over the
+    peak (from t = 0), the creep across it, and the in-plane friction the grains of
+    the band mobilise at its end (median and 90th percentile, degrees)."""
+    ke_min: float
+    ke_max: float
+    creep: Creep
+    friction_median: float
+    friction_p90: float
+
+
+def creep_history(res: Results, window: float, band: tuple[float, float] = (0.1, np.inf)) -> list[CreepWindow]:
+    """Windows of ``window`` seconds from t = window to the last frame: what the case
+    script's --creep writes and inspect_rest.py --creep prints."""
+    if not window > 0:
+        raise ValueError(f"window = {window}: expected a positive length in s")
+    d = res.diagnostics
+    after = d["t"] >= 0
+    t, ke = d["t"][after], d["kinetic"][after] / d["kinetic"][after].max()
+    out = []
+    for lo in np.arange(window, float(res.times[-1]) - window + 1e-9, window):
+        inside = (t >= lo) & (t < lo + window)
+        end = res.frame(res.frame_at(lo + window))
+        ax = np.abs(end["x"][:, 0])
+        phi = mobilised_friction(end["sigma"][_sand(end) & (ax >= band[0]) & (ax < band[1])])
+        phi = phi[np.isfinite(phi)]
+        out.append(CreepWindow(float(ke[inside].min()), float(ke[inside].max()), creep(res, lo, lo + window, band),
+                               float(np.median(phi)) if len(phi) else np.nan,
+                               float(np.percentile(phi, 90)) if len(phi) else np.nan))
+    return out

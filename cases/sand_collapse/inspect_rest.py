@@ -14,7 +14,7 @@ import argparse
 import numpy as np
 
 from pysph_f.results import Results
-from pysph_f.sand import creep, mobilised_friction
+from pysph_f.sand import creep_history
 
 BANDS = [(0.0, 0.1), (0.1, 0.2), (0.2, 0.3), (0.3, 0.4), (0.4, np.inf)]
 
@@ -29,8 +29,8 @@ def main() -> None:
                          "from t = 0 (the history a rest test sees)")
     ap.add_argument("--creep", type=float, default=0.0, metavar="S",
                     help="also how fast the grains past |x| = 0.1 m still move, from frame to frame S seconds "
-                         "apart from t = S on (pysph_f.sand.creep), and the in-plane friction angle their stress "
-                         "mobilises (pysph_f.sand.mobilised_friction): a pile can hold its kinetic energy below "
+                         "apart from t = S on, and the in-plane friction angle their stress "
+                         "mobilises (pysph_f.sand.creep_history): a pile can hold its kinetic energy below "
                          "the rest threshold and still creep")
     args = ap.parse_args()
     res = Results(args.run)
@@ -46,17 +46,12 @@ def main() -> None:
             if inside.any():
                 print(f"  {lo:.2f}-{lo + args.window:.2f} s: {ke[inside].min():.1e} - {ke[inside].max():.1e}")
     if args.creep > 0:
-        t_last = float(res.times[-1])
-        for t0 in np.arange(args.creep, t_last - args.creep + 1e-9, args.creep):
-            c = creep(res, t0, t0 + args.creep)
-            fr = res.frame(res.frame_at(t0 + args.creep))
-            band = (fr["wall"] == 0) & (np.abs(fr["x"][:, 0]) >= 0.1)
-            phi = mobilised_friction(fr["sigma"][band])
-            phi = phi[np.isfinite(phi)]
+        for w in creep_history(res, args.creep):
+            c = w.creep
             print(f"  creep {c.t0:.2f}-{c.t1:.2f} s: outward {c.outward_speed * 1e3:+.3f} mm/s, "
                   f"down {c.down_speed * 1e3:+.3f} mm/s over {c.band_grains} grains past |x| = 0.1 m; "
                   f"mean speed of all grains {c.mean_speed * 1e3:.3f} mm/s; friction they mobilise at "
-                  f"{c.t1:.2f} s (deg): median {np.median(phi):.1f}, 90th percentile {np.percentile(phi, 90):.1f}")
+                  f"{c.t1:.2f} s (deg): median {w.friction_median:.1f}, 90th percentile {w.friction_p90:.1f}")
     for k in range(max(res.nframes - args.frames, 0), res.nframes):
         fr = res.frame(k)
         sand = fr["wall"] == 0

@@ -30,7 +30,7 @@ import numpy as np  # noqa: E402
 
 import pysph_f  # noqa: E402
 from pysph_f.results import Results  # noqa: E402
-from pysph_f.sand import (MODELS, Collapse, collapse_measures, creep, kinetic_energy_ratio,  # noqa: E402
+from pysph_f.sand import (MODELS, Collapse, collapse_measures, creep_history, kinetic_energy_ratio,  # noqa: E402
                           sand_collapse_deck, settled_stress, surface_reach)
 
 HERE = Path(__file__).resolve().parent
@@ -74,17 +74,11 @@ def write_creep(model: str, dx_mm: float, res: Results, deck: pysph_f.Deck, wind
                 out: Path) -> dict:
     """How a run carried on past rest still moves: in each window of `window` seconds
     from t = window on, the kinetic energy's range over its peak (from t = 0) and the
-    creep of the grains past |x| = 0.1 m (pysph_f.sand.creep), to results/creep/<name>.json."""
-    d = res.diagnostics
-    after = d["t"] >= 0
-    t, ke = d["t"][after], d["kinetic"][after] / d["kinetic"][after].max()
-    windows = []
-    for lo in np.arange(window, float(res.times[-1]) - window + 1e-9, window):
-        inside = (t >= lo) & (t < lo + window)
-        c = creep(res, lo, lo + window)
-        windows.append({"t0": c.t0, "t1": c.t1, "ke_min": float(ke[inside].min()), "ke_max": float(ke[inside].max()),
-                        "outward_m_s": c.outward_speed, "down_m_s": c.down_speed, "mean_speed_m_s": c.mean_speed,
-                        "grains": c.band_grains})
+    creep of the grains past |x| = 0.1 m (pysph_f.sand.creep_history), to results/creep/<name>.json."""
+    windows = [{"t0": w.creep.t0, "t1": w.creep.t1, "ke_min": w.ke_min, "ke_max": w.ke_max,
+                "outward_m_s": w.creep.outward_speed, "down_m_s": w.creep.down_speed,
+                "mean_speed_m_s": w.creep.mean_speed, "grains": w.creep.band_grains}
+               for w in creep_history(res, window)]
     row = {"name": name, "model": model, "dx_mm": dx_mm, "alpha": float(deck.get("numerics", "alpha")),
            "p_min": float(deck.get("material", "p_min", default=1.0)),   # 1 Pa: &material p_min's default
            "t_end_s": float(deck.get("run", "t_end")), "window_s": window, "windows": windows}

@@ -39,6 +39,9 @@ def main() -> None:
     ap.add_argument("--alpha", type=float, default=None,
                     help="only the default variant, with this linear viscosity (the paper's 1 otherwise); "
                          "writes results/c4_slab_alpha<A>.md")
+    ap.add_argument("--ramp", type=float, default=None,
+                    help="only the default variant (beta burn on) with a burn-fraction ramp over this many "
+                         "smoothing lengths as well; writes results/c4_slab_ramp<R>.md")
     ap.add_argument("--viscosity", action="append", default=[], metavar="ALPHA:BETA",
                     help="only the default variant at 2000, 4000 and 8000 particles with this artificial "
                          "viscosity (repeatable); writes results/c4_slab_viscosity.md")
@@ -61,6 +64,9 @@ def main() -> None:
     alpha = 1.0 if args.alpha is None else args.alpha
     if args.alpha is not None:
         variants = variants[:1]
+    if args.ramp is not None:
+        variants = [(args.ramp, True, True)]
+    single = args.alpha is not None or args.ramp is not None
     for ramp, kgc, beta in variants:
         for n in resolutions:
             name = f"slab_{n}_ramp{ramp:g}_kgc{int(kgc)}_beta{int(beta)}" + ("" if args.alpha is None else
@@ -82,16 +88,23 @@ def main() -> None:
             r = rows[-1]
             print(f"{n:5d} particles, ramp {ramp:g} h, kgc {kgc}, beta burn {beta}: peak {r['peak_GPa']:.2f} GPa ({100 * r['peak_error_vs_cj']:+.1f} % "
                   f"vs CJ), front {r['front_speed']:.0f} m/s, energy error {r['energy_error']:.1e}, {wall:.1f} s")
-    if args.alpha is not None:
-        write_alpha_table(rows, cj, alpha, out)
+    if single:
+        write_variant_table(rows, alpha, args.ramp, out)
         return
     write_tables(rows, cj, out)
     plot(rows, cj, out)
 
 
-def write_alpha_table(rows, cj, alpha: float, out: Path) -> None:
-    lines = [f"# C4 slab, 1D, default variant with alpha = {alpha:g} (beta 10, KGC, beta burn)", "",
-             f"Produced by `python cases/c4_slab_1d/run_c4_slab.py --alpha {alpha:g}`. As c4_slab.md otherwise.", "",
+def write_variant_table(rows, alpha: float, ramp: float | None, out: Path) -> None:
+    """The default variant with another alpha (results/c4_slab_alpha<A>.md) or with a burn
+    ramp beside the beta burn (results/c4_slab_ramp<R>.md)."""
+    if ramp is None:
+        title, option, path = f"alpha = {alpha:g} (beta 10, KGC, beta burn)", f"--alpha {alpha:g}", f"alpha{alpha:g}"
+    else:
+        title = f"a burn ramp over {ramp:g} h beside the beta burn (alpha {alpha:g}, beta 10, KGC)"
+        option, path = f"--ramp {ramp:g}", f"ramp{ramp:g}"
+    lines = [f"# C4 slab, 1D, default variant with {title}", "",
+             f"Produced by `python cases/c4_slab_1d/run_c4_slab.py {option}`. As c4_slab.md otherwise.", "",
              "| particles | steps | wall (s) | peak (GPa) | peak vs CJ | steady peak (GPa) | front vs D | energy error "
              "| p floor | c floor | min rho | finite |", "|" + "---|" * 12]
     for r in rows:
@@ -99,7 +112,7 @@ def write_alpha_table(rows, cj, alpha: float, out: Path) -> None:
                      f"{100 * r['peak_error_vs_cj']:+.1f} % | {r['steady_peak_GPa']:.2f} | "
                      f"{100 * r['speed_error_vs_D']:+.2f} % | {r['energy_error']:.1e} | {r['pressure_floor']} | "
                      f"{r['sound_floor']} | {r['min_rho']:.0f} | {r['finite']} |")
-    (out / f"c4_slab_alpha{alpha:g}.md").write_text("\n".join(lines) + "\n")
+    (out / f"c4_slab_{path}.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

@@ -7,8 +7,10 @@ Prints and writes (results/landmine.md) microseconds per particle-step, total an
 phase, neighbours per particle, the parallel efficiency on 2 threads and the peak memory:
 the whole resident set of sphf per particle (an upper bound), and the slope between
 consecutive sizes (what one more particle costs). Every particle the solver holds counts in "per particle-step" (real,
-container dummies, images and the parked pool alike), so the figure is the cost of the
-scene, not of its busy part. Not a test: nothing here asserts a time.
+container dummies, images and the parked pool alike). Three more columns divide by less: the
+scene's own particles (real and dummies, not the mirror images or the pool of slots they are
+drawn from), and the particle-steps the rate passes computed (those given a neighbour row),
+with the neighbour pairs per computed particle. Not a test: nothing here asserts a time.
 
     python benchmarks/bench_landmine.py [--steps 20] [--dx 12.5 8.34 5.6] [--model drucker_prager] [--repeat 3]
 """
@@ -38,6 +40,12 @@ def timed_run(deck: pysph_f.Deck, path: Path, threads: int, **labels) -> dict:
     row = {**labels, "n": res.n, "threads": threads, "steps": int(a["steps"]), "wall_s": float(a["wall_seconds"]),
            "neighbours": float(a["mean_neighbours"]), "peak_bytes": peak}
     row["core_us"] = 1e6 * row["wall_s"] * threads / psteps
+    # the scene's own particles (real and dummies; not images, not the parked pool) and the
+    # particle-steps the rate passes computed (those with a row), with their pairs
+    row["scene"] = int(a["scene_particles"])
+    row["core_us_scene"] = 1e6 * row["wall_s"] * threads / (row["scene"] * row["steps"])
+    row["core_us_computed"] = 1e6 * row["wall_s"] * threads / float(a["computed_particle_steps"])
+    row["pairs_per_computed"] = float(a["pair_steps"]) / float(a["computed_particle_steps"])
     for ph in ALL_PHASES:
         row[f"phase_{ph}"] = 1e6 * float(a.get(f"seconds_{ph}", 0.0)) * threads / psteps
     return row
@@ -63,6 +71,7 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--dx", type=float, nargs="+", default=[12.5, 8.34, 5.6], help="spacings in mm")
     ap.add_argument("--model", choices=SOIL_MODELS, action="append", help="default: both")
+    ap.add_argument("--output", default="landmine.md", help="the table's name in benchmarks/results/")
     ap.add_argument("--repeat", type=int, default=1, metavar="N",
                     help="measure each size N times, 1 and 2 threads in turn: the row is the run of median "
                          "wall time, with the range over the N (this machine's timings vary by a quarter "
@@ -90,8 +99,10 @@ def main() -> None:
                 "the ranges are over those runs (a speed-up's over the pairs)." if args.repeat > 1 else ""), "",
              "| model | dx (mm) | particles | threads | wall (s) | core-us/p-step | "
              + " | ".join(ALL_PHASES) + " | neighbours/particle | RSS bytes/particle | slope bytes/particle | "
-             "speed-up 1->2 |" + (" core-us range | speed-up range |" if args.repeat > 1 else ""),
-             "|---" * (10 + len(ALL_PHASES) + (2 if args.repeat > 1 else 0)) + "|"]
+             "speed-up 1->2 | scene particles | core-us/scene p-step | RSS bytes/scene particle | "
+             "core-us/computed p-step | pairs/computed particle |"
+             + (" core-us range | speed-up range |" if args.repeat > 1 else ""),
+             "|---" * (15 + len(ALL_PHASES) + (2 if args.repeat > 1 else 0)) + "|"]
     previous: dict = {}
     for r in rows:
         prev = previous.get((r["model"], r["threads"]))
@@ -102,13 +113,15 @@ def main() -> None:
                      f"{r['core_us']:.2f} | " + " | ".join(f"{r[f'phase_{p}']:.2f}" for p in ALL_PHASES)
                      + f" | {r['neighbours']:.1f} | {r['peak_bytes'] / r['n']:.0f} | {slope} | "
                      + (f"{r['speedup']:.2f}x" if "speedup" in r else "") + " |"
+                     + f" {r['scene']} | {r['core_us_scene']:.2f} | {r['peak_bytes'] / r['scene']:.0f} | "
+                     f"{r['core_us_computed']:.2f} | {r['pairs_per_computed']:.1f} |"
                      + (f" {r['core_us_range'][0]:.2f}-{r['core_us_range'][1]:.2f} | "
                         + (f"{r['speedup_range'][0]:.2f}-{r['speedup_range'][1]:.2f}x" if "speedup_range" in r else "")
                         + " |" if args.repeat > 1 else ""))
     text = "\n".join(lines) + "\n"
     print(text)
     (HERE / "results").mkdir(exist_ok=True)
-    (HERE / "results" / "landmine.md").write_text(text)
+    (HERE / "results" / args.output).write_text(text)
 
 
 if __name__ == "__main__":

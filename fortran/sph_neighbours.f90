@@ -30,6 +30,7 @@ module sph_neighbours
     integer(ip), allocatable :: list(:)       !< neighbour indices
     integer(i8) :: npairs = 0
     integer :: max_count = 0                  !< largest neighbour count of a particle
+    integer :: nrows = 0                      !< particles given a row (computed this step)
   end type neighbour_list
 
 contains

@@ -35,6 +35,12 @@
     end do
     !$omp end parallel do
     hmax = maxval(h)
+    ! the particles the rate passes compute: those with a row (in the grid, not rowless)
+    if (present(rowless)) then
+      nl%nrows = count(nl%cell_of(1:n) <= nl%ncells .and. .not. rowless)
+    else
+      nl%nrows = count(nl%cell_of(1:n) <= nl%ncells)
+    end if
 
     ! One scan: each thread appends the rows of its particles to a buffer of its
     ! own, then copies them into the compressed rows once the offsets are known.

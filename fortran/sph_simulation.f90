@@ -34,12 +34,13 @@ module sph_simulation
   !> The run's scalars a checkpoint holds besides the particle arrays (pack_state
   !> and unpack_state keep the order). Everything else a step reads is either in
   !> the particle arrays or recomputed before use within the step.
-  integer, parameter :: nstate = 30
+  integer, parameter :: nstate = 32
   character(len=24), parameter :: state_names(nstate) = [character(len=24) :: &
     'step', 't', 'dt', 'dt_prev', 'dt_cfl', 'next_frame', 'chemical', 'wall_work', 'damping_work', 'total0', &
     'energy_error', 'max_abs_energy_error', 'dt_first', 'stress_rate_max', 'wall_depth', 'n_crossed', 'n_lit', &
     'n_dt_over_cfl', 'n_h_capped', 'particle_steps', 'wall_seconds', 'restarts', 'n_substepped', 'max_substeps', &
-    'dt_by', 'asleep_ready', 'contact_work', 'n_contact', 'kinetic_peak', 'rest_since']
+    'dt_by', 'asleep_ready', 'contact_work', 'n_contact', 'kinetic_peak', 'rest_since', 'computed_steps', &
+    'pair_steps']
 
   type :: simulation
     type(deck_t) :: deck
@@ -103,6 +104,8 @@ module sph_simulation
     integer(i8) :: n_h_capped = 0          !< particle-steps whose h was capped by h_max
     integer :: n_dt_over_cfl = 0           !< steps whose fixed dt exceeded the CFL limit
     integer(i8) :: particle_steps = 0
+    integer(i8) :: computed_steps = 0      !< particle-steps with a row: what the rate passes computed
+    integer(i8) :: pair_steps = 0          !< neighbour pairs (list entries) summed over the steps
     real(dp) :: wall_start = 0.0_dp
     ! checkpoints
     logical :: frame_written = .false.     !< this step wrote a frame
@@ -335,7 +338,8 @@ contains
               real(sim%n_dt_over_cfl, dp), real(sim%n_h_capped, dp), real(sim%particle_steps, dp), &
               omp_get_wtime() - sim%wall_start, real(sim%restarts, dp), real(sim%n_substepped, dp), &
               real(sim%max_substeps, dp), real(sim%dt_by, dp), merge(1.0_dp, 0.0_dp, sim%asleep_ready), &
-              sim%contact_work, real(sim%n_contact, dp), sim%kinetic_peak, sim%rest_since]
+              sim%contact_work, real(sim%n_contact, dp), sim%kinetic_peak, sim%rest_since, &
+              real(sim%computed_steps, dp), real(sim%pair_steps, dp)]
   end subroutine pack_state
 
   subroutine unpack_state(sim, values)
@@ -371,6 +375,8 @@ contains
     sim%n_contact = nint(values(28))   ! of the last step, written in the next row
     sim%kinetic_peak = values(29)
     sim%rest_since = values(30)
+    sim%computed_steps = int(values(31), i8)
+    sim%pair_steps = int(values(32), i8)
     sim%done = .false.
   end subroutine unpack_state
 
@@ -637,6 +643,8 @@ contains
       sim%dt_prev = sim%dt
       sim%step = sim%step + 1
       sim%particle_steps = sim%particle_steps + ps%n
+      sim%computed_steps = sim%computed_steps + sim%nl%nrows
+      sim%pair_steps = sim%pair_steps + sim%nl%npairs
     end associate
   contains
     !> kinematic_rates with vf the velocity field of the soil's gradient (v, or v
@@ -1114,6 +1122,11 @@ contains
     call io_set_real(sim%out, 'steps', real(sim%step, dp))
     call io_set_real(sim%out, 'threads', real(sim%nthreads, dp))
     call io_set_real(sim%out, 'particle_steps', real(sim%particle_steps, dp))
+    ! what the rate passes computed (particles with a row; pairs in the list), and the scene's own
+    ! particles (real and dummies in the computation; not mirror images, not the parked pool)
+    call io_set_real(sim%out, 'computed_particle_steps', real(sim%computed_steps, dp))
+    call io_set_real(sim%out, 'pair_steps', real(sim%pair_steps, dp))
+    call io_set_real(sim%out, 'scene_particles', real(count(sim%ps%wall >= 0 .and. sim%ps%image_src == 0), dp))
     call io_set_real(sim%out, 'max_abs_energy_error', sim%max_abs_energy_error)
     ! the kinetic energy's peak from t = 0 on, and with &run rest_fraction the time from which the run was
     ! at rest (-1: it was not when it stopped)

@@ -27,7 +27,7 @@ program sphf
   character(len=:), allocatable :: help
   integer :: i, nargs, status, threads, step0
   logical :: check_only, quiet
-  real(dp) :: wall0, wall, rate, eta, t0, steps0
+  real(dp) :: wall0, wall, rate, eta, t0, steps0, computed0
 
   deck_path = ''
   output_override = ''
@@ -120,6 +120,7 @@ program sphf
   ! what this session does (a restart begins part way)
   step0 = sim%step
   steps0 = real(sim%particle_steps, dp)
+  computed0 = real(sim%computed_steps, dp)
   t0 = sim%t
   do while (.not. sim%done)
     call simulation_advance(sim, 0, max(deck%progress_seconds, 0.2_dp), status, message)
@@ -172,9 +173,11 @@ program sphf
   if (sim%n_dt_over_cfl > 0) write (error_unit, '(a,i0,a)') 'sphf: warning: the fixed dt exceeded the CFL limit in ', &
     sim%n_dt_over_cfl, ' steps'
   call simulation_finish(sim)
-  if (.not. quiet) write (error_unit, '(a,i0,a,f0.2,a,f0.3,a,es9.2)') 'sphf: done, ', sim%step - step0, ' steps in ', &
-    wall, ' s (', 1.0e6_dp * wall * sim%nthreads / max(real(sim%particle_steps, dp) - steps0, 1.0_dp), &
-    ' core-us per particle-step), max |energy error| ', sim%max_abs_energy_error
+  if (.not. quiet) write (error_unit, '(a,i0,a,f0.2,a,f0.3,a,f0.3,a,es9.2)') 'sphf: done, ', sim%step - step0, &
+    ' steps in ', wall, ' s (', 1.0e6_dp * wall * sim%nthreads / max(real(sim%particle_steps, dp) - steps0, 1.0_dp), &
+    ' core-us per particle-step held, ', &
+    1.0e6_dp * wall * sim%nthreads / max(real(sim%computed_steps, dp) - computed0, 1.0_dp), &
+    ' per particle-step computed), max |energy error| ', sim%max_abs_energy_error
 
 contains
 

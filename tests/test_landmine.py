@@ -65,6 +65,36 @@ def test_active_set_changes_nothing_it_should_not(quarter_run, active_run):
     assert db["wall_crossed"].max() == 0
 
 
+def test_cost_counters_count_what_was_computed(quarter_run, active_run, full_run):
+    """The counters behind the cost per computed particle-step (issue 6). The whole container
+    has no images and no parked pool: its scene is every particle, and every particle-step is
+    computed. The quarter holds images and a pool besides its scene, and computes exactly its
+    scene every step; with the active set it computes its scene less what sleeps (the first
+    step computes all: the sand falls asleep after its neighbours are found)."""
+    fa = full_run.attrs
+    assert int(fa["scene_particles"]) == full_run.n
+    assert fa["computed_particle_steps"] == fa["particle_steps"]
+    qa, aa = quarter_run.attrs, active_run.attrs
+    scene = int(qa["scene_particles"])
+    assert int(aa["scene_particles"]) == scene
+    # the scene: real particles and dummies (with the container's dummies continued across the
+    # planes), not the mirror images nor the parked slots of their pools (walls -k parked, +k placed)
+    wall = quarter_run.frame(-1)["wall"]
+    regions = landmine_deck("drucker_prager", DX, quarter=True).groups("region")
+    pools = [k + 1 for k, r in enumerate(regions) if r.get("wall") == "symmetry"]   # a region's wall code is its index
+    assert len(pools) == 2
+    assert scene == np.count_nonzero((wall >= 0) & ~np.isin(wall, pools))
+    assert scene < 0.6 * quarter_run.n
+    assert qa["computed_particle_steps"] == qa["steps"] * scene
+    asleep = active_run.diagnostics["asleep"][:-1]            # one row a step, before the step's update
+    assert len(asleep) == int(aa["steps"])
+    awake = float((scene - asleep).sum())
+    assert awake <= aa["computed_particle_steps"] <= awake + scene
+    for a in (fa, qa, aa):
+        # a cubic-spline support of h = 1.5 dx holds about 113 particles in a full lattice
+        assert 30 < a["pair_steps"] / a["computed_particle_steps"] < 300
+
+
 def test_coarse_quarter_equals_full_container(quarter_run, full_run):
     """The quarter by its symmetry planes (mirror images) and the whole container: ejecta
     height and width within 2 % at 0.10, 0.14 and 0.18 ms (measured: the same to 0.1 mm),

@@ -142,8 +142,17 @@ def phase_cost(res: Results) -> dict:
     unit = 1e6 * float(a["threads"]) / float(a["particle_steps"])
     d = res.diagnostics
     asleep = float(d["asleep"][:-1].sum()) / float(a["particle_steps"]) if "asleep" in d else 0.0
-    return {"total": float(a["wall_seconds"]) * unit, "asleep": asleep,
+    cost = {"total": float(a["wall_seconds"]) * unit, "asleep": asleep,
             "phases": {k[8:]: float(a[k]) * unit for k in a if k.startswith("seconds_")}}
+    if "computed_particle_steps" in a:
+        # the scene's own particles (real and dummies, not images or the parked pool), and what the
+        # rate passes computed (particles with a neighbour row), with the pairs per computed particle
+        core_s = float(a["wall_seconds"]) * float(a["threads"])
+        cost["scene_particles"] = int(a["scene_particles"])
+        cost["per_scene"] = 1e6 * core_s / (float(a["scene_particles"]) * float(a["steps"]))
+        cost["per_computed"] = 1e6 * core_s / float(a["computed_particle_steps"])
+        cost["pairs_per_computed"] = float(a["pair_steps"]) / float(a["computed_particle_steps"])
+    return cost
 
 
 def relative_errors(row: dict, ref: dict[float, tuple[float, float]]) -> list[float]:
@@ -196,10 +205,13 @@ def report(work: Path, out: Path) -> None:
             plot_surfaces(res, r, out / f"surface_{r['name']}.png")
             plot_midplane(res, r, out / f"midplane_{r['name']}.png")
     lines += ["", "Cost per phase (core-microseconds per particle-step, every particle held counting: real, "
-              "dummies, images, parked pool; from the runs' seconds_* attributes):", "",
+              "dummies, images, parked pool; from the runs' seconds_* attributes). The last three columns divide "
+              "the same total by the scene's own particles (real and dummies: not the mirror images, not the pool "
+              "of slots they are drawn from) and by the particle-steps the rate passes computed (given a "
+              "neighbour row); runs made before the solver counted these show a dash:", "",
               "| run | particles | steps | threads | total | neighbours | continuity | momentum | stress | other | "
-              "asleep | total per particle-step not asleep |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "asleep | per scene particle-step | per computed particle-step | pairs per computed particle |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         cost = r.get("cost")
         if cost is None and (work / f"{r['name']}.h5").exists():
@@ -217,7 +229,9 @@ def report(work: Path, out: Path) -> None:
         lines.append(f"| {r['name']} | {r['particles']} | {r['steps']} | {r['threads']} | "
                      f"{cost['total']:.1f} | {ph.get('neighbours', 0):.1f} | "
                      f"{ph.get('continuity', 0):.1f} | {ph.get('momentum', 0):.1f} | {ph.get('stress', 0):.1f} | "
-                     f"{rest:.1f} | {cost['asleep']:.0%} | {cost['total'] / max(1.0 - cost['asleep'], 1e-9):.1f} |")
+                     f"{rest:.1f} | {cost['asleep']:.0%} | "
+                     + (f"{cost['per_scene']:.1f} | {cost['per_computed']:.1f} | {cost['pairs_per_computed']:.0f} |"
+                        if "per_computed" in cost else "- | - | - |"))
     bounds = sorted({r.get("hypo_p_max_mpa", 0.0) for r in every if r["model"] == "hypoplastic"})
     for model, p_max in [(m, 0.0) for m in SOIL_MODELS] + [("hypoplastic", b) for b in bounds if b > 0]:
         # the scene as the README describes it (runs that end early too: a shorter curve), and the

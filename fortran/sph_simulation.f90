@@ -634,7 +634,7 @@ contains
         sim%contact_work = sim%contact_work + work
       end if
       if (d%has_walls) call walls_crossing(d, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%wall, ps%crossed, &
-                                           sim%n_crossed, sim%wall_depth)
+                                           sim%n_crossed, sim%wall_depth, nt)
       ! the active set: what moves wakes the soil within its support for the next step
       if (sim%asleep_ready) call wake_neighbours(sim)
       call timer_stop(sim%timers, ph_integrate)

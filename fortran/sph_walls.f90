@@ -52,10 +52,10 @@ contains
   !> floor sits a fraction of dx into it) is not counted, but the deepest
   !> penetration of any, in spacings, is returned for the diagnostics.
   !> Returns how many particles have ever been flagged.
-  subroutine walls_crossing(deck, t, dim, n, x, wall, crossed, n_crossed, depth_max)
+  subroutine walls_crossing(deck, t, dim, n, x, wall, crossed, n_crossed, depth_max, nthreads)
     type(deck_t), intent(in) :: deck
     real(dp), intent(in) :: t
-    integer, intent(in) :: dim, n
+    integer, intent(in) :: dim, n, nthreads
     real(dp), intent(in) :: x(dim, n)
     integer(ip), intent(in) :: wall(n)
     integer(ip), intent(inout) :: crossed(n)
@@ -68,6 +68,8 @@ contains
       associate (reg => deck%regions(r))
         if (reg%wall == 0 .or. reg%wall == wall_symmetry .or. t >= reg%wall_remove_time) cycle
         shift = max(t, 0.0_dp) * reg%wall_velocity(1:dim)
+        ! (a max and per-particle flags: the same on any number of threads)
+        !$omp parallel do num_threads(nthreads) schedule(static) private(depth) reduction(max:depth_max)
         do i = 1, n
           if (wall(i) /= 0) cycle
           depth = shape_depth(dim, reg, x(:, i), shift)
@@ -75,6 +77,7 @@ contains
           depth_max = max(depth_max, depth / reg%spacing)
           if (depth > 0.5_dp * reg%spacing) crossed(i) = 1
         end do
+        !$omp end parallel do
       end associate
     end do
     n_crossed = count(crossed /= 0)

@@ -143,8 +143,10 @@ contains
     integer, intent(in) :: dim
     type(region_spec), intent(in) :: reg
     real(dp), intent(in) :: p(dim), shift(dim)
-    real(dp) :: normal(dim)
-    call shape_face(dim, reg, p, shift, depth, normal)
+    ! (fixed-size locals: gfortran puts a local of run-time size on the heap, a malloc a call,
+    ! and these are called for every particle and wall each step)
+    real(dp) :: normal(3)
+    call shape_face(dim, reg, p, shift, depth, normal(1:dim))
   end function shape_depth
 
   !> How deep p is inside the region's shape (negative outside), shifted by shift,
@@ -156,7 +158,7 @@ contains
     real(dp), intent(in) :: p(dim), shift(dim)
     real(dp), intent(out) :: depth, normal(dim)
     integer :: a
-    real(dp) :: d, r, radial(dim)
+    real(dp) :: d, r, radial(3)
     depth = huge(1.0_dp)
     normal = 0.0_dp
     do a = 1, dim
@@ -181,11 +183,11 @@ contains
     if (r > 0.0_dp) radial = radial / r
     if (reg%radius - r < depth) then
       depth = reg%radius - r
-      normal = radial
+      normal = radial(1:dim)
     end if
     if (reg%inner_radius > 0.0_dp .and. r - reg%inner_radius < depth) then
       depth = r - reg%inner_radius
-      normal = -radial
+      normal = -radial(1:dim)
     end if
   end subroutine shape_face
 

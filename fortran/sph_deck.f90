@@ -80,6 +80,7 @@ module sph_deck
     character(len=16) :: wall_contact = 'friction'   !< what a wall does to a particle past its face
     real(dp) :: grain_separation = 0.0_dp  !< soil: separated below this many neighbours' kernel weight; 0 = off
     real(dp) :: wake_speed = 1.0e-3_dp     !< m/s: a soil particle faster than this wakes its neighbours
+    integer :: sort_every = 1              !< the particles are reordered by cell every this many steps
     character(len=16) :: initial_density = 'deck'
     character(len=16) :: wall_stress = 'extrapolate'
     character(len=16) :: momentum_form = 'paper'
@@ -184,6 +185,8 @@ contains
            'wake_speed')
     call k('numerics', 'wake_speed', 'real', 'm/s', '1e-3', 'active_set: a particle moving faster than this '// &
            'wakes the soil within its support, which is computed from the next step on')
+    call k('numerics', 'sort_every', 'integer', '-', '1', 'the particle arrays are reordered by cell every '// &
+           'this many steps (cells are found every step; in between they list the particles where they are)')
     call k('numerics', 'interface_repel', 'logical', '-', 'F', 'momentum and energy of pairs of different '// &
            'materials take the kernel gradient held at its peak below q = 2/3 (Thomas-Couchman), so that they '// &
            'keep repelling at short range')
@@ -932,7 +935,7 @@ contains
 
     subroutine read_numerics_group()
       real(dp) :: alpha, beta, eps_phi, h_max, h_limit
-      integer :: max_neighbours
+      integer :: max_neighbours, sort_every
       character(len=16) :: continuity, initial_density, wall_stress, momentum_form, wall_contact
       real(dp) :: ratio_threshold, kgc_det_min
       logical :: kgc, stress_substeps, active_set, interface_repel
@@ -942,7 +945,8 @@ contains
       character(len=80) :: modified_pairs(16)
       namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, modified_pairs, &
         initial_density, wall_stress, h_limit, max_neighbours, stress_substeps, momentum_form, &
-        active_set, wake_speed, interface_repel, wall_contact, grain_separation
+        active_set, wake_speed, interface_repel, wall_contact, grain_separation, sort_every
+      sort_every = 1
       h_limit = 0.0_dp
       grain_separation = 0.0_dp
       max_neighbours = 1000
@@ -1041,6 +1045,10 @@ contains
       deck%active_set = active_set
       deck%interface_repel = interface_repel
       deck%wake_speed = wake_speed
+      deck%sort_every = sort_every
+      if (sort_every < 1) then
+        call fail('&numerics: sort_every = '//itoa(sort_every)//' is out of range; expected a step count >= 1')
+      end if
       if (.not. (ieee_is_finite(wake_speed) .and. wake_speed > 0.0_dp)) then
         call fail('&numerics: wake_speed = '//rtoa(wake_speed)//' is out of range; expected a speed > 0 in m/s')
       end if

@@ -11,7 +11,7 @@ module sph_neighbours
   use sph_kinds, only: dp, ip, i8
   implicit none
   private
-  public :: neighbour_list, neighbours_sort, neighbours_build, neighbours_free
+  public :: neighbour_list, neighbours_sort, neighbours_keep_order, neighbours_build, neighbours_free
   public :: min_image, neighbours_bytes, expected_neighbours
 
   type :: neighbour_list
@@ -26,6 +26,12 @@ module sph_neighbours
     integer(ip), allocatable :: cell_start(:) !< first particle of each cell, ncells+1
     real(dp), allocatable :: cell_hmax(:)     !< largest h in each cell (for pruning)
     integer(ip), allocatable :: perm(:)       !< sorted index -> previous index
+    !> the particles of the cells and each particle's cell, in the particles' own order:
+    !> after neighbours_sort the caller reorders its arrays by perm, and member is the identity
+    !> and pcell the sorted cell_of; neighbours_keep_order instead leaves the arrays as they
+    !> are, and member lists the particles of cell c at cell_start(c):cell_start(c+1)-1
+    integer(ip), allocatable :: member(:)
+    integer(ip), allocatable :: pcell(:)
     integer(i8), allocatable :: start(:)      !< row starts of the list, n+1
     integer(ip), allocatable :: list(:)       !< neighbour indices
     integer(i8) :: npairs = 0
@@ -140,9 +146,9 @@ contains
     nl%ncells = product(nl%ncell)
 
     if (allocated(nl%cell_of)) then
-      if (size(nl%cell_of) /= n) deallocate (nl%cell_of, nl%perm)
+      if (size(nl%cell_of) /= n) deallocate (nl%cell_of, nl%perm, nl%member, nl%pcell)
     end if
-    if (.not. allocated(nl%cell_of)) allocate (nl%cell_of(n), nl%perm(n))
+    if (.not. allocated(nl%cell_of)) allocate (nl%cell_of(n), nl%perm(n), nl%member(n), nl%pcell(n))
     if (allocated(nl%cell_start)) then
       if (size(nl%cell_start) /= nl%ncells + 2) deallocate (nl%cell_start, nl%cell_hmax)
     end if
@@ -181,7 +187,30 @@ contains
       nl%cell_of(counts(c)) = c
       counts(c) = counts(c) + 1
     end do
+    ! (the caller reorders its arrays by perm: then the cells hold consecutive particles)
+    !$omp parallel do num_threads(nthreads) schedule(static)
+    do i = 1, n
+      nl%member(i) = i
+      nl%pcell(i) = nl%cell_of(i)
+    end do
+    !$omp end parallel do
   end subroutine neighbours_sort
+
+  !> After neighbours_sort, for a caller that does not reorder its arrays this step:
+  !> the cells list the particles where they are (member = perm) and each particle
+  !> keeps its cell (pcell). The list neighbours_build makes then names the same
+  !> pairs in another order, so the sums over them differ by round-off only.
+  subroutine neighbours_keep_order(nl, n, nthreads)
+    type(neighbour_list), intent(inout) :: nl
+    integer, intent(in) :: n, nthreads
+    integer :: k
+    !$omp parallel do num_threads(nthreads) schedule(static)
+    do k = 1, n
+      nl%member(k) = nl%perm(k)
+      nl%pcell(nl%perm(k)) = nl%cell_of(k)
+    end do
+    !$omp end parallel do
+  end subroutine neighbours_keep_order
 
   !> Build the neighbour rows (r < grow (h_i + h_j)) for particles already sorted
   !> by neighbours_sort. The rows list neighbours in a fixed cell order, so they
@@ -232,13 +261,13 @@ contains
   !> it is rebuilt, the thread buffers that hold the new rows (one more list; as
   !> they grow by copying, and as freed buffers stay with the allocator, the peak
   !> resident set of a 50k particle box varies from run to run between about
-  !> 0.9 and 1.2 times this estimate); cell_of, perm, start; the build's counts
+  !> 0.9 and 1.2 times this estimate); cell_of, perm, member, pcell, start; the build's counts
   !> and local and the sort's old_cell; per cell cell_start, cell_hmax and the
   !> sort's counts.
   pure real(dp) function neighbours_bytes(neighbours, per_cell) result(bytes)
     real(dp), intent(in) :: neighbours, per_cell
     integer, parameter :: ib = storage_size(1_ip) / 8, lb = storage_size(1_i8) / 8, rb = storage_size(1.0_dp) / 8
-    bytes = 2.0_dp * ib * neighbours + real(3 * ib + 2 * lb, dp) + real(2 * ib + rb, dp) / max(per_cell, 1.0_dp)
+    bytes = 2.0_dp * ib * neighbours + real(5 * ib + 2 * lb, dp) + real(2 * ib + rb, dp) / max(per_cell, 1.0_dp)
   end function neighbours_bytes
 
   subroutine neighbours_free(nl)
@@ -247,6 +276,8 @@ contains
     if (allocated(nl%cell_start)) deallocate (nl%cell_start)
     if (allocated(nl%cell_hmax)) deallocate (nl%cell_hmax)
     if (allocated(nl%perm)) deallocate (nl%perm)
+    if (allocated(nl%member)) deallocate (nl%member)
+    if (allocated(nl%pcell)) deallocate (nl%pcell)
     if (allocated(nl%start)) deallocate (nl%start)
     if (allocated(nl%list)) deallocate (nl%list)
     nl%npairs = 0

@@ -12,7 +12,7 @@
     integer(ip), allocatable :: counts(:), buf(:)
     integer(i8), allocatable :: local(:)
     integer(i8) :: used
-    integer :: i, c
+    integer :: i, c, k
     real(dp) :: hmax
 
     ! the generic instance hands dim = 2 and 3 to the ones compiled for them
@@ -25,21 +25,20 @@
         return
       end if
     end if
-    !$omp parallel do num_threads(nthreads) schedule(static)
+    !$omp parallel do num_threads(nthreads) schedule(static) private(k)
     do c = 1, nl%ncells
-      if (nl%cell_start(c + 1) > nl%cell_start(c)) then
-        nl%cell_hmax(c) = maxval(h(nl%cell_start(c):nl%cell_start(c + 1) - 1))
-      else
-        nl%cell_hmax(c) = -huge(1.0_dp)
-      end if
+      nl%cell_hmax(c) = -huge(1.0_dp)
+      do k = nl%cell_start(c), nl%cell_start(c + 1) - 1
+        nl%cell_hmax(c) = max(nl%cell_hmax(c), h(nl%member(k)))
+      end do
     end do
     !$omp end parallel do
     hmax = maxval(h)
     ! the particles the rate passes compute: those with a row (in the grid, not rowless)
     if (present(rowless)) then
-      nl%nrows = count(nl%cell_of(1:n) <= nl%ncells .and. .not. rowless)
+      nl%nrows = count(nl%pcell(1:n) <= nl%ncells .and. .not. rowless)
     else
-      nl%nrows = count(nl%cell_of(1:n) <= nl%ncells)
+      nl%nrows = count(nl%pcell(1:n) <= nl%ncells)
     end if
 
     ! One scan: each thread appends the rows of its particles to a buffer of its
@@ -51,7 +50,7 @@
     !$omp do schedule(static, 512)
     do i = 1, n
       local(i) = used + 1
-      if (nl%cell_of(i) <= nl%ncells) then
+      if (nl%pcell(i) <= nl%ncells) then
         if (.not. present(rowless)) then
           call scan_particle(i, buf, used)
         else if (.not. rowless(i)) then
@@ -97,10 +96,10 @@
       integer(ip), allocatable, intent(inout) :: buf(:)
       integer(i8), intent(inout) :: used
       integer(ip), allocatable :: grown(:)
-      integer :: idx(3), first(3), ncand(3), m1, m2, m3, cc(3), cell, j, a, rem, reach_cells, k
+      integer :: idx(3), first(3), ncand(3), m1, m2, m3, cc(3), cell, j, a, rem, reach_cells, k, kc
       real(dp) :: d(3), r2, rad, reach, gap, gap2(0:3)
 
-      rem = nl%cell_of(i) - 1
+      rem = nl%pcell(i) - 1
       idx(1) = mod(rem, nl%ncell(1))
       rem = rem / nl%ncell(1)
       idx(2) = mod(rem, nl%ncell(2))
@@ -143,7 +142,8 @@
               grown(1:size(buf)) = buf
               call move_alloc(grown, buf)
             end if
-            do j = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
+            do kc = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
+              j = nl%member(kc)
               d(1:dim) = x(:, i) - x(:, j)
               call min_image(dim, nl%lper, d(1:dim))
               r2 = 0.0_dp

@@ -8,7 +8,7 @@ module sph_simulation
   use sph_symmetry, only: symmetry_planes, symmetry_place, symmetry_sync, symmetry_twins, sync_state, sync_eos, &
                           sync_kgc, sync_dummy_kgc, sync_dummy_stress
   use sph_particles, only: particle_set, particles_permute
-  use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
+  use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_keep_order, neighbours_build
   use sph_materials, only: materials_eos, is_soil
   use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate, summation_density, &
                        density_ratio_log, body_forces
@@ -921,7 +921,13 @@ contains
         message = 'step '//itoa(sim%step)//': a position or smoothing length is not finite'
         return
       end if
-      call particles_permute(ps, sim%nl%perm, sim%nthreads)
+      ! the arrays follow the cells every sort_every steps (counted from step 0, so a restart
+      ! keeps the order); in between the cells list the particles where they are
+      if (mod(sim%step, sim%deck%sort_every) == 0) then
+        call particles_permute(ps, sim%nl%perm, sim%nthreads)
+      else
+        call neighbours_keep_order(sim%nl, ps%n, sim%nthreads)
+      end if
       ! list for the predicted h (exact criterion r < h_i + h_j)
       ps%h_half = ps%h + 0.5_dp * sim%dt_prev * ps%dh
       if (sim%sym%nplane > 0 .or. sleeping) then

@@ -55,7 +55,7 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
                   t_end: float = 0.18e-3, initiation: str = "top", frames: int = 18, threads: int = 0,
                   dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR, stress_substeps: bool = True,
                   lockup: bool = False, active_set: bool = False, wake_speed: float = 1.0e-3,
-                  interface_repel: bool = False, hypo_p_max: float = 0.0) -> Deck:
+                  interface_repel: bool = False, hypo_p_max: float = 0.0, sort_every: int = 1) -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
@@ -68,7 +68,9 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     ``interface_repel``: products-sand pairs keep the kernel gradient's peak below q = 2/3
     (&numerics interface_repel). ``hypo_p_max`` (Pa, hypoplastic only; 0 the literal law): the
     sand's stiffness stops growing above this mean pressure (&material p_max; HYPO_P_MAX is
-    the bound at which its wave speed stays below its quartz grains')."""
+    the bound at which its wave speed stays below its quartz grains'). ``sort_every``: the particle
+    arrays follow the cells every this many steps, not every step (&numerics sort_every; the
+    sums over neighbours change by round-off)."""
     if model not in SOIL_MODELS:
         raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
     if initiation not in ("top", "centre"):
@@ -102,7 +104,7 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         # concerned integrate their law in substeps instead of cutting everyone's step tenfold
         "numerics": {"alpha": 1.0, "beta": 10.0, "continuity": "auto", "kgc": True, "wall_stress": "mirror",
                      "stress_substeps": stress_substeps,
-                     "active_set": active_set, "wake_speed": wake_speed,
+                     "active_set": active_set, "wake_speed": wake_speed, "sort_every": int(sort_every),
                      "interface_repel": interface_repel,
                      "h_max": h_max_factor * dx,
                      # a products particle at the cap among sand at dx has a pair support of

@@ -266,6 +266,7 @@ OUT_OF_RANGE = {
     ("numerics", "ratio_threshold"): ["0.5", "-10", "0"],
     ("numerics", "kgc_det_min"): ["0", "1", "-0.5", "7"],
     ("numerics", "wake_speed"): ["0", "-1e-3"],
+    ("numerics", "sort_every"): ["0", "-1", "-2147483647"],
     ("material", "gamma"): ["1", "0.9", "0", "-1.4", "100", "1e300"],
     ("material", "rho0"): ["0", "-1", "-1e-300"],
     ("region", "spacing"): ["0", "-0.01", "-1e300"],

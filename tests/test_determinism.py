@@ -20,6 +20,10 @@ def _decks(case: str, output: str) -> pysph_f.Deck:
     if case.startswith("sand_collapse"):
         model = case.split(":")[1]
         return sand_collapse_deck(model, 0.01, output=output, t_end=0.02, settle_time=0.01, frames=2)
+    if case == "landmine_sort_every":
+        # the arrays follow the cells every 7th step; in between the cells list them where they are
+        return landmine_deck("drucker_prager", 0.0125, output=output, t_end=2.0e-5, frames=2, active_set=True,
+                             sort_every=7)
     if case.startswith("landmine_active"):
         # the active set: the sand wakes as the blast reaches it (the order of waking is serial)
         return landmine_deck("drucker_prager", 0.0125, output=output, t_end=2.0e-5, frames=2, active_set=True)
@@ -44,7 +48,8 @@ def _differences(a: str, b: str) -> list[str]:
 
 
 @pytest.mark.parametrize("case", ["c4_slab", "sand_collapse:drucker_prager", "sand_collapse:hypoplastic",
-                                  "landmine:drucker_prager", "landmine:hypoplastic", "landmine_active"])
+                                  "landmine:drucker_prager", "landmine:hypoplastic", "landmine_active",
+                                  "landmine_sort_every"])
 def test_bitwise_on_1_and_2_threads(case, workdir):
     for threads in (1, 2):
         pysph_f.run(_decks(case, f"t{threads}.h5"), threads=threads, progress=False)

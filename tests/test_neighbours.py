@@ -82,3 +82,41 @@ def test_rows_do_not_depend_on_thread_count():
     r1 = cell_list(x, h, [False] * 3, np.zeros(3), np.ones(3), threads=1)
     r2 = cell_list(x, h, [False] * 3, np.zeros(3), np.ones(3), threads=2)
     assert all(np.array_equal(a, b) for a, b in zip(r1, r2))
+
+
+def test_sort_every_changes_sums_by_round_off_only(tmp_path):
+    """&numerics sort_every: the particle arrays follow the cells every 7th step and the cells
+    list the particles where they are in between. The landmine blast with the active set (the
+    particles moving fastest, and the sleeping sand not moving at all) keeps every particle's
+    state within round-off of the run that reorders every step; the rows change order, so not
+    bitwise. A scan that lost or doubled a pair, or read a neighbour at its old index, would be
+    off by far more (the products move over half a spacing)."""
+    import pysph_f
+    from pysph_f.landmine import landmine_deck
+
+    runs = {}
+    for k in (1, 7):
+        deck = landmine_deck("drucker_prager", 0.0125, output=str(tmp_path / f"s{k}.h5"), t_end=2.0e-5,
+                             frames=2, threads=1, active_set=True, sort_every=k)
+        runs[k] = pysph_f.run(deck, progress=False)
+    a, b = runs[1], runs[7]
+    assert a.attrs["steps"] == b.attrs["steps"] > 20
+
+    def by_id(f):
+        # the real particles and the container's dummies in id order (image slots fill by index)
+        sel = np.flatnonzero((f["wall"] == 0) | (f["wall"] == 3) | (f["wall"] == 4))
+        return sel[np.argsort(f["id"][sel])]
+
+    f0, fa, fb = a.frame(0), a.frame(-1), b.frame(-1)
+    i0, ia, ib = by_id(f0), by_id(fa), by_id(fb)
+    assert np.array_equal(fa["id"][ia], fb["id"][ib]) and np.array_equal(f0["id"][i0], fa["id"][ia])
+    assert np.abs(fa["x"][ia] - f0["x"][i0]).max() > 0.5 * 0.0125   # the products moved over half a spacing
+    differ = False
+    for field in ("x", "v", "rho", "e", "p"):
+        x, y = fa[field][ia], fb[field][ib]
+        differ = differ or not np.array_equal(x, y)
+        np.testing.assert_allclose(y, x, rtol=1e-9, atol=1e-9 * np.abs(x).max(), err_msg=field)
+    assert differ                                                  # the rows did change order
+    for col in ("kinetic", "internal", "chemical", "total"):
+        np.testing.assert_allclose(b.diagnostics[col], a.diagnostics[col], rtol=1e-10,
+                                   atol=1e-10 * np.abs(a.diagnostics[col]).max(), err_msg=col)

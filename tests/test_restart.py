@@ -48,6 +48,11 @@ def _soil(case: str, output: str = "soil.h5") -> pysph_f.Deck:
         from pysph_f.landmine import landmine_deck
         return landmine_deck("drucker_prager", 0.0125, output=output, t_end=2e-5, frames=2, threads=1,
                              active_set=True)
+    if case == "landmine_sort_every":
+        # the particle arrays follow the cells every 7th step: the stops fall between two sorts
+        from pysph_f.landmine import landmine_deck
+        return landmine_deck("drucker_prager", 0.0125, output=output, t_end=2e-5, frames=2, threads=1,
+                             active_set=True, sort_every=7)
     if case == "collapse_active":
         # the active set after a settle phase: the sand falls asleep at t = 0, stopped before and after
         deck = sand_collapse_deck("drucker_prager", 0.01, output=output, t_end=0.03, settle_time=0.01, frames=6,
@@ -187,7 +192,7 @@ def test_restart_c4_slab_is_bitwise(steps, slab_reference, workdir):
 
 
 @pytest.mark.parametrize("case", ["drucker_prager", "hypoplastic", "moving_wall", "symmetry", "landmine",
-                                  "landmine_active", "collapse_active"])
+                                  "landmine_active", "landmine_sort_every", "collapse_active"])
 def test_restart_soil_is_bitwise(case, workdir):
     """Soil with walls and gravity, stopped in the settle phase and again after
     the plates went (or while a plate moves), restarted each time: bitwise the
@@ -206,7 +211,7 @@ def test_restart_soil_is_bitwise(case, workdir):
         elif case == "landmine":
             assert f["diagnostics/substepped"][()].max() > 0         # stresses were substepped
             assert f["diagnostics/lit"][-1] == 8                     # the charge burnt
-        elif case == "landmine_active":
+        elif case in ("landmine_active", "landmine_sort_every"):
             asleep = f["diagnostics/asleep"][()]
             assert asleep.max() > 0 and asleep[-1] < asleep.max()    # sand slept, and some woke
         elif case == "collapse_active":

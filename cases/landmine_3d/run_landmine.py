@@ -51,7 +51,7 @@ def table3() -> dict[str, dict[float, tuple[float, float]]]:
 def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps: bool = True,
              t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
              active_set: bool = False, kgc: bool = True, continuity: str = "auto",
-             repulsion: bool = False, p_max_mpa: float = 0.0) -> str:
+             repulsion: bool = False, p_max_mpa: float = 0.0, sort_every: int = 1) -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
     if p_max_mpa > 0:
         tail += f"_pmax{p_max_mpa:g}MPa"
@@ -63,6 +63,8 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
         tail += f"_{continuity}_continuity"
     if repulsion:
         tail += "_repulsion"
+    if sort_every != 1:
+        tail += f"_sort{sort_every}"
     if lockup:
         tail += "_lockup"
     if momentum_form != "paper":
@@ -75,17 +77,19 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
 def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: int, work: Path, out: Path,
             substeps: bool = True, t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
             frame_ms: float = 0.01, extend_from_ms: float | None = None, active_set: bool = False,
-            kgc: bool = True, continuity: str = "auto", repulsion: bool = False, p_max_mpa: float = 0.0) -> dict:
+            kgc: bool = True, continuity: str = "auto", repulsion: bool = False, p_max_mpa: float = 0.0,
+            sort_every: int = 1) -> dict:
     """One run; with extend_from_ms, the finished run to that end time (same flags) is
     continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
     the run made to t_end_ms from the start) and renamed to the longer run's name."""
     name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set, kgc,
-                    continuity, repulsion, p_max_mpa)
+                    continuity, repulsion, p_max_mpa, sort_every)
     dx = dx_mm * 1e-3
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
                          threads=threads, stress_substeps=substeps, t_end=t_end_ms * 1e-3,
                          frames=max(1, round(t_end_ms / frame_ms)), lockup=lockup,
-                         hypo_p_max=p_max_mpa * 1e6, **({"active_set": True} if active_set else {}))
+                         hypo_p_max=p_max_mpa * 1e6, sort_every=sort_every,
+                         **({"active_set": True} if active_set else {}))
     deck.set("numerics", "momentum_form", momentum_form)
     deck.set("numerics", "kgc", kgc)
     deck.set("numerics", "continuity", continuity)
@@ -94,7 +98,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     deck.save(work / f"{name}.nml")
     if extend_from_ms is not None:
         old = run_name(model, dx_mm, quarter, initiation, substeps, extend_from_ms, lockup, momentum_form,
-                       active_set, kgc, continuity, repulsion, p_max_mpa)
+                       active_set, kgc, continuity, repulsion, p_max_mpa, sort_every)
         # the frame times must stay those of the run, to the bit (t_end/frames may round otherwise)
         deck.set("output", "interval", pysph_f.Deck.load(work / f"{old}.nml").get("output", "interval"))
         deck.save(work / f"{name}.nml")
@@ -115,7 +119,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     row = {"name": name, "model": model, "dx_mm": dx_mm, "quarter": quarter, "initiation": initiation,
            "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
            "active_set": active_set, "kgc": kgc, "continuity": continuity, "interface_repel": repulsion,
-           "hypo_p_max_mpa": p_max_mpa,
+           "hypo_p_max_mpa": p_max_mpa, "sort_every": sort_every,
            "asleep_fraction": phase_cost(res)["asleep"], "cost": phase_cost(res),
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
            "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
@@ -240,7 +244,8 @@ def report(work: Path, out: Path) -> None:
                        and r.get("stress_substeps", True) and not r.get("lockup", False)
                        and r.get("momentum_form", "paper") == "paper"
                        and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
-                       and not r.get("interface_repel", False) and r.get("hypo_p_max_mpa", 0.0) == p_max),
+                       and not r.get("interface_repel", False) and r.get("hypo_p_max_mpa", 0.0) == p_max
+                       and r.get("sort_every", 1) == 1),
                       key=lambda r: (-r["dx_mm"], r.get("active_set", False)))
         # the active set changes none of the figures (results/active_set_4.17mm.md): its run stands in
         # for a spacing that has no run computing everything
@@ -445,6 +450,8 @@ def main() -> None:
     ap.add_argument("--hypo-p-max", type=float, default=0.0, metavar="MPA",
                     help="hypoplastic: bound the sand's stiffness above this mean pressure (&material p_max; "
                          f"{HYPO_P_MAX / 1e6:g} keeps its wave speed below its quartz grains'); named *_pmax<MPA>MPa")
+    ap.add_argument("--sort-every", type=int, default=1, metavar="N",
+                    help="&numerics sort_every: the particle arrays follow the cells every N steps; named *_sort<N>")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     ap.add_argument("--measure", metavar="H5", help="print the ejecta height and width of an existing run's "
                     "frames (also one a guard stopped) and at the Table 3 times it reached; needs --dx")
@@ -468,7 +475,8 @@ def main() -> None:
                     substeps=not args.dt_limit, t_end_ms=args.t_end, lockup=args.lockup,
                     momentum_form=args.momentum_form, frame_ms=args.frame_every, extend_from_ms=args.extend_from,
                     active_set=args.active_set, kgc=not args.no_kgc, continuity=args.continuity,
-                    repulsion=args.interface_repel, p_max_mpa=args.hypo_p_max if model == "hypoplastic" else 0.0)
+                    repulsion=args.interface_repel, p_max_mpa=args.hypo_p_max if model == "hypoplastic" else 0.0,
+                    sort_every=args.sort_every)
     report(work, out)
 
 

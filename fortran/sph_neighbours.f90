@@ -212,8 +212,9 @@ contains
     !$omp end parallel do
   end subroutine neighbours_keep_order
 
-  !> Build the neighbour rows (r < grow (h_i + h_j)) for particles already sorted
-  !> by neighbours_sort. The rows list neighbours in a fixed cell order, so they
+  !> Build the neighbour rows (r < grow (h_i + h_j)) for particles sorted by
+  !> neighbours_sort (and reordered by its perm, or left in place by
+  !> neighbours_keep_order). The rows list neighbours in a fixed cell order, so they
   !> do not depend on the thread count. rowless(i): i is found as a neighbour but
   !> needs no row of its own (a mirror image, whose state is its source's).
   subroutine neighbours_build(nl, dim, n, x, h, grow, nthreads, rowless)

@@ -36,18 +36,14 @@ def timed_run(deck: pysph_f.Deck, path: Path, threads: int, **labels) -> dict:
     peak = run_sphf(path, threads)
     res = pysph_f.Results(path.parent / deck.get("output", "path"))
     a = res.attrs
-    psteps = float(a["particle_steps"])
+    cost = res.cost()
     row = {**labels, "n": res.n, "threads": threads, "steps": int(a["steps"]), "wall_s": float(a["wall_seconds"]),
-           "neighbours": float(a["mean_neighbours"]), "peak_bytes": peak}
-    row["core_us"] = 1e6 * row["wall_s"] * threads / psteps
-    # the scene's own particles (real and dummies; not images, not the parked pool) and the
-    # particle-steps the rate passes computed (those with a row), with their pairs
-    row["scene"] = int(a["scene_particles"])
-    row["core_us_scene"] = 1e6 * row["wall_s"] * threads / (row["scene"] * row["steps"])
-    row["core_us_computed"] = 1e6 * row["wall_s"] * threads / float(a["computed_particle_steps"])
-    row["pairs_per_computed"] = float(a["pair_steps"]) / float(a["computed_particle_steps"])
-    for ph in ALL_PHASES:
-        row[f"phase_{ph}"] = 1e6 * float(a.get(f"seconds_{ph}", 0.0)) * threads / psteps
+           "neighbours": float(a["mean_neighbours"]), "peak_bytes": peak, "core_us": cost["total"],
+           **{f"phase_{ph}": cost["phases"].get(ph, 0.0) for ph in ALL_PHASES},
+           # the scene's own particles (real and dummies; not images, not the parked pool) and the
+           # particle-steps the rate passes computed (those with a row), with their pairs
+           "scene": cost["scene_particles"], "core_us_scene": cost["per_scene"],
+           "core_us_computed": cost["per_computed"], "pairs_per_computed": cost["pairs_per_computed"]}
     return row
 
 

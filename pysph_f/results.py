@@ -58,6 +58,27 @@ class Results:
         """Index of the frame closest to time t."""
         return int(np.argmin(np.abs(self.times - t)))
 
+    def cost(self) -> dict:
+        """The run's cost from its own timers, in core-microseconds (wall x threads) per
+        particle-step. ``total`` and ``phases`` (per timed phase) count every particle the
+        solver held: real, dummies, mirror images and their parked pool. Runs that carry the
+        solver's counters add ``scene_particles`` (real and dummies, not images or the pool),
+        ``per_scene`` (the same total per particle-step of those), ``per_computed`` (per
+        particle-step the rate passes computed: those given a neighbour row) and
+        ``pairs_per_computed``."""
+        a = self.attrs
+        core_us = 1e6 * float(a["wall_seconds"]) * float(a["threads"])
+        held = float(a["particle_steps"])
+        out = {"total": core_us / held,
+               "phases": {k[8:]: 1e6 * float(a[k]) * float(a["threads"]) / held
+                          for k in a if k.startswith("seconds_")}}
+        if "computed_particle_steps" in a:
+            out["scene_particles"] = int(a["scene_particles"])
+            out["per_scene"] = core_us / (float(a["scene_particles"]) * float(a["steps"]))
+            out["per_computed"] = core_us / float(a["computed_particle_steps"])
+            out["pairs_per_computed"] = float(a["pair_steps"]) / float(a["computed_particle_steps"])
+        return out
+
     @property
     def deck_text(self) -> str:
         return str(self.attrs.get("deck", ""))

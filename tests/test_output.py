@@ -125,3 +125,21 @@ def test_2d_output_has_padded_vectors(workdir):
     np.testing.assert_array_equal(fr["xyz"][:, 0], fr["x"][:, 0])
     np.testing.assert_array_equal(fr["xyz"][:, 2], fr["x"][:, 1])    # the plane is (x, z)
     assert np.all(fr["xyz"][:, 1] == 0)
+
+
+def test_cost_divides_by_what_it_names(workdir):
+    """Results.cost: the C4 slab holds no images, pool or sleepers, so per particle held, per
+    scene particle and per computed particle-step are one figure; its phases add up to no
+    more than the whole; a 1D support of 2h = 3 dx holds 4 neighbours, and the 2 at 3 dx on its
+    edge where h has grown (measured: 5.04 a particle)."""
+    from pysph_f.cases import c4_slab_deck
+
+    res = pysph_f.run(c4_slab_deck(250, output="slab.h5", t_end=2.0e-6, frames=1), threads=1, progress=False)
+    cost = res.cost()
+    wall, steps = float(res.attrs["wall_seconds"]), float(res.attrs["steps"])
+    assert cost["total"] == pytest.approx(1e6 * wall / (steps * res.n), rel=1e-12)
+    assert cost["scene_particles"] == res.n
+    assert cost["per_scene"] == pytest.approx(cost["total"], rel=1e-12)
+    assert cost["per_computed"] == pytest.approx(cost["total"], rel=1e-12)
+    assert 0 < sum(cost["phases"].values()) <= cost["total"] * (1 + 1e-9)
+    assert 4.0 < cost["pairs_per_computed"] <= 6.0

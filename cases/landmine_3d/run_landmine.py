@@ -139,24 +139,13 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
 
 
 def phase_cost(res: Results) -> dict:
-    """A run's cost from its own timers: core-microseconds per particle-step in total and per
-    phase, every particle held counting, and the share of the particle-steps the active set
-    left asleep (diagnostics every step)."""
-    a = res.attrs
-    unit = 1e6 * float(a["threads"]) / float(a["particle_steps"])
+    """A run's cost from its own timers (Results.cost: core-microseconds per particle-step,
+    every particle held counting, and per scene and per computed particle-step where the
+    solver counted them), with the share of the particle-steps the active set left asleep
+    (diagnostics every step)."""
     d = res.diagnostics
-    asleep = float(d["asleep"][:-1].sum()) / float(a["particle_steps"]) if "asleep" in d else 0.0
-    cost = {"total": float(a["wall_seconds"]) * unit, "asleep": asleep,
-            "phases": {k[8:]: float(a[k]) * unit for k in a if k.startswith("seconds_")}}
-    if "computed_particle_steps" in a:
-        # the scene's own particles (real and dummies, not images or the parked pool), and what the
-        # rate passes computed (particles with a neighbour row), with the pairs per computed particle
-        core_s = float(a["wall_seconds"]) * float(a["threads"])
-        cost["scene_particles"] = int(a["scene_particles"])
-        cost["per_scene"] = 1e6 * core_s / (float(a["scene_particles"]) * float(a["steps"]))
-        cost["per_computed"] = 1e6 * core_s / float(a["computed_particle_steps"])
-        cost["pairs_per_computed"] = float(a["pair_steps"]) / float(a["computed_particle_steps"])
-    return cost
+    asleep = float(d["asleep"][:-1].sum()) / float(res.attrs["particle_steps"]) if "asleep" in d else 0.0
+    return {**res.cost(), "asleep": asleep}
 
 
 def relative_errors(row: dict, ref: dict[float, tuple[float, float]]) -> list[float]:

@@ -222,12 +222,13 @@ def creep_between(first: dict, second: dict, band: tuple[float, float] = (0.1, n
     span = float(second["t"] - first["t"])
     if not span > 0:
         raise ValueError(f"frames at t = {first['t']} and {second['t']}: expected the second later than the first")
-    ids0, ids1 = first["id"][_sand(first)], second["id"][_sand(second)]
-    common, i0, i1 = np.intersect1d(ids0, ids1, assume_unique=True, return_indices=True)
+    sand0, sand1 = _sand(first), _sand(second)
+    common, i0, i1 = np.intersect1d(first["id"][sand0], second["id"][sand1], assume_unique=True,
+                                    return_indices=True)
     if len(common) == 0:
         raise ValueError("the two frames share no sand grain (by id): expected frames of one run")
-    x0 = first["x"][_sand(first)][i0]
-    x1 = second["x"][_sand(second)][i1]
+    x0 = first["x"][sand0][i0]
+    x1 = second["x"][sand1][i1]
     step = x1 - x0
     inside = (np.abs(x0[:, 0]) >= band[0]) & (np.abs(x0[:, 0]) < band[1])
     outward = float(np.mean(np.sign(x0[inside, 0]) * step[inside, 0])) / span if inside.any() else 0.0

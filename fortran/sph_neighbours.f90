@@ -258,17 +258,15 @@ contains
 
   !> Peak bytes per particle of the neighbour search with `neighbours` per
   !> particle and `per_cell` particles per cell, from the arrays it allocates
-  !> (keep in step with neighbours_sort and neighbours_build): the list and, while
-  !> it is rebuilt, the thread buffers that hold the new rows (one more list; as
-  !> they grow by copying, and as freed buffers stay with the allocator, the peak
-  !> resident set of a 50k particle box varies from run to run between about
-  !> 0.9 and 1.2 times this estimate); cell_of, perm, member, pcell, start; the build's counts
-  !> and local and the sort's old_cell; per cell cell_start, cell_hmax and the
+  !> (keep in step with neighbours_sort and neighbours_build): the list with its
+  !> eighth of slack (the build writes the rows into it directly; its buffers hold
+  !> one round of chunks, not a particle's worth each); cell_of, perm, member, pcell,
+  !> the sort's old_cell and live; start; per cell cell_start, cell_hmax and the
   !> sort's counts.
   pure real(dp) function neighbours_bytes(neighbours, per_cell) result(bytes)
     real(dp), intent(in) :: neighbours, per_cell
     integer, parameter :: ib = storage_size(1_ip) / 8, lb = storage_size(1_i8) / 8, rb = storage_size(1.0_dp) / 8
-    bytes = 2.0_dp * ib * neighbours + real(5 * ib + 2 * lb, dp) + real(2 * ib + rb, dp) / max(per_cell, 1.0_dp)
+    bytes = 1.125_dp * ib * neighbours + real(6 * ib + lb, dp) + real(2 * ib + rb, dp) / max(per_cell, 1.0_dp)
   end function neighbours_bytes
 
   subroutine neighbours_free(nl)

@@ -9,10 +9,14 @@
     integer, intent(in) :: n, nthreads
     real(dp), intent(in) :: x(dim, n), h(n), grow
     logical, intent(in), optional :: rowless(n)
-    integer(ip), allocatable :: counts(:), buf(:)
-    integer(i8), allocatable :: local(:)
-    integer(i8) :: used
-    integer :: i, c, k
+    !> particles a chunk, and chunks a round for each thread (a round's rows are buffered)
+    integer, parameter :: chunk = 512, chunks_per_thread = 8
+    integer(ip), allocatable :: buf(:)
+    integer, allocatable :: mine(:)         !< the chunks a thread scanned this round
+    integer(i8), allocatable :: mine_at(:)  !< where each begins in its buffer
+    integer(i8) :: used, row0
+    integer :: i, c, k, m, nmine, round, nchunks, per_round, i0, i1
+    logical :: overflow
     real(dp) :: hmax
 
     ! the generic instance hands dim = 2 and 3 to the ones compiled for them
@@ -41,50 +45,88 @@
       nl%nrows = count(nl%pcell(1:n) <= nl%ncells)
     end if
 
-    ! One scan: each thread appends the rows of its particles to a buffer of its
-    ! own, then copies them into the compressed rows once the offsets are known.
-    allocate (counts(n), local(n))
-    !$omp parallel num_threads(nthreads) private(buf, used)
-    allocate (buf(max(1024, int(2 * (nl%npairs / max(nthreads, 1)) + 1024))))
-    used = 0
-    !$omp do schedule(static, 512)
-    do i = 1, n
-      local(i) = used + 1
-      if (nl%pcell(i) <= nl%ncells) then
-        if (.not. present(rowless)) then
-          call scan_particle(i, buf, used)
-        else if (.not. rowless(i)) then
-          call scan_particle(i, buf, used)
-        end if
-      end if
-      counts(i) = int(used + 1 - local(i), ip)
-    end do
-    !$omp end do
-    !$omp single
+    ! The rows go straight into the list, in rounds of chunks of consecutive particles:
+    ! each thread scans the chunks it takes into a buffer of its own (a round's worth),
+    ! one thread turns the round's counts into row starts, and each thread copies its
+    ! chunks to their place. The list is the only full-size array, so the peak is one
+    ! list, not the two that buffering every row until the end held (half the landmine's
+    ! resident set at 4.17 mm). When the rows outgrow the list, the rounds go on
+    ! counting only, and a second scan writes the rows into a list of the size counted
+    ! (the first build, and one whose pairs grew past the slack).
     if (allocated(nl%start)) then
       if (size(nl%start) /= n + 1) deallocate (nl%start)
     end if
     if (.not. allocated(nl%start)) allocate (nl%start(n + 1))
-    nl%start(1) = 1
-    do i = 1, n
-      nl%start(i + 1) = nl%start(i) + counts(i)
-    end do
-    nl%npairs = nl%start(n + 1) - 1
-    nl%max_count = 0
-    if (n > 0) nl%max_count = maxval(counts)
     if (allocated(nl%list)) then
-      if (size(nl%list, kind=i8) < nl%npairs .or. size(nl%list, kind=i8) > 2 * nl%npairs + 1024) &
-        deallocate (nl%list)
+      ! far more room than the last build needed: start again from its size
+      if (size(nl%list, kind=i8) > 2 * nl%npairs + 1024) deallocate (nl%list)
     end if
-    if (.not. allocated(nl%list)) allocate (nl%list(max(nl%npairs + nl%npairs / 8, 1_i8)))
-    !$omp end single
-    !$omp do schedule(static, 512)
-    do i = 1, n
-      nl%list(nl%start(i):nl%start(i + 1) - 1) = buf(local(i):local(i) + counts(i) - 1)
+    if (.not. allocated(nl%list)) allocate (nl%list(nl%npairs + nl%npairs / 8 + 1024))
+    nl%start(1) = 1
+    nl%max_count = 0
+    overflow = .false.
+    nchunks = (n + chunk - 1) / chunk
+    per_round = chunks_per_thread * max(nthreads, 1)
+    !$omp parallel num_threads(nthreads) private(buf, used, row0, mine, mine_at, nmine, round, m, i, i0, i1)
+    allocate (buf(1024), mine(per_round), mine_at(per_round))
+    do round = 0, (nchunks - 1) / per_round
+      used = 0
+      nmine = 0
+      !$omp do schedule(dynamic, 1)
+      do m = round * per_round + 1, min((round + 1) * per_round, nchunks)
+        nmine = nmine + 1
+        mine(nmine) = m
+        mine_at(nmine) = used
+        do i = (m - 1) * chunk + 1, min(m * chunk, n)
+          row0 = used
+          if (nl%pcell(i) <= nl%ncells) then
+            if (.not. present(rowless)) then
+              call scan_particle(i, buf, used)
+            else if (.not. rowless(i)) then
+              call scan_particle(i, buf, used)
+            end if
+          end if
+          nl%start(i + 1) = used - row0    ! the count, until the starts are summed
+        end do
+      end do
+      !$omp end do
+      !$omp single
+      do i = round * per_round * chunk + 1, min((round + 1) * per_round * chunk, n)
+        nl%max_count = max(nl%max_count, int(nl%start(i + 1)))
+        nl%start(i + 1) = nl%start(i) + nl%start(i + 1)
+      end do
+      if (nl%start(min((round + 1) * per_round * chunk, n) + 1) - 1 > size(nl%list, kind=i8)) overflow = .true.
+      !$omp end single
+      if (.not. overflow) then
+        do m = 1, nmine
+          i0 = (mine(m) - 1) * chunk + 1
+          i1 = min(mine(m) * chunk, n)
+          nl%list(nl%start(i0):nl%start(i1 + 1) - 1) = &
+            buf(mine_at(m) + 1:mine_at(m) + nl%start(i1 + 1) - nl%start(i0))
+        end do
+      end if
+      !$omp barrier
     end do
-    !$omp end do
-    deallocate (buf)
+    deallocate (buf, mine, mine_at)
     !$omp end parallel
+    nl%npairs = nl%start(n + 1) - 1
+    if (overflow) then
+      deallocate (nl%list)
+      allocate (nl%list(nl%npairs + nl%npairs / 8 + 1024))
+      ! the starts are known: each particle scans its row again and copies it to its place
+      !$omp parallel num_threads(nthreads) private(buf, used)
+      allocate (buf(1024))
+      !$omp do schedule(static, chunk)
+      do i = 1, n
+        if (nl%start(i + 1) == nl%start(i)) cycle
+        used = 0
+        call scan_particle(i, buf, used)
+        nl%list(nl%start(i):nl%start(i + 1) - 1) = buf(1:used)
+      end do
+      !$omp end do
+      deallocate (buf)
+      !$omp end parallel
+    end if
 
   contains
 

@@ -21,7 +21,7 @@ def brute_force(x, h, periodic, lo, hi):
     return [set(np.nonzero(mask[i])[0] + 1) for i in range(n)]
 
 
-def cell_list(x, h, periodic, lo, hi, threads=2):
+def cell_list(x, h, periodic, lo, hi, threads=2, prior_pairs=-1):
     n, dim = x.shape
     maxpairs = n * n
     lo3 = np.zeros(3)
@@ -30,7 +30,7 @@ def cell_list(x, h, periodic, lo, hi, threads=2):
     hi3[:dim] = hi
     per = np.zeros(3, dtype=np.int32)
     per[:dim] = periodic
-    counts, pairs, npairs, status = api.neighbour_rows(x.T, h, per, lo3, hi3, maxpairs, threads)
+    counts, pairs, npairs, status = api.neighbour_rows(x.T, h, per, lo3, hi3, maxpairs, threads, prior_pairs)
     assert status == 0
     rows, pos = [], 0
     for c in counts:
@@ -82,6 +82,31 @@ def test_rows_do_not_depend_on_thread_count():
     r1 = cell_list(x, h, [False] * 3, np.zeros(3), np.ones(3), threads=1)
     r2 = cell_list(x, h, [False] * 3, np.zeros(3), np.ones(3), threads=2)
     assert all(np.array_equal(a, b) for a, b in zip(r1, r2))
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_rows_do_not_depend_on_the_room_left_by_the_last_build(threads):
+    """The build writes the rows into the list in rounds of 512-particle chunks (8 a thread
+    a round); when they outgrow it, it counts the rest and writes all rows again into a list
+    of the size counted. 20,000 particles of a jittered lattice (several rounds) give the same
+    rows into a fresh list (the first step), into one with room (a later step) and into one
+    that fills a third of the way through (pairs grown since): a round copied to the wrong
+    place, or a row lost in the second writing, changes them."""
+    rng = np.random.default_rng(8)
+    m = 28
+    g = (np.indices((m, m, m)).reshape(3, -1).T + 0.5) / m
+    x = g[:20000] + rng.uniform(-0.2, 0.2, size=(20000, 3)) / m
+    h = np.full(20000, 1.3 / m)
+    h[rng.integers(0, 20000, 50)] *= 3.0                 # rows of very different lengths
+    lo, hi = np.zeros(3), np.ones(3)
+    fresh = cell_list(x, h, [False] * 3, lo, hi, threads)
+    total = sum(len(r) for r in fresh)
+    assert total > 20000 * 30
+    ref = brute_force(x[:2000], h[:2000], [False] * 3, lo, hi)   # the rows are the right ones
+    assert all(set(r[r <= 2000]) == ref[i] for i, r in enumerate(fresh[:2000]))
+    for prior in (total, total // 3, 0):
+        rows = cell_list(x, h, [False] * 3, lo, hi, threads, prior_pairs=prior)
+        assert all(np.array_equal(a, b) for a, b in zip(fresh, rows)), prior
 
 
 def test_sort_every_changes_sums_by_round_off_only(tmp_path):

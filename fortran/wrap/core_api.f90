@@ -320,10 +320,13 @@ contains
   !> Neighbour rows of particles (x, h), in input order: counts(i) neighbours of
   !> particle i (1-based indices) in pairs(start_i : start_i + counts(i) - 1), rows
   !> stored one after another. status 1: more than maxpairs; 2: support too long
-  !> for a periodic box.
-  subroutine neighbour_rows(dim, n, x, h, periodic, lo, hi, maxpairs, threads, counts, pairs, npairs, status)
+  !> for a periodic box. prior_pairs >= 0: build into a list left by an earlier build
+  !> of that many pairs (its room: that count and an eighth), as a run's later steps
+  !> do; < 0: a fresh list, as the first step.
+  subroutine neighbour_rows(dim, n, x, h, periodic, lo, hi, maxpairs, threads, prior_pairs, counts, pairs, &
+                            npairs, status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build, neighbours_free
-    integer(c_int), intent(in) :: dim, n, maxpairs, threads
+    integer(c_int), intent(in) :: dim, n, maxpairs, threads, prior_pairs
     real(c_double), intent(in) :: x(dim, n), h(n), lo(3), hi(3)
     integer(c_int), intent(in) :: periodic(3)
     integer(c_int), intent(out) :: counts(n), pairs(maxpairs), npairs, status
@@ -347,6 +350,10 @@ contains
       hs(i) = h(nl%perm(i))
       inverse(nl%perm(i)) = i
     end do
+    if (prior_pairs >= 0) then
+      nl%npairs = prior_pairs
+      allocate (nl%list(prior_pairs + prior_pairs / 8 + 1024))
+    end if
     call neighbours_build(nl, int(dim), int(n), xs, hs, 1.0d0, int(threads))
     if (nl%npairs > maxpairs) then
       status = 1

@@ -426,7 +426,7 @@ contains
       call timer_start(sim%timers)
 
       ! symmetry planes: reflect back what crossed them, place this step's mirror images
-      call symmetry_place(sim%sym, ps, status, message)
+      call symmetry_place(sim%sym, ps, nt, status, message)
       if (status /= 0) return
       ! walls: dummies take their wall's velocity; removed walls leave the computation
       if (d%has_walls) call walls_update(d, sim%t, ps%dim, ps%n, ps%wall, ps%v)
@@ -465,7 +465,7 @@ contains
       end if
 
       ! the images take their sources' (predicted, lit) state
-      call symmetry_sync(sim%sym, ps, sync_state)
+      call symmetry_sync(sim%sym, ps, sync_state, nt)
 
       ! equation of state (soil: p = -tr sigma/3 and its wave speed)
       call materials_eos(d%nmat, d%materials, ps%n, ps%mat, ps%rho, ps%e, ps%burn, ps%sigma, ps%p, ps%c, &
@@ -480,8 +480,8 @@ contains
                                      ps%has_stress, ps%p, ps%sigma, nt, keep=sleeping .and. ps%wake == 0)
       end if
       ! the images take their sources' EOS, the dummies behind a plane their twins' stress
-      call symmetry_sync(sim%sym, ps, sync_eos)
-      if (d%has_walls .and. d%wall_stress == 'extrapolate') call symmetry_sync(sim%sym, ps, sync_dummy_stress)
+      call symmetry_sync(sim%sym, ps, sync_eos, nt)
+      if (d%has_walls .and. d%wall_stress == 'extrapolate') call symmetry_sync(sim%sym, ps, sync_dummy_stress, nt)
 
       ! kernel gradient correction (eq. 21-22) where the deck asks for it, mass (eq. 8a, or eq.
       ! 11-13 at high density ratios) and the soil's velocity gradient (eq. 31-32), in one pass
@@ -498,8 +498,8 @@ contains
         call kinematics(ps%v)
       end if
       if (d%kgc) then
-        call symmetry_sync(sim%sym, ps, sync_kgc)
-        call symmetry_sync(sim%sym, ps, sync_dummy_kgc)
+        call symmetry_sync(sim%sym, ps, sync_kgc, nt)
+        call symmetry_sync(sim%sym, ps, sync_dummy_kgc, nt)
       end if
       ! a density at its material's floor may not fall further
       if (sim%has_density_floor) call density_floor(ps%n, ps%mat, ps%wall, d%nmat, sim%rho_min, ps%rho, ps%drho, &

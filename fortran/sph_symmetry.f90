@@ -54,15 +54,15 @@ contains
   !> Place this step's images: reflect back real particles that crossed a
   !> plane, then give every real particle within reach its images. status 3
   !> with a message when the pool is too small.
-  subroutine symmetry_place(sym, ps, status, message)
+  subroutine symmetry_place(sym, ps, nthreads, status, message)
     type(symmetry_planes), intent(inout) :: sym
     type(particle_set), intent(inout) :: ps
+    integer, intent(in) :: nthreads
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
-    integer :: i, k, a, slot, combo, nslot, mask
+    integer :: i, k, a, slot, combo, nslot, mask, nref, off
     integer, allocatable :: slots(:)
     real(dp) :: hmax, dist, tile
-    logical :: near(3)
     ! per plane: the largest h of the real particles near it, on tiles of side tile
     ! over its two in-plane axes (the products' h is large only near the charge)
     integer :: lat(2, 3), ntile(2, 3)
@@ -72,6 +72,8 @@ contains
     message = ''
     if (sym%nplane == 0) return
     ! reflect back the real particles that have drifted across a plane
+    nref = 0
+    !$omp parallel do num_threads(nthreads) schedule(static) private(k, a) reduction(+:nref)
     do i = 1, ps%n
       if (ps%wall(i) /= 0) cycle
       do k = 1, sym%nplane
@@ -84,10 +86,12 @@ contains
             call reflect_voigt(ps%sigma(:, i), axis3(ps%dim, a))
             call reflect_voigt(ps%dsigma(:, i), axis3(ps%dim, a))
           end if
-          sym%n_reflected = sym%n_reflected + 1
+          nref = nref + 1
         end if
       end do
     end do
+    !$omp end parallel do
+    sym%n_reflected = sym%n_reflected + nref
     ! the free slots: every particle of a symmetry region, in index order
     allocate (slots(sym%pool))
     nslot = 0
@@ -102,28 +106,47 @@ contains
     end do
     ! hmax over real particles and walls (a wall dummy may read an image too)
     hmax = 0.0_dp
+    !$omp parallel do num_threads(nthreads) schedule(static) reduction(max:hmax)
     do i = 1, ps%n
       if (consumer(i)) hmax = max(hmax, ps%h(i))
     end do
+    !$omp end parallel do
     call tile_hmax()
-    slot = 0
+    ! which planes each real particle is near (in parallel; iwork is free scratch here),
+    ! then its images' first slot in index order (serial, one add a particle), then the
+    ! images placed (in parallel): the slots are those of one serial pass
+    !$omp parallel do num_threads(nthreads) schedule(static) private(k, dist, mask)
     do i = 1, ps%n
+      ps%iwork(i) = 0
       if (ps%wall(i) /= 0) cycle
       mask = 0
       do k = 1, sym%nplane
         dist = ps%x(sym%axis(k), i) - sym%coordinate(k)
         ! 10 % over the reach: h grows in the predictor after the search
-        near(k) = dist < reach_margin * (ps%h(i) + local_hmax(k, i))
-        if (near(k)) mask = ior(mask, ishft(1, k - 1))
+        if (dist < reach_margin * (ps%h(i) + local_hmax(k, i))) mask = ior(mask, ishft(1, k - 1))
       end do
-      if (mask == 0) cycle
-      ! every non-empty combination of the planes the particle is near
+      ps%iwork(i) = mask
+    end do
+    !$omp end parallel do
+    slot = 0
+    do i = 1, ps%n
+      if (ps%iwork(i) == 0) cycle
+      mask = ps%iwork(i)
+      ps%iwork(i) = mask + 8 * slot               ! the planes in 3 bits, the slot before the first above
+      slot = slot + 2**popcnt(mask) - 1           ! every non-empty combination of those planes
+    end do
+    !$omp parallel do num_threads(nthreads) schedule(static) private(mask, off, combo)
+    do i = 1, ps%n
+      if (ps%iwork(i) == 0) cycle
+      mask = iand(ps%iwork(i), 7)
+      off = ps%iwork(i) / 8
       do combo = 1, 2**sym%nplane - 1
         if (iand(combo, mask) /= combo) cycle
-        slot = slot + 1
-        if (slot <= nslot) call place_image(slots(slot), i, combo)
+        off = off + 1
+        if (off <= nslot) call place_image(slots(off), i, combo)
       end do
     end do
+    !$omp end parallel do
     sym%n_images = slot
     if (slot > nslot) then
       status = 3
@@ -138,7 +161,7 @@ contains
     !> s's tile or a neighbouring one.
     subroutine tile_hmax()
       integer :: j, b, m, kk, t(2)
-      real(dp) :: hi_(2)
+      real(dp) :: lo_b, hi_b
       tile = 2.0_dp * reach_margin * hmax
       do kk = 1, sym%nplane
         m = 0
@@ -151,25 +174,31 @@ contains
         ntile(:, kk) = 1
         lat_lo(:, kk) = 0.0_dp
         do b = 1, m
-          lat_lo(b, kk) = huge(1.0_dp)
-          hi_(b) = -huge(1.0_dp)
+          lo_b = huge(1.0_dp)
+          hi_b = -huge(1.0_dp)
+          !$omp parallel do num_threads(nthreads) schedule(static) reduction(min:lo_b) reduction(max:hi_b)
           do j = 1, ps%n
             if (.not. consumer(j)) cycle
-            lat_lo(b, kk) = min(lat_lo(b, kk), ps%x(lat(b, kk), j))
-            hi_(b) = max(hi_(b), ps%x(lat(b, kk), j))
+            lo_b = min(lo_b, ps%x(lat(b, kk), j))
+            hi_b = max(hi_b, ps%x(lat(b, kk), j))
           end do
-          if (hi_(b) >= lat_lo(b, kk)) ntile(b, kk) = min(1024, int((hi_(b) - lat_lo(b, kk)) / tile) + 1)
+          !$omp end parallel do
+          lat_lo(b, kk) = lo_b
+          if (hi_b >= lo_b) ntile(b, kk) = min(1024, int((hi_b - lo_b) / tile) + 1)
         end do
       end do
       allocate (tile_h(maxval(ntile(1, 1:sym%nplane)), maxval(ntile(2, 1:sym%nplane)), sym%nplane))
       tile_h = 0.0_dp
       do kk = 1, sym%nplane
+        ! a max: the same on any number of threads
+        !$omp parallel do num_threads(nthreads) schedule(static) private(t) reduction(max:tile_h)
         do j = 1, ps%n
           if (.not. consumer(j)) cycle
           if (ps%x(sym%axis(kk), j) - sym%coordinate(kk) >= tile) cycle
           t = tile_of(kk, j)
           tile_h(t(1), t(2), kk) = max(tile_h(t(1), t(2), kk), ps%h(j))
         end do
+        !$omp end parallel do
       end do
     end subroutine tile_hmax
     !> A particle that may read an image: real, or a dummy of a wall (not a pool slot).
@@ -217,30 +246,35 @@ contains
 
   !> Copy the source's state to each image (what = sync_state, sync_eos or
   !> sync_kgc), mirrored on the flipped axes.
-  subroutine symmetry_sync(sym, ps, what)
+  subroutine symmetry_sync(sym, ps, what, nthreads)
     type(symmetry_planes), intent(inout) :: sym
     type(particle_set), intent(inout) :: ps
-    integer, intent(in) :: what
-    integer :: g, s, a, b
+    integer, intent(in) :: what, nthreads
+    integer :: g, s, a, b, flip
     if (sym%nplane == 0) return
     if (what == sync_state) then
+      !$omp parallel do num_threads(nthreads) schedule(static)
       do g = 1, ps%n
         sym%index_of_id(ps%id(g)) = g
       end do
+      !$omp end parallel do
     end if
     if (what == sync_dummy_kgc .or. what == sync_dummy_stress) then
       call sync_twins()
       return
     end if
+    ! each image writes only its own state and reads its source's
+    !$omp parallel do num_threads(nthreads) schedule(static) private(s, a, b, flip)
     do g = 1, ps%n
       if (ps%wall(g) <= 0) cycle
       if (ps%image_src(g) == 0) cycle
       s = sym%index_of_id(ps%image_src(g))
+      flip = ps%image_flip(g)
       select case (what)
       case (sync_state)
         ps%v(:, g) = ps%v(:, s)
         do a = 1, ps%dim
-          if (btest(ps%image_flip(g), a - 1)) ps%v(a, g) = -ps%v(a, g)
+          if (btest(flip, a - 1)) ps%v(a, g) = -ps%v(a, g)
         end do
         ps%rho(g) = ps%rho(s)
         ps%e(g) = ps%e(s)
@@ -252,7 +286,7 @@ contains
         if (ps%has_stress) then
           ps%sigma(:, g) = ps%sigma(:, s)
           do a = 1, ps%dim
-            if (btest(ps%image_flip(g), a - 1)) call reflect_voigt(ps%sigma(:, g), axis3(ps%dim, a))
+            if (btest(flip, a - 1)) call reflect_voigt(ps%sigma(:, g), axis3(ps%dim, a))
           end do
         end if
       case (sync_eos)
@@ -261,41 +295,45 @@ contains
       case (sync_kgc)
         do b = 1, ps%dim
           do a = 1, ps%dim
-            ps%lmat(a, b, g) = ps%lmat(a, b, s) * sign_of(a) * sign_of(b)
+            ps%lmat(a, b, g) = ps%lmat(a, b, s) * sign_of(flip, a) * sign_of(flip, b)
           end do
         end do
       end select
     end do
+    !$omp end parallel do
   contains
-    pure real(dp) function sign_of(a)
-      integer, intent(in) :: a
-      sign_of = merge(-1.0_dp, 1.0_dp, btest(ps%image_flip(g), a - 1))
+    !> -1 on a flipped axis (the flip bits passed in: an internal procedure called in a
+    !> parallel loop sees the host's variables, not the thread's copies)
+    pure real(dp) function sign_of(bits, a)
+      integer, intent(in) :: bits, a
+      sign_of = merge(-1.0_dp, 1.0_dp, btest(bits, a - 1))
     end function sign_of
     subroutine sync_twins()
-      integer :: flip
+      integer :: gt, st, at, bt, ft
       if (sym%n_twins == 0) return
-      do g = 1, ps%n
-        if (ps%wall(g) <= 0) cycle
-        if (sym%twin_of(ps%id(g)) == 0) cycle
-        s = sym%index_of_id(sym%twin_of(ps%id(g)))
-        flip = sym%twin_flip(ps%id(g))
+      !$omp parallel do num_threads(nthreads) schedule(static) private(st, at, bt, ft)
+      do gt = 1, ps%n
+        if (ps%wall(gt) <= 0) cycle
+        if (sym%twin_of(ps%id(gt)) == 0) cycle
+        st = sym%index_of_id(sym%twin_of(ps%id(gt)))
+        ft = sym%twin_flip(ps%id(gt))
         if (what == sync_dummy_kgc) then
-          do b = 1, ps%dim
-            do a = 1, ps%dim
-              ps%lmat(a, b, g) = ps%lmat(a, b, s) * merge(-1.0_dp, 1.0_dp, btest(flip, a - 1)) * &
-                                 merge(-1.0_dp, 1.0_dp, btest(flip, b - 1))
+          do bt = 1, ps%dim
+            do at = 1, ps%dim
+              ps%lmat(at, bt, gt) = ps%lmat(at, bt, st) * sign_of(ft, at) * sign_of(ft, bt)
             end do
           end do
         else
-          ps%p(g) = ps%p(s)
+          ps%p(gt) = ps%p(st)
           if (ps%has_stress) then
-            ps%sigma(:, g) = ps%sigma(:, s)
-            do a = 1, ps%dim
-              if (btest(flip, a - 1)) call reflect_voigt(ps%sigma(:, g), axis3(ps%dim, a))
+            ps%sigma(:, gt) = ps%sigma(:, st)
+            do at = 1, ps%dim
+              if (btest(ft, at - 1)) call reflect_voigt(ps%sigma(:, gt), axis3(ps%dim, at))
             end do
           end if
         end if
       end do
+      !$omp end parallel do
     end subroutine sync_twins
   end subroutine symmetry_sync
 

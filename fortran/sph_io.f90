@@ -24,6 +24,7 @@ module sph_io
     'return_mapped', 'stress_floored', 'density_floored', 'substepped', 'max_substeps', 'dt_by', 'asleep', &
     'wall_contacts', 'contact_work', 'separated']
   integer, parameter :: diag_chunk = 512
+  integer, parameter :: block_ids = 32768   !< particles a frame writes at a time
 
   type :: io_file
     integer(hid_t) :: fid = -1
@@ -34,8 +35,9 @@ module sph_io
     integer :: dim = 0, n = 0
     integer :: nframes = 0
     real(dp), allocatable :: frame_t(:)
-    real(dp), allocatable :: rbuf(:), rbuf3(:, :)
-    integer, allocatable :: ibuf(:)
+    integer, allocatable :: at_id(:)          !< a frame's particle index of each id (input order)
+    real(dp), allocatable :: rblock(:)        !< one block of a frame's dataset, in input order
+    integer, allocatable :: iblock(:)
     real(dp) :: diag_buf(ndiag, diag_chunk) = 0.0_dp
     integer :: nbuf = 0
     integer(hsize_t) :: nrows = 0
@@ -96,12 +98,12 @@ contains
     call h5fflush_f(io%fid, H5F_SCOPE_GLOBAL_F, err)
   end subroutine io_create
 
-  !> Bytes per particle of the output buffers (keep in step with io_create and
-  !> io_write_frame): rbuf, ibuf, rbuf3, and write_vector's dim-vector buffer.
-  pure real(dp) function io_bytes(dim) result(bytes)
-    integer, intent(in) :: dim
-    integer, parameter :: rb = storage_size(1.0_dp) / 8, ib = storage_size(1) / 8
-    bytes = real(rb * (1 + 3 + dim) + ib, dp)
+  !> Bytes per particle of the output buffers (keep in step with io_init_file and
+  !> io_write_frame): at_id, the index of each id. A frame is written a block of
+  !> particles at a time (block_ids of them), so its buffers do not grow with n.
+  pure real(dp) function io_bytes() result(bytes)
+    integer, parameter :: ib = storage_size(1) / 8
+    bytes = real(ib, dp)
   end function io_bytes
 
   !> Write one frame, in input order (particle id), flush, and refresh the sidecar.
@@ -119,102 +121,40 @@ contains
     call set_real_attribute(g, 't', t)
     call set_int_attribute(g, 'step', step)
 
-    call write_vector('x', ps%x)
-    call write_vector('v', ps%v)
-    if (io%dim < 3) then
+    ! the frame is written in input order: the particle of each id
+    do i = 1, ps%n
+      io%at_id(ps%id(i)) = i
+    end do
+    call write_by_id(io, g, 'x', ps%dim, ps%x, ps%dim, [1, 2, 3])
+    call write_by_id(io, g, 'v', ps%dim, ps%v, ps%dim, [1, 2, 3])
+    if (io%dim == 2) then
       ! padded 3-vectors for viewers; in 2D the plane is (x, z)
-      call write_padded('xyz', ps%x)
-      call write_padded('v3', ps%v)
+      call write_by_id(io, g, 'xyz', 2, ps%x, 3, [1, 0, 2])
+      call write_by_id(io, g, 'v3', 2, ps%v, 3, [1, 0, 2])
+    else if (io%dim == 1) then
+      call write_by_id(io, g, 'xyz', 1, ps%x, 3, [1, 0, 0])
+      call write_by_id(io, g, 'v3', 1, ps%v, 3, [1, 0, 0])
     end if
-    call write_scalar('rho', ps%rho)
-    call write_scalar('p', ps%p)
-    call write_scalar('e', ps%e)
-    call write_scalar('h', ps%h)
-    call write_scalar('m', ps%mass)
-    do i = 1, ps%n
-      io%ibuf(ps%id(i)) = ps%mat(i)
-    end do
-    call write_int_1d(g, 'mat', io%ibuf)
-    do i = 1, ps%n
-      io%ibuf(ps%id(i)) = ps%lit(i)
-    end do
-    call write_int_1d(g, 'lit', io%ibuf)
+    call write_by_id(io, g, 'rho', 1, ps%rho, 0, [1])
+    call write_by_id(io, g, 'p', 1, ps%p, 0, [1])
+    call write_by_id(io, g, 'e', 1, ps%e, 0, [1])
+    call write_by_id(io, g, 'h', 1, ps%h, 0, [1])
+    call write_by_id(io, g, 'm', 1, ps%mass, 0, [1])
+    call write_ints_by_id(io, g, 'mat', ps%mat)
+    call write_ints_by_id(io, g, 'lit', ps%lit)
     io%has_stress = ps%has_stress
-    if (ps%has_stress) then
-      call write_stress()
-    end if
-    if (any(ps%wall /= 0)) then
-      do i = 1, ps%n
-        io%ibuf(ps%id(i)) = ps%wall(i)
-      end do
-      call write_int_1d(g, 'wall', io%ibuf)
-    end if
-    if (ps%active_set) then
-      ! the active set: 0 asleep (not computed), 1 awake, 2 awake and waking its neighbours
-      do i = 1, ps%n
-        io%ibuf(ps%id(i)) = ps%wake(i)
-      end do
-      call write_int_1d(g, 'wake', io%ibuf)
-    end if
-    io%ibuf = [(i, i = 1, ps%n)]
-    call write_int_1d(g, 'id', io%ibuf)
+    ! sigma in DESIGN.md's output order xx yy zz xy yz zx (held as xx yy zz xy xz yz)
+    if (ps%has_stress) call write_by_id(io, g, 'sigma', 6, ps%sigma, 6, [1, 2, 3, 4, 6, 5])
+    if (any(ps%wall /= 0)) call write_ints_by_id(io, g, 'wall', ps%wall)
+    ! the active set: 0 asleep (not computed), 1 awake, 2 awake and waking its neighbours
+    if (ps%active_set) call write_ints_by_id(io, g, 'wake', ps%wake)
+    call write_ints_by_id(io, g, 'id', ps%id)
     call h5gclose_f(g, err)
 
     io%nframes = io%nframes + 1
     io%frame_t = [io%frame_t, t]
     call io_flush_diagnostics(io)
     if (io%xdmf) call write_xdmf(io)
-
-  contains
-
-    subroutine write_scalar(dname, q)
-      character(len=*), intent(in) :: dname
-      real(dp), intent(in) :: q(:)
-      integer :: j
-      do j = 1, ps%n
-        io%rbuf(ps%id(j)) = q(j)
-      end do
-      call write_real_1d(g, dname, io%rbuf)
-    end subroutine write_scalar
-
-    subroutine write_vector(dname, q)
-      character(len=*), intent(in) :: dname
-      real(dp), intent(in) :: q(:, :)
-      real(dp), allocatable :: buf(:, :)
-      integer :: j
-      allocate (buf(size(q, 1), ps%n))
-      do j = 1, ps%n
-        buf(:, ps%id(j)) = q(:, j)
-      end do
-      call write_real_2d(g, dname, buf)
-    end subroutine write_vector
-
-    !> sigma in DESIGN.md's output order xx yy zz xy yz zx (held as xx yy zz xy xz yz).
-    subroutine write_stress()
-      real(dp), allocatable :: buf(:, :)
-      integer :: j
-      allocate (buf(6, ps%n))
-      do j = 1, ps%n
-        buf(:, ps%id(j)) = ps%sigma([1, 2, 3, 4, 6, 5], j)
-      end do
-      call write_real_2d(g, 'sigma', buf)
-    end subroutine write_stress
-
-    subroutine write_padded(dname, q)
-      character(len=*), intent(in) :: dname
-      real(dp), intent(in) :: q(:, :)
-      integer :: j
-      io%rbuf3 = 0.0_dp
-      do j = 1, ps%n
-        if (io%dim == 1) then
-          io%rbuf3(1, ps%id(j)) = q(1, j)
-        else
-          io%rbuf3(1, ps%id(j)) = q(1, j)
-          io%rbuf3(3, ps%id(j)) = q(2, j)
-        end if
-      end do
-      call write_real_2d(g, dname, io%rbuf3)
-    end subroutine write_padded
 
   end subroutine io_write_frame
 
@@ -681,8 +621,8 @@ contains
     end if
     if (allocated(io%frame_t)) deallocate (io%frame_t)
     allocate (io%frame_t(0))
-    if (allocated(io%rbuf)) deallocate (io%rbuf, io%ibuf, io%rbuf3)
-    allocate (io%rbuf(n), io%ibuf(n), io%rbuf3(3, n))
+    if (allocated(io%at_id)) deallocate (io%at_id, io%rblock, io%iblock)
+    allocate (io%at_id(n), io%rblock(6 * block_ids), io%iblock(block_ids))
   end subroutine io_init_file
 
   ! ------------------------------------------------------------- low level
@@ -909,6 +849,80 @@ contains
     call h5aclose_f(attr, err)
     call h5sclose_f(space, err)
   end subroutine set_int_attribute
+
+  !> A frame's dataset in input order, block_ids particles at a time: component c of
+  !> the particle of id k is q(comps(c), at_id(k)), 0 where comps(c) is 0. nout = 0:
+  !> a scalar (rank 1, n values); else nout components (rank 2, nout x n).
+  subroutine write_by_id(io, loc, name, nsrc, q, nout, comps)
+    type(io_file), intent(inout) :: io
+    integer(hid_t), intent(in) :: loc
+    character(len=*), intent(in) :: name
+    integer, intent(in) :: nsrc, nout, comps(:)
+    real(dp), intent(in) :: q(nsrc, *)
+    integer(hid_t) :: fspace, mspace, dset
+    integer(hsize_t) :: dims(2), offset(2), count(2)
+    integer :: err, rank, nc, k0, nb, k, c, j
+    rank = merge(1, 2, nout == 0)
+    nc = max(nout, 1)
+    if (rank == 1) then
+      dims(1) = io%n
+    else
+      dims = [integer(hsize_t) :: nc, io%n]
+    end if
+    call h5screate_simple_f(rank, dims(1:rank), fspace, err)
+    call h5dcreate_f(loc, name, H5T_NATIVE_DOUBLE, fspace, dset, err)
+    do k0 = 1, io%n, block_ids
+      nb = min(block_ids, io%n - k0 + 1)
+      do k = 1, nb
+        j = io%at_id(k0 + k - 1)
+        do c = 1, nc
+          io%rblock((k - 1) * nc + c) = 0.0_dp
+          if (comps(c) > 0) io%rblock((k - 1) * nc + c) = q(comps(c), j)
+        end do
+      end do
+      if (rank == 1) then
+        offset(1) = k0 - 1
+        count(1) = nb
+      else
+        offset = [integer(hsize_t) :: 0, k0 - 1]
+        count = [integer(hsize_t) :: nc, nb]
+      end if
+      call h5sselect_hyperslab_f(fspace, H5S_SELECT_SET_F, offset(1:rank), count(1:rank), err)
+      call h5screate_simple_f(rank, count(1:rank), mspace, err)
+      call h5dwrite_f(dset, H5T_NATIVE_DOUBLE, io%rblock(1:nc * nb), count(1:rank), err, mspace, fspace)
+      call h5sclose_f(mspace, err)
+    end do
+    call h5dclose_f(dset, err)
+    call h5sclose_f(fspace, err)
+  end subroutine write_by_id
+
+  !> An integer dataset of a frame in input order (see write_by_id): q(at_id(k)).
+  subroutine write_ints_by_id(io, loc, name, q)
+    type(io_file), intent(inout) :: io
+    integer(hid_t), intent(in) :: loc
+    character(len=*), intent(in) :: name
+    integer(ip), intent(in) :: q(*)
+    integer(hid_t) :: fspace, mspace, dset
+    integer(hsize_t) :: dims(1), offset(1), count(1)
+    integer :: err, k0, nb, k
+    dims(1) = io%n
+    call h5screate_simple_f(1, dims, fspace, err)
+    call h5dcreate_f(loc, name, H5T_NATIVE_INTEGER, fspace, dset, err)
+    do k0 = 1, io%n, block_ids
+      nb = min(block_ids, io%n - k0 + 1)
+      do k = 1, nb
+        io%iblock(k) = q(io%at_id(k0 + k - 1))
+      end do
+      offset(1) = k0 - 1
+      count(1) = nb
+      call h5sselect_hyperslab_f(fspace, H5S_SELECT_SET_F, offset, count, err)
+      call h5screate_simple_f(1, count, mspace, err)
+      call h5dwrite_f(dset, H5T_NATIVE_INTEGER, io%iblock(1:nb), count, err, mspace, fspace)
+      call h5sclose_f(mspace, err)
+    end do
+    call h5dclose_f(dset, err)
+    call h5sclose_f(fspace, err)
+  end subroutine write_ints_by_id
 
   subroutine write_real_1d(loc, name, q)
     integer(hid_t), intent(in) :: loc

@@ -24,7 +24,7 @@ contains
     real(dp), intent(in) :: h_over_dx
     real(dp) :: per_cell
     per_cell = (2.0_dp * h_over_dx)**dim     ! cells of 2 h
-    bytes = particles_bytes(dim) + neighbours_bytes(expected_neighbours(dim, h_over_dx), per_cell) + io_bytes(dim)
+    bytes = particles_bytes(dim) + neighbours_bytes(expected_neighbours(dim, h_over_dx), per_cell) + io_bytes()
   end function bytes_per_particle
 
   !> The memory available for a new run in bytes: MemAvailable of

@@ -622,7 +622,7 @@ contains
     if (allocated(io%frame_t)) deallocate (io%frame_t)
     allocate (io%frame_t(0))
     if (allocated(io%at_id)) deallocate (io%at_id, io%rblock, io%iblock)
-    allocate (io%at_id(n), io%rblock(6 * block_ids), io%iblock(block_ids))
+    allocate (io%at_id(n), io%rblock(6 * max(1, min(n, block_ids))), io%iblock(max(1, min(n, block_ids))))
   end subroutine io_init_file
 
   ! ------------------------------------------------------------- low level

@@ -12,7 +12,7 @@ module sph_neighbours
   implicit none
   private
   public :: neighbour_list, neighbours_sort, neighbours_keep_order, neighbours_build, neighbours_free
-  public :: min_image, neighbours_bytes, expected_neighbours, neighbours_blocks
+  public :: min_image, neighbours_bytes, expected_neighbours
 
   type :: neighbour_list
     integer :: dim = 0
@@ -236,38 +236,6 @@ contains
     logical, parameter :: dim_is_fixed = .true.
     include 'sph_neighbours_build_body.f90'
   end subroutine neighbours_build_2d
-
-  !> Split particles 1..n into nblock ranges of about equal work, a pair or a particle
-  !> each counting one, from the row starts: range b is bounds(b):bounds(b+1)-1. The
-  !> rate passes hand the ranges out one at a time. By particles (128 at a time) a range
-  !> of the products' long rows (some 1800 pairs each under the cap on h) was one
-  !> thread's work while the other, done with its own, waited; and the sleepers, with
-  !> no row, cost as much as the awake.
-  pure subroutine neighbours_blocks(n, start, nblock, bounds)
-    integer, intent(in) :: n, nblock
-    integer(i8), intent(in) :: start(n + 1)
-    integer, intent(out) :: bounds(nblock + 1)
-    integer(i8) :: total, goal
-    integer :: b, lo, hi, mid
-    total = start(n + 1) - 1 + n
-    bounds(1) = 1
-    do b = 2, nblock
-      goal = (total * (b - 1)) / nblock
-      ! the first particle with at least goal work before it (start(i) - 1 pairs, i - 1 particles)
-      lo = bounds(b - 1)
-      hi = n + 1
-      do while (lo < hi)
-        mid = lo + (hi - lo) / 2
-        if (start(mid) - 1 + (mid - 1) >= goal) then
-          hi = mid
-        else
-          lo = mid + 1
-        end if
-      end do
-      bounds(b) = lo
-    end do
-    bounds(nblock + 1) = n + 1
-  end subroutine neighbours_blocks
 
   !> Neighbours of a particle inside a lattice of spacing dx with h = h_over_dx dx:
   !> the lattice points closer than the support 2h, less the particle itself.

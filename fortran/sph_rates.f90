@@ -7,7 +7,7 @@
 module sph_rates
   use sph_kinds, only: dp, ip, i8
   use sph_kernel, only: kernel_dwdr, kernel_w
-  use sph_neighbours, only: min_image, neighbours_blocks
+  use sph_neighbours, only: min_image
   use sph_tensor, only: axes_of_dim
   implicit none
   private

@@ -20,8 +20,7 @@
     real(dp), intent(inout) :: lgrad(3, 3, *)
     real(dp), intent(in) :: separation
     logical, intent(inout) :: separated(*)
-    integer, parameter :: max_blocks = 1024
-    integer :: i, j, a, b, c, ax(dim), blk, nblock, bounds(max_blocks + 1)
+    integer :: i, j, a, b, c, ax(dim)
     integer(i8) :: k
     ! fixed-size locals and explicit loops: a runtime-size temporary in the pair
     ! loop is a malloc per pair, which serialises the threads
@@ -53,14 +52,10 @@
     vij = 0.0_dp
     vji = 0.0_dp
     lin = 0.0_dp
-    ! ranges of about equal work, one at a time (neighbours_blocks)
-    nblock = max(1, min(max_blocks, 32 * nthreads, n))
-    call neighbours_blocks(n, start, nblock, bounds)
-    !$omp parallel do num_threads(nthreads) schedule(dynamic, 1) &
-    !$omp private(i, j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol, contact, det, s_rho, mom, t_rho, g_v, lg, &
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
+    !$omp private(j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol, contact, det, s_rho, mom, t_rho, g_v, lg, &
     !$omp real_i, grad_i, dummy) firstprivate(d, vij, vji, lin) reduction(+:n_fallback)
-    do blk = 1, nblock
-    do i = bounds(blk), bounds(blk + 1) - 1
+    do i = 1, n
       real_i = wall(i) == 0
       grad_i = .false.
       if (gradient) then
@@ -191,6 +186,5 @@
         end do
       end do
       lgrad(:, :, i) = lg
-    end do
     end do
     !$omp end parallel do

@@ -23,8 +23,7 @@
     !> it (Thomas and Couchman 1992), so that they keep repelling at short range; the cubic
     !> spline's fades to zero at q = 0 and lets a dense products particle through the sand
     logical, intent(in), optional :: held
-    integer, parameter :: max_blocks = 1024
-    integer :: i, j, a, b, ax(dim), blk, nblock, bounds(max_blocks + 1)
+    integer :: i, j, a, b, ax(dim)
     integer(i8) :: k
     ! fixed-size locals and explicit loops (see kinematic_rates: no temporaries in the pair loop)
     real(dp) :: d(3), vij(3), gradw(3), g(3), lsum(3, 3), acc(3), f(3), r, r2, hij, fac, vdotx, phi, pi_ij
@@ -66,14 +65,10 @@
     acc = 0.0_dp
     f = 0.0_dp
     rs = 0.0_dp
-    ! ranges of about equal work, one at a time (neighbours_blocks)
-    nblock = max(1, min(max_blocks, 32 * nthreads, n))
-    call neighbours_blocks(n, start, nblock, bounds)
-    !$omp parallel do num_threads(nthreads) schedule(dynamic, 1) &
-    !$omp private(i, j, a, b, k, r, r2, hij, fac, vdotx, phi, pi_ij, pterm, energy, phim, &
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
+    !$omp private(j, a, b, k, r, r2, hij, fac, vdotx, phi, pi_ij, pterm, energy, phim, &
     !$omp power, rho_j, p_j, c_j, spair, dummy, m_j, rr, rr_i) firstprivate(si, sj, d, vij, gradw, g, lsum, acc, f, rs)
-    do blk = 1, nblock
-    do i = bounds(blk), bounds(blk + 1) - 1
+    do i = 1, n
       acc = 0.0_dp
       energy = 0.0_dp
       phim = 0.0_dp
@@ -183,6 +178,5 @@
       de(i) = energy
       phimax(i) = phim
       wall_power(i) = power
-    end do
     end do
     !$omp end parallel do

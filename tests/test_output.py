@@ -127,6 +127,42 @@ def test_2d_output_has_padded_vectors(workdir):
     assert np.all(fr["xyz"][:, 1] == 0)
 
 
+def test_frames_past_one_block_keep_each_particle_whole(workdir):
+    """A frame is written 32,768 particles at a time, in input order. A geostatic block of
+    sand of 36 x 36 x 30 = 38,880 particles (two blocks), one step: in the first frame, written
+    after the arrays were sorted by cell, the ids are 1..n, every lattice position appears once,
+    and each particle's stress is its own depth's (sigma_zz = rho g (z - top), sigma_xx =
+    sigma_yy = K0 sigma_zz, no shear, in DESIGN.md's order xx yy zz xy yz zx). A block written
+    at the wrong offset, or datasets of one particle taken from another, break these."""
+    dx = 0.01
+    deck = pysph_f.Deck.from_dict({
+        "run": {"dim": 3, "t_end": 1.0, "max_steps": 1, "gravity": 9.81, "threads": 2},
+        "output": {"path": "block.h5", "progress": 0},
+        "material": {"name": "sand", "model": "drucker_prager", "preset": "sand"},
+        "region": [{"lo": [0, 0, 0], "hi": [0.36, 0.36, 0.30], "material": "sand", "spacing": dx,
+                    "stress": "geostatic"}],
+    })
+    res = pysph_f.run(deck, progress=False)
+    assert res.n == 38880 > 32768
+    fr = res.frame(0)
+    assert np.array_equal(fr["id"], np.arange(1, res.n + 1))
+    cells = np.round(fr["x"] / dx - 0.5).astype(int)
+    assert len({tuple(c) for c in cells}) == res.n and cells.min() == 0 and cells.max() == 35
+    np.testing.assert_allclose(fr["x"], (cells + 0.5) * dx, atol=1e-12)
+    s = fr["sigma"]
+    rho = fr["rho"]
+    depth = 0.30 - fr["x"][:, 2]
+    np.testing.assert_allclose(s[:, 2], -rho * 9.81 * depth, rtol=1e-9, atol=1e-9)
+    k0 = s[:, 0] / s[:, 2]
+    assert 0.3 < k0.mean() < 0.7
+    np.testing.assert_allclose(k0, k0.mean(), rtol=1e-9)
+    np.testing.assert_array_equal(s[:, 0], s[:, 1])
+    assert np.all(s[:, 3:] == 0)
+    # the ordering the rest of the frame follows: the lattice is generated x fastest, then y, then z
+    order = np.lexsort((cells[:, 0], cells[:, 1], cells[:, 2]))
+    assert np.array_equal(order, np.arange(res.n))
+
+
 def test_cost_divides_by_what_it_names(workdir):
     """Results.cost: the C4 slab holds no images, pool or sleepers, so per particle held, per
     scene particle and per computed particle-step are one figure; its phases add up to no

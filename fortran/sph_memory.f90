@@ -3,7 +3,7 @@
 !>
 !> The estimate adds, per particle, the arrays of the particle set, the peak of
 !> the neighbour search (its list for the neighbours a lattice of the region's
-!> h/dx holds, and the buffers of a rebuild) and the output buffers, each counted
+!> h/dx holds, with its slack) and the output buffers (a frame's index map), each counted
 !> by a function next to the code that allocates them. The program itself (code,
 !> libraries, HDF5) comes on top, some 15 MB for sphf.
 module sph_memory

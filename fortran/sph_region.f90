@@ -143,10 +143,18 @@ contains
     integer, intent(in) :: dim
     type(region_spec), intent(in) :: reg
     real(dp), intent(in) :: p(dim), shift(dim)
-    ! (fixed-size locals: gfortran puts a local of run-time size on the heap, a malloc a call,
-    ! and these are called for every particle and wall each step)
-    real(dp) :: normal(3)
-    call shape_face(dim, reg, p, shift, depth, normal(1:dim))
+    ! shape_face's depth without its normal: this runs for every particle and wall each
+    ! step (twice: the contact's test and the crossing watch), the normal only on contact
+    integer :: a
+    real(dp) :: r
+    depth = huge(1.0_dp)
+    do a = 1, dim
+      depth = min(depth, p(a) - reg%lo(a) - shift(a), reg%hi(a) + shift(a) - p(a))
+    end do
+    if (reg%shape /= shape_cylinder .or. dim < 2) return
+    r = sqrt((p(1) - reg%centre(1) - shift(1))**2 + (p(2) - reg%centre(2) - shift(2))**2)
+    depth = min(depth, reg%radius - r)
+    if (reg%inner_radius > 0.0_dp) depth = min(depth, r - reg%inner_radius)
   end function shape_depth
 
   !> How deep p is inside the region's shape (negative outside), shifted by shift,

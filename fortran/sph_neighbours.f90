@@ -12,7 +12,7 @@ module sph_neighbours
   implicit none
   private
   public :: neighbour_list, neighbours_sort, neighbours_keep_order, neighbours_build, neighbours_free
-  public :: min_image, neighbours_bytes, expected_neighbours
+  public :: min_image, neighbours_bytes, expected_neighbours, list_room
 
   type :: neighbour_list
     integer :: dim = 0
@@ -38,6 +38,9 @@ module sph_neighbours
     integer :: max_count = 0                  !< largest neighbour count of a particle
     integer :: nrows = 0                      !< particles given a row (computed this step)
   end type neighbour_list
+
+  !> the list is allocated with room for an eighth more pairs than it was sized for
+  integer, parameter :: list_slack = 8
 
 contains
 
@@ -256,6 +259,13 @@ contains
     nb = max(nb - 1.0_dp, 0.0_dp)
   end function expected_neighbours
 
+  !> The length the list is allocated with for npairs pairs: an eighth more, so that a
+  !> list rebuilt every step is reallocated only when its pairs grow past that.
+  pure integer(i8) function list_room(npairs) result(room)
+    integer(i8), intent(in) :: npairs
+    room = npairs + npairs / list_slack + 1024
+  end function list_room
+
   !> Peak bytes per particle of the neighbour search with `neighbours` per
   !> particle and `per_cell` particles per cell, from the arrays it allocates
   !> (keep in step with neighbours_sort and neighbours_build): the list with its
@@ -266,7 +276,7 @@ contains
   pure real(dp) function neighbours_bytes(neighbours, per_cell) result(bytes)
     real(dp), intent(in) :: neighbours, per_cell
     integer, parameter :: ib = storage_size(1_ip) / 8, lb = storage_size(1_i8) / 8, rb = storage_size(1.0_dp) / 8
-    bytes = 1.125_dp * ib * neighbours + real(6 * ib + lb, dp) + real(2 * ib + rb, dp) / max(per_cell, 1.0_dp)
+    bytes = (1.0_dp + 1.0_dp / list_slack) * ib * neighbours + real(6 * ib + lb, dp) + real(2 * ib + rb, dp) / max(per_cell, 1.0_dp)
   end function neighbours_bytes
 
   subroutine neighbours_free(nl)

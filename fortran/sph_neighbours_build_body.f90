@@ -61,7 +61,7 @@
       ! far more room than the last build needed: start again from its size
       if (size(nl%list, kind=i8) > 2 * nl%npairs + 1024) deallocate (nl%list)
     end if
-    if (.not. allocated(nl%list)) allocate (nl%list(nl%npairs + nl%npairs / 8 + 1024))
+    if (.not. allocated(nl%list)) allocate (nl%list(list_room(nl%npairs)))
     nl%start(1) = 1
     nl%max_count = 0
     overflow = .false.
@@ -112,7 +112,7 @@
     nl%npairs = nl%start(n + 1) - 1
     if (overflow) then
       deallocate (nl%list)
-      allocate (nl%list(nl%npairs + nl%npairs / 8 + 1024))
+      allocate (nl%list(list_room(nl%npairs)))
       ! the starts are known: each particle scans its row again and copies it to its place
       !$omp parallel num_threads(nthreads) private(buf, used)
       allocate (buf(1024))

@@ -325,7 +325,7 @@ contains
   !> do; < 0: a fresh list, as the first step.
   subroutine neighbour_rows(dim, n, x, h, periodic, lo, hi, maxpairs, threads, prior_pairs, counts, pairs, &
                             npairs, status)
-    use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build, neighbours_free
+    use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build, neighbours_free, list_room
     integer(c_int), intent(in) :: dim, n, maxpairs, threads, prior_pairs
     real(c_double), intent(in) :: x(dim, n), h(n), lo(3), hi(3)
     integer(c_int), intent(in) :: periodic(3)
@@ -352,7 +352,7 @@ contains
     end do
     if (prior_pairs >= 0) then
       nl%npairs = prior_pairs
-      allocate (nl%list(prior_pairs + prior_pairs / 8 + 1024))
+      allocate (nl%list(list_room(int(prior_pairs, kind=8))))
     end if
     call neighbours_build(nl, int(dim), int(n), xs, hs, 1.0d0, int(threads))
     if (nl%npairs > maxpairs) then

@@ -143,60 +143,61 @@ contains
     integer, intent(in) :: dim
     type(region_spec), intent(in) :: reg
     real(dp), intent(in) :: p(dim), shift(dim)
-    ! the depth alone: this runs for every particle and wall each step (twice: the
-    ! contact's test and the crossing watch), shape_face's normal only on contact
-    ! (fixed-size locals: gfortran puts a local of run-time size on the heap, a malloc a call)
-    real(dp) :: d(2 * 3 + 2), radial(2), r
-    call face_distances(dim, reg, p, shift, d, radial, r)
-    depth = minval(d(1:2 * dim + 2))
+    ! shape_face's depth without its normal: this runs for every particle and wall each
+    ! step (twice: the contact's test and the crossing watch), the normal only on contact
+    integer :: a
+    real(dp) :: r
+    depth = huge(1.0_dp)
+    do a = 1, dim
+      depth = min(depth, p(a) - reg%lo(a) - shift(a), reg%hi(a) + shift(a) - p(a))
+    end do
+    if (reg%shape /= shape_cylinder .or. dim < 2) return
+    r = sqrt((p(1) - reg%centre(1) - shift(1))**2 + (p(2) - reg%centre(2) - shift(2))**2)
+    depth = min(depth, reg%radius - r)
+    if (reg%inner_radius > 0.0_dp) depth = min(depth, r - reg%inner_radius)
   end function shape_depth
 
   !> How deep p is inside the region's shape (negative outside), shifted by shift,
   !> and the unit normal of the nearest face, out of the shape: p + depth * normal
-  !> is on that face (the first in face_distances' order where two are as near).
+  !> is on that face.
   pure subroutine shape_face(dim, reg, p, shift, depth, normal)
     integer, intent(in) :: dim
     type(region_spec), intent(in) :: reg
     real(dp), intent(in) :: p(dim), shift(dim)
     real(dp), intent(out) :: depth, normal(dim)
-    integer :: k
-    real(dp) :: d(2 * 3 + 2), radial(2), r
-    call face_distances(dim, reg, p, shift, d, radial, r)
-    k = minloc(d(1:2 * dim + 2), dim=1)
-    depth = d(k)
-    normal = 0.0_dp
-    if (k <= 2 * dim) then
-      normal((k + 1) / 2) = merge(-1.0_dp, 1.0_dp, mod(k, 2) == 1)
-    else
-      if (r > 0.0_dp) radial = radial / r
-      normal(1:2) = merge(radial, -radial, k == 2 * dim + 1)
-    end if
-  end subroutine shape_face
-
-  !> The distance of p, shifted by shift, to each face of the region's shape, positive
-  !> inside: d(2a-1) and d(2a) to the low and high faces of axis a, then
-  !> d(2 dim + 1) to a cylinder's outer and d(2 dim + 2) to its inner surface (huge
-  !> where the shape has none); radial and r: p's offset from the axis and its length.
-  pure subroutine face_distances(dim, reg, p, shift, d, radial, r)
-    integer, intent(in) :: dim
-    type(region_spec), intent(in) :: reg
-    real(dp), intent(in) :: p(dim), shift(dim)
-    real(dp), intent(out) :: d(2 * dim + 2), radial(2), r
     integer :: a
+    real(dp) :: d, r, radial(3)
+    depth = huge(1.0_dp)
+    normal = 0.0_dp
     do a = 1, dim
-      d(2 * a - 1) = p(a) - reg%lo(a) - shift(a)
-      d(2 * a) = reg%hi(a) + shift(a) - p(a)
+      d = p(a) - reg%lo(a) - shift(a)
+      if (d < depth) then
+        depth = d
+        normal = 0.0_dp
+        normal(a) = -1.0_dp
+      end if
+      d = reg%hi(a) + shift(a) - p(a)
+      if (d < depth) then
+        depth = d
+        normal = 0.0_dp
+        normal(a) = 1.0_dp
+      end if
     end do
-    d(2 * dim + 1:) = huge(1.0_dp)
-    radial = 0.0_dp
-    r = 0.0_dp
     if (reg%shape /= shape_cylinder .or. dim < 2) return
+    radial = 0.0_dp
     radial(1) = p(1) - reg%centre(1) - shift(1)
     radial(2) = p(2) - reg%centre(2) - shift(2)
     r = sqrt(radial(1)**2 + radial(2)**2)
-    d(2 * dim + 1) = reg%radius - r
-    if (reg%inner_radius > 0.0_dp) d(2 * dim + 2) = r - reg%inner_radius
-  end subroutine face_distances
+    if (r > 0.0_dp) radial = radial / r
+    if (reg%radius - r < depth) then
+      depth = reg%radius - r
+      normal = radial(1:dim)
+    end if
+    if (reg%inner_radius > 0.0_dp .and. r - reg%inner_radius < depth) then
+      depth = r - reg%inner_radius
+      normal = -radial(1:dim)
+    end if
+  end subroutine shape_face
 
   !> The boxes of a and b overlap with a positive volume.
   pure logical function boxes_meet(dim, a, b)

@@ -144,7 +144,9 @@ contains
     type(region_spec), intent(in) :: reg
     real(dp), intent(in) :: p(dim), shift(dim)
     ! shape_face's depth without its normal: this runs for every particle and wall each
-    ! step (twice: the contact's test and the crossing watch), the normal only on contact
+    ! step (twice: the contact's test and the crossing watch), the normal only on contact.
+    ! Keep its faces in step with shape_face's. (One routine of face distances for both
+    ! was tried: 8.9-9.1 % of a late 4.17 mm step in the integration phase against 7.8 %.)
     integer :: a
     real(dp) :: r
     depth = huge(1.0_dp)

@@ -12,7 +12,7 @@ module sph_rates
   implicit none
   private
   public :: kinematic_rates, momentum_energy_rate, smoothing_length_rate, summation_density
-  public :: density_ratio_log, body_forces
+  public :: density_ratio_log, body_forces, particle_volumes
 
 contains
 
@@ -125,7 +125,7 @@ contains
   !> L_i enters the density rate and the gradient linearly, so both sum the plain
   !> kernel gradient and apply L_i once. One pass instead of three (matrix,
   !> density, gradient) reads each pair's geometry once.
-  subroutine kinematic_rates(dim, n, x, v, vg, mass, rho, h, lper, start, list, kgc, det_min, lmat, n_fallback, &
+  subroutine kinematic_rates(dim, n, x, v, vg, mass, rho, vol, h, lper, start, list, kgc, det_min, lmat, n_fallback, &
                              keep, log_k, modified, wall, mat, nmat, keep_mass, gradient, gradient_of, nreg, &
                              free_slip, image, normal, drho, lgrad, separation, separated, nthreads)
     integer, intent(in) :: dim
@@ -134,7 +134,7 @@ contains
   end subroutine kinematic_rates
 
   !> kinematic_rates for dim = 3, the constant the compiler unrolls the axis loops for.
-  recursive subroutine kinematic_rates_3d(n, x, v, vg, mass, rho, h, lper, start, list, kgc, det_min, lmat, &
+  recursive subroutine kinematic_rates_3d(n, x, v, vg, mass, rho, vol, h, lper, start, list, kgc, det_min, lmat, &
                                           n_fallback, keep, log_k, modified, wall, mat, nmat, keep_mass, gradient, &
                                           gradient_of, nreg, free_slip, image, normal, drho, lgrad, separation, &
                                           separated, nthreads)
@@ -144,7 +144,7 @@ contains
   end subroutine kinematic_rates_3d
 
   !> kinematic_rates for dim = 2 (plane strain), the constant the compiler unrolls the axis loops for.
-  recursive subroutine kinematic_rates_2d(n, x, v, vg, mass, rho, h, lper, start, list, kgc, det_min, lmat, &
+  recursive subroutine kinematic_rates_2d(n, x, v, vg, mass, rho, vol, h, lper, start, list, kgc, det_min, lmat, &
                                           n_fallback, keep, log_k, modified, wall, mat, nmat, keep_mass, gradient, &
                                           gradient_of, nreg, free_slip, image, normal, drho, lgrad, separation, &
                                           separated, nthreads)
@@ -165,7 +165,7 @@ contains
   !> (the paper's rule), else its own (extrapolated) stress, and its mass as in
   !> kinematic_rates; the power of those
   !> pairs on i goes to wall_power(i), so the balance can book it.
-  subroutine momentum_energy_rate(dim, n, x, v, mass, rho, p, c, h, lper, alpha, beta, eps_phi, start, list, &
+  subroutine momentum_energy_rate(dim, n, x, v, mass, rho, vol, p, c, h, lper, alpha, beta, eps_phi, start, list, &
                                   kgc, lmat, has_stress, sigma, wall, mat, nmat, keep_mass, mirror, nreg, &
                                   free_slip, image, normal, standard_form, &
                                   dv, de, phimax, wall_power, nthreads, held)
@@ -175,7 +175,7 @@ contains
   end subroutine momentum_energy_rate
 
   !> momentum_energy_rate for dim = 3, the constant the compiler unrolls the axis loops for.
-  recursive subroutine momentum_energy_rate_3d(n, x, v, mass, rho, p, c, &
+  recursive subroutine momentum_energy_rate_3d(n, x, v, mass, rho, vol, p, c, &
       h, lper, alpha, beta, eps_phi, start, list, &
       kgc, lmat, has_stress, sigma, wall, mat, nmat, &
       keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
@@ -186,7 +186,7 @@ contains
   end subroutine momentum_energy_rate_3d
 
   !> momentum_energy_rate for dim = 2 (plane strain), the constant the compiler unrolls the axis loops for.
-  recursive subroutine momentum_energy_rate_2d(n, x, v, mass, rho, p, c, &
+  recursive subroutine momentum_energy_rate_2d(n, x, v, mass, rho, vol, p, c, &
       h, lper, alpha, beta, eps_phi, start, list, &
       kgc, lmat, has_stress, sigma, wall, mat, nmat, &
       keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
@@ -196,11 +196,25 @@ contains
     include 'sph_rates_momentum_energy_rate_body.f90'
   end subroutine momentum_energy_rate_2d
 
+  !> vol = mass/rho, each particle's volume, for the two pair passes: one division a
+  !> particle instead of one or more a pair (the same quotient, so the same results).
+  subroutine particle_volumes(n, mass, rho, vol, nthreads)
+    integer, intent(in) :: n, nthreads
+    real(dp), intent(in) :: mass(n), rho(n)
+    real(dp), intent(out) :: vol(n)
+    integer :: i
+    !$omp parallel do num_threads(nthreads) schedule(static)
+    do i = 1, n
+      vol(i) = mass(i) / rho(i)
+    end do
+    !$omp end parallel do
+  end subroutine particle_volumes
+
   !> The mass a dummy of mass m_w and own density rho_w carries in a pair with a
   !> particle of density rho_i: its volume m_w/rho_w of i's material.
-  pure real(dp) function dummy_mass(m_w, rho_w, rho_i) result(m)
-    real(dp), intent(in) :: m_w, rho_w, rho_i
-    m = rho_i * (m_w / rho_w)
+  pure real(dp) function dummy_mass(vol_w, rho_i) result(m)
+    real(dp), intent(in) :: vol_w, rho_i   !< the dummy's volume m_w/rho_w; i's density
+    m = rho_i * vol_w
   end function dummy_mass
 
   !> R = I - 2 n n on the 3D axes ax, n the unit normal in dim coordinates: a

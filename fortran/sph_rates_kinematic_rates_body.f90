@@ -7,6 +7,8 @@
 ! install . always builds afresh).
     integer, intent(in) :: n, nmat, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), vg(dim, n), mass(n), rho(n), h(n), lper(3)
+    !> mass(j)/rho(j), made once a pass by particle_volumes: the pairs read it instead of dividing
+    real(dp), intent(in) :: vol(n)
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*), wall(n), mat(n)
     logical, intent(in) :: kgc, keep(n), modified, gradient
@@ -24,20 +26,20 @@
     integer(i8) :: k
     ! fixed-size locals and explicit loops: a runtime-size temporary in the pair
     ! loop is a malloc per pair, which serialises the threads
-    real(dp) :: d(3), vij(3), vji(3), r, hij, fac, f, w, rho_j, m_j, vol, contact, det, s_rho
+    real(dp) :: d(3), vij(3), vji(3), r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho
     real(dp) :: mom(3, 3), lin(3, 3), t_rho(3, 3), g_v(3, 3), lg(3, 3)
-    logical :: real_i, grad_i, dummy, test
+    logical :: real_i, grad_i, dummy, test, modified_i
     ! the generic instance hands dim = 2 and 3 to the ones compiled for them
     if (.not. dim_is_fixed) then
       if (dim == 3) then
-        call kinematic_rates_3d(n, x, v, vg, mass, rho, h, &
+        call kinematic_rates_3d(n, x, v, vg, mass, rho, vol, h, &
           lper, start, list, kgc, det_min, lmat, n_fallback, &
           keep, log_k, modified, wall, mat, nmat, keep_mass, &
           gradient, gradient_of, nreg, free_slip, image, normal, drho, &
           lgrad, separation, separated, nthreads)
         return
       else if (dim == 2) then
-        call kinematic_rates_2d(n, x, v, vg, mass, rho, h, &
+        call kinematic_rates_2d(n, x, v, vg, mass, rho, vol, h, &
           lper, start, list, kgc, det_min, lmat, n_fallback, &
           keep, log_k, modified, wall, mat, nmat, keep_mass, &
           gradient, gradient_of, nreg, free_slip, image, normal, drho, &
@@ -53,10 +55,12 @@
     vji = 0.0_dp
     lin = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
-    !$omp private(j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol, contact, det, s_rho, mom, t_rho, g_v, lg, &
-    !$omp real_i, grad_i, dummy) firstprivate(d, vij, vji, lin) reduction(+:n_fallback)
+    !$omp private(j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho, mom, t_rho, g_v, lg, &
+    !$omp real_i, grad_i, dummy, modified_i) firstprivate(d, vij, vji, lin) reduction(+:n_fallback)
     do i = 1, n
       real_i = wall(i) == 0
+      modified_i = modified
+      if (modified_i) modified_i = log_k(i) /= 0.0_dp
       grad_i = .false.
       if (gradient) then
         grad_i = real_i .and. gradient_of(mat(i))
@@ -81,7 +85,7 @@
         if (dummy) dummy = .not. image(wall(j))
         ! the moment matrix of eq. 21 (every neighbour, dummies at their own density)
         if (kgc) then
-          w = mass(j) / rho(j) * fac
+          w = vol(j) * fac
           do b = 1, dim
             do a = 1, dim
               mom(a, b) = mom(a, b) - w * d(a) * d(b)     ! x_ji = -x_ij
@@ -95,11 +99,12 @@
         m_j = mass(j)
         if (dummy) then
           rho_j = rho(i)
-          if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(mass(j), rho(j), rho(i))
+          if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(vol(j), rho(i))
           if (free_slip(wall(j))) vij(1:dim) = 2.0_dp * sum(vij(1:dim) * normal(:, wall(j))) * normal(:, wall(j))
         end if
+        ! with ln k_i = 0 the factor is rho_j / rho_j, exactly 1: no division
         f = 1.0_dp
-        if (modified) f = (rho(i) * log_k(i) + rho_j) / ((1.0_dp + log_k(i)) * rho_j)
+        if (modified_i) f = (rho(i) * log_k(i) + rho_j) / ((1.0_dp + log_k(i)) * rho_j)
         w = m_j * f * fac
         if (kgc) then
           do b = 1, dim
@@ -115,20 +120,20 @@
         ! free-slip, only the normal part of the relative velocity
         if (test .and. mat(j) == mat(i)) then
           ! real sand, or its mirror image across a symmetry plane; not the dummies of a wall
-          if (.not. dummy) contact = contact + mass(j) / rho(j) * kernel_w(dim, r, hij)
+          if (.not. dummy) contact = contact + vol(j) * kernel_w(dim, r, hij)
         end if
         if (dummy) then
-          vol = mass(j) / rho(i)
+          vol_j = mass(j) / rho(i)
           vji(1:dim) = vg(:, i) - vg(:, j)
           if (free_slip(wall(j))) vji(1:dim) = sum(vji(1:dim) * normal(:, wall(j))) * normal(:, wall(j))
           vji(1:dim) = -vji(1:dim)
         else
-          vol = mass(j) / rho(j)
+          vol_j = vol(j)
           vji(1:dim) = vg(:, j) - vg(:, i)
         end if
         do c = 1, dim
           do a = 1, dim
-            g_v(a, c) = g_v(a, c) + vol * vji(a) * (fac * d(c))
+            g_v(a, c) = g_v(a, c) + vol_j * vji(a) * (fac * d(c))
           end do
         end do
       end do

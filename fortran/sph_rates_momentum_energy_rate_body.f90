@@ -7,6 +7,8 @@
 ! sph_rates.f90 after editing this file (pip install . always builds afresh).
     integer, intent(in) :: n, nreg, nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), mass(n), rho(n), p(n), c(n), h(n), lper(3)
+    !> mass(j)/rho(j), made once a pass by particle_volumes (the dummies' mass reads it)
+    real(dp), intent(in) :: vol(n)
     real(dp), intent(in) :: alpha, beta, eps_phi
     logical, intent(in) :: kgc, has_stress, mirror
     real(dp), intent(in) :: lmat(dim, dim, *), sigma(6, *), normal(dim, nreg)
@@ -34,14 +36,14 @@
     ! the generic instance hands dim = 2 and 3 to the ones compiled for them
     if (.not. dim_is_fixed) then
       if (dim == 3) then
-        call momentum_energy_rate_3d(n, x, v, mass, rho, p, c, &
+        call momentum_energy_rate_3d(n, x, v, mass, rho, vol, p, c, &
           h, lper, alpha, beta, eps_phi, start, list, &
           kgc, lmat, has_stress, sigma, wall, mat, nmat, &
           keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
           dv, de, phimax, wall_power, nthreads, held)
         return
       else if (dim == 2) then
-        call momentum_energy_rate_2d(n, x, v, mass, rho, p, c, &
+        call momentum_energy_rate_2d(n, x, v, mass, rho, vol, p, c, &
           h, lper, alpha, beta, eps_phi, start, list, &
           kgc, lmat, has_stress, sigma, wall, mat, nmat, &
           keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
@@ -114,7 +116,7 @@
         if (dummy) then
           rho_j = rho(i)
           c_j = c(i)
-          if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(mass(j), rho(j), rho(i))
+          if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(vol(j), rho(i))
           if (mirror) then
             p_j = p(i)
             if (has_stress) then

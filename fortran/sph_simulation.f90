@@ -10,7 +10,7 @@ module sph_simulation
   use sph_particles, only: particle_set, particles_permute
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_keep_order, neighbours_build
   use sph_materials, only: materials_eos, is_soil
-  use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate, summation_density, &
+  use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate, summation_density, particle_volumes, &
                        density_ratio_log, body_forces
   use sph_soil, only: soil_stress_rate, soil_stress_advance, soil_admissible, soil_release_separated
   use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror, walls_contact, &
@@ -528,7 +528,8 @@ contains
       end if
 
       ! momentum and energy with artificial viscosity, eq. 8b, 8c, 14; gravity
-      call momentum_energy_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%p, ps%c, ps%h, sim%lper, &
+      call particle_volumes(ps%n, ps%mass, ps%rho, ps%work, nt)   ! ps%work: scratch, the volumes of this pass
+      call momentum_energy_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%work, ps%p, ps%c, ps%h, sim%lper, &
                                 d%alpha, d%beta, d%eps_phi, sim%nl%start, sim%nl%list, d%kgc, ps%lmat, &
                                 ps%has_stress, ps%sigma, ps%wall, ps%mat, d%nmat, sim%keep_mass, &
                                 d%wall_stress == 'mirror', sim%nreg, &
@@ -657,9 +658,10 @@ contains
       real(dp) :: no_gradient(3, 3, 1)
       logical :: no_separated(1)
       associate (ps => sim%ps, d => sim%deck)
+        call particle_volumes(ps%n, ps%mass, ps%rho, ps%work, sim%nthreads)   ! ps%work: scratch, this pass's volumes
         if (allocated(sim%separated)) then
-          call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
-                               sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
+          call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%work, ps%h, sim%lper, &
+                               sim%nl%start, sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
                                sleeping .and. ps%wake == 0, ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .true., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, sim%lgrad, d%grain_separation, sim%separated, sim%nthreads)
@@ -667,14 +669,14 @@ contains
             where (ps%wake == 0_ip) sim%separated = .false.
           end if
         else if (ps%has_stress) then
-          call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
-                               sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
+          call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%work, ps%h, sim%lper, &
+                               sim%nl%start, sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
                                sleeping .and. ps%wake == 0, ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .true., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, sim%lgrad, 0.0_dp, no_separated, sim%nthreads)
         else
-          call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%h, sim%lper, sim%nl%start, &
-                               sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
+          call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%work, ps%h, sim%lper, &
+                               sim%nl%start, sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
                                sleeping .and. ps%wake == 0, ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .false., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, no_gradient, 0.0_dp, no_separated, sim%nthreads)

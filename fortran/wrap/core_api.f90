@@ -427,11 +427,11 @@ contains
     end do
     no_normal = 0
     no_sigma = 0
-    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
+    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, ms / rs, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
                          nfall, no_keep, des, .false., no_wall, no_wall, 1, [.false.], .false., [.false.], 1, &
                          [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
     call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
-    call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
+    call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ms / rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
                               nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, mats, &
                               int(maxval([1, mats])), [(.false., i = 1, maxval([1, mats]))], &
                               .true., 1, [.false.], [.false.], &
@@ -486,7 +486,7 @@ contains
     no_wall = 0
     mats = 1
     no_keep = .false.
-    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
+    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, ms / rs, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
                          nf, no_keep, lks, .false., no_wall, mats, 1, [.true.], .true., [.true.], 1, &
                          [.false.], [.false.], no_normal, drs, lgs, 0d0, no_separated, int(threads))
     nfall = nf
@@ -547,7 +547,7 @@ contains
     no_normal = 0
     allocate (no_keep(n))
     no_keep = .false.
-    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, hs, lper, nl%start, nl%list, .false., 0.1d0, lmat, &
+    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, ms / rs, hs, lper, nl%start, nl%list, .false., 0.1d0, lmat, &
                          nfall, no_keep, lks, mode /= 0, no_wall, no_wall, 1, [.false.], .false., [.false.], 1, &
                          [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
     do i = 1, n

@@ -122,6 +122,10 @@ def landmine_option(r: dict) -> str:
         parts.append("interface repulsion")
     if not r.get("stress_substeps", True):
         parts.append("dt limit")
+    if r.get("hypo_p_max_mpa", 0.0) > 0.0:
+        parts.append(f"stiffness bound {r['hypo_p_max_mpa']:g} MPa")
+    if r.get("sort_every", 1) > 1:
+        parts.append(f"sort every {r['sort_every']}")
     return ", ".join(parts) or "default"
 
 

@@ -528,7 +528,8 @@ contains
       end if
 
       ! momentum and energy with artificial viscosity, eq. 8b, 8c, 14; gravity
-      call particle_volumes(ps%n, ps%mass, ps%rho, ps%work, nt)   ! ps%work: scratch, the volumes of this pass
+      ! the volumes again: density_floor may have raised rho since the first pass (ps%work: scratch)
+      call particle_volumes(ps%n, ps%mass, ps%rho, ps%work, nt)
       call momentum_energy_rate(ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%rho, ps%work, ps%p, ps%c, ps%h, sim%lper, &
                                 d%alpha, d%beta, d%eps_phi, sim%nl%start, sim%nl%list, d%kgc, ps%lmat, &
                                 ps%has_stress, ps%sigma, ps%wall, ps%mat, d%nmat, sim%keep_mass, &

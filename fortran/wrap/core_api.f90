@@ -381,7 +381,7 @@ contains
   subroutine gas_rates(dim, n, x, v, rho, e, h, m, gamma, alpha, beta, eps_phi, kgc, threads, standard, &
                        mat, held, drho, dv, de, dh, p, status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
-    use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate
+    use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate, particle_volumes
     use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed
     integer(c_int), intent(in) :: dim, n, threads, kgc, standard, held
     integer(c_int), intent(in) :: mat(n)
@@ -390,7 +390,7 @@ contains
     real(c_double), intent(out) :: drho(n), dv(dim, n), de(n), dh(n), p(n)
     integer(c_int), intent(out) :: status
     type(neighbour_list) :: nl
-    real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), es(:), hs(:), ms(:), ps(:), cs(:)
+    real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), es(:), hs(:), ms(:), ps(:), cs(:), vols(:)
     real(c_double), allocatable :: drs(:), dvs(:, :), des(:), dhs(:), phim(:), lmat(:, :, :), power(:)
     real(c_double) :: lper(3), no_normal(dim, 1), no_sigma(6, 1), no_gradient(3, 3, 1)
     integer(c_int), allocatable :: no_wall(:), mats(:)
@@ -427,11 +427,13 @@ contains
     end do
     no_normal = 0
     no_sigma = 0
-    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, ms / rs, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
+    allocate (vols(n))
+    call particle_volumes(int(n), ms, rs, vols, int(threads))
+    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, vols, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
                          nfall, no_keep, des, .false., no_wall, no_wall, 1, [.false.], .false., [.false.], 1, &
                          [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
     call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
-    call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, ms / rs, ps, cs, hs, lper, alpha, beta, eps_phi, &
+    call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, vols, ps, cs, hs, lper, alpha, beta, eps_phi, &
                               nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, mats, &
                               int(maxval([1, mats])), [(.false., i = 1, maxval([1, mats]))], &
                               .true., 1, [.false.], [.false.], &
@@ -452,13 +454,14 @@ contains
   !> kgc /= 0 the corrected gradient; nfall counts the KGC fallbacks.
   subroutine kinematic_fields(dim, n, x, v, rho, h, m, kgc, threads, lgrad, drho, nfall, status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
-    use sph_rates, only: kinematic_rates
+    use sph_rates, only: kinematic_rates, particle_volumes
     integer(c_int), intent(in) :: dim, n, kgc, threads
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), h(n), m(n)
     real(c_double), intent(out) :: lgrad(3, 3, n), drho(n)
     integer(c_int), intent(out) :: nfall, status
     type(neighbour_list) :: nl
     real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), hs(:), ms(:), drs(:), lks(:), lmat(:, :, :), lgs(:, :, :)
+    real(c_double), allocatable :: vols(:)
     integer(c_int), allocatable :: no_wall(:), mats(:)
     logical, allocatable :: no_keep(:)
     real(c_double) :: lper(3), no_normal(dim, 1)
@@ -486,7 +489,9 @@ contains
     no_wall = 0
     mats = 1
     no_keep = .false.
-    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, ms / rs, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
+    allocate (vols(n))
+    call particle_volumes(int(n), ms, rs, vols, int(threads))
+    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, vols, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
                          nf, no_keep, lks, .false., no_wall, mats, 1, [.true.], .true., [.true.], 1, &
                          [.false.], [.false.], no_normal, drs, lgs, 0d0, no_separated, int(threads))
     nfall = nf
@@ -503,14 +508,14 @@ contains
   subroutine continuity_rates(dim, n, x, v, rho, h, m, mat, mode, ratio_threshold, nm, pair, threads, drho, log_k, &
                               status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
-    use sph_rates, only: kinematic_rates, density_ratio_log
+    use sph_rates, only: kinematic_rates, density_ratio_log, particle_volumes
     integer(c_int), intent(in) :: dim, n, mode, threads, nm
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), h(n), m(n), ratio_threshold
     integer(c_int), intent(in) :: mat(n), pair(nm, nm)
     real(c_double), intent(out) :: drho(n), log_k(n)
     integer(c_int), intent(out) :: status
     type(neighbour_list) :: nl
-    real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), hs(:), ms(:), drs(:), lks(:), lmat(:, :, :)
+    real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), hs(:), ms(:), drs(:), lks(:), lmat(:, :, :), vols(:)
     integer(c_int), allocatable :: mats(:), no_wall(:)
     real(c_double) :: lper(3), no_normal(dim, 1), no_gradient(3, 3, 1)
     logical, allocatable :: no_keep(:)
@@ -547,7 +552,9 @@ contains
     no_normal = 0
     allocate (no_keep(n))
     no_keep = .false.
-    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, ms / rs, hs, lper, nl%start, nl%list, .false., 0.1d0, lmat, &
+    allocate (vols(n))
+    call particle_volumes(int(n), ms, rs, vols, int(threads))
+    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, vols, hs, lper, nl%start, nl%list, .false., 0.1d0, lmat, &
                          nfall, no_keep, lks, mode /= 0, no_wall, no_wall, 1, [.false.], .false., [.false.], 1, &
                          [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
     do i = 1, n

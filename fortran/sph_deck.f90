@@ -236,6 +236,14 @@ contains
     call k('material', 'p_min', 'real', 'Pa', '1', 'hypoplastic floor: a stress with tr > -3 p_min becomes -p_min I')
     call k('material', 'p_max', 'real', 'Pa', '0 (none)', 'hypoplastic stiffness bound: above this mean pressure '// &
            'the law is scaled by p_max/p (same limit surface), so its stiffness and wave speed stop growing')
+    call k('material', 'igs_r', 'real', '-', '0 (none)', 'hypoplastic intergranular strain (Niemunis and Herle '// &
+           '1997), beyond the paper: its size R; 0 is the paper''s law, which ratchets under small strain cycles')
+    call k('material', 'igs_m_r', 'real', '-', '5', 'intergranular strain: stiffness factor m_R just after a '// &
+           'strain reversal (m_R >= m_T)')
+    call k('material', 'igs_m_t', 'real', '-', '2', 'intergranular strain: stiffness factor m_T after a '// &
+           'turn of 90 degrees (m_T >= 1)')
+    call k('material', 'igs_beta_r', 'real', '-', '0.5', 'intergranular strain: exponent beta_r of its evolution (> 0)')
+    call k('material', 'igs_chi', 'real', '-', '6', 'intergranular strain: exponent chi of its interpolation (> 0)')
     call k('material', 'k0', 'real', '-', '1 - sin phi', 'lateral stress ratio of the geostatic initial stress')
     call k('material', 'lockup_density', 'real', 'kg/m3', '0 (none)', 'soil: the density at which the grains '// &
            'lock up (about the solid density); above it p gains lockup_modulus (rho/lockup_density - 1)')
@@ -1061,7 +1069,7 @@ contains
       character(len=32) :: name, model, preset
       real(dp) :: rho0, gamma, a, b, r1, r2, w, e0, d, rho_min
       real(dp) :: young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0, p_max
-      real(dp) :: lockup_density, lockup_modulus
+      real(dp) :: lockup_density, lockup_modulus, igs_r, igs_m_r, igs_m_t, igs_beta_r, igs_chi
       character(len=16) :: dilatancy
       real(dp), parameter :: deg = acos(-1.0_dp) / 180.0_dp
       integer :: ios, m, j
@@ -1071,7 +1079,7 @@ contains
       logical :: known
       namelist /material/ name, model, preset, rho0, rho_min, gamma, a, b, r1, r2, w, e0, d, young, poisson, &
         friction_angle, dilatancy_angle, cohesion, dilatancy, c1, c2, c3, c4, p_min, k0, lockup_density, lockup_modulus, &
-        p_max
+        p_max, igs_r, igs_m_r, igs_m_t, igs_beta_r, igs_chi
       allocate (deck%materials(deck%nmat))
       do m = 1, deck%nmat
         tag = ' #'//itoa(m)
@@ -1100,6 +1108,11 @@ contains
         c4 = unset_real
         p_min = unset_real
         p_max = unset_real
+        igs_r = unset_real
+        igs_m_r = unset_real
+        igs_m_t = unset_real
+        igs_beta_r = unset_real
+        igs_chi = unset_real
         lockup_density = unset_real
         lockup_modulus = unset_real
         k0 = unset_real
@@ -1129,9 +1142,10 @@ contains
         if (status /= 0) return
         call finite_or_unset('material', '&material'//trim(tag), [character(len=16) :: 'young', 'poisson', &
                              'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0', &
-                             'lockup_density', 'lockup_modulus', 'p_max'], &
+                             'lockup_density', 'lockup_modulus', 'p_max', 'igs_r', 'igs_m_r', 'igs_m_t', 'igs_beta_r', &
+                             'igs_chi'], &
                              [young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0, &
-                              lockup_density, lockup_modulus, p_max])
+                              lockup_density, lockup_modulus, p_max, igs_r, igs_m_r, igs_m_t, igs_beta_r, igs_chi])
         if (status /= 0) return
         if (len_trim(dilatancy) > 0 .and. model_id(lower(model)) /= model_drucker_prager) then
           call fail('&material'//trim(tag)//': dilatancy: does not apply to model '''//trim(lower(model))// &
@@ -1141,17 +1155,19 @@ contains
         if (model_id(lower(model)) /= model_drucker_prager .and. model_id(lower(model)) /= model_hypoplastic) then
           call not_for_model('&material'//trim(tag), trim(lower(model)), [character(len=16) :: 'young', 'poisson', &
                              'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0', &
-                             'lockup_density', 'lockup_modulus', 'p_max'], &
+                             'lockup_density', 'lockup_modulus', 'p_max', 'igs_r', 'igs_m_r', 'igs_m_t', 'igs_beta_r', &
+                             'igs_chi'], &
                              [young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0, &
-                              lockup_density, lockup_modulus, p_max])
+                              lockup_density, lockup_modulus, p_max, igs_r, igs_m_r, igs_m_t, igs_beta_r, igs_chi])
           if (status /= 0) return
         else
           call not_for_model('&material'//trim(tag), trim(lower(model)), [character(len=8) :: 'gamma', 'a', 'b', &
                              'r1', 'r2', 'w', 'e0', 'd'], [gamma, a, b, r1, r2, w, e0, d])
           if (status /= 0) return
           if (model_id(lower(model)) == model_drucker_prager) then
-            call not_for_model('&material'//trim(tag), 'drucker_prager', [character(len=8) :: 'c1', 'c2', 'c3', &
-                               'c4', 'p_min', 'p_max'], [c1, c2, c3, c4, p_min, p_max])
+            call not_for_model('&material'//trim(tag), 'drucker_prager', [character(len=16) :: 'c1', 'c2', 'c3', &
+                               'c4', 'p_min', 'p_max', 'igs_r', 'igs_m_r', 'igs_m_t', 'igs_beta_r', 'igs_chi'], &
+                               [c1, c2, c3, c4, p_min, p_max, igs_r, igs_m_r, igs_m_t, igs_beta_r, igs_chi])
           else
             call not_for_model('&material'//trim(tag), 'hypoplastic', [character(len=16) :: 'young', 'poisson', &
                                'dilatancy_angle', 'cohesion'], [young, poisson, dilatancy_angle, cohesion])
@@ -1265,6 +1281,11 @@ contains
           if (c4 /= unset_real) base%hypo(4) = c4
           call take(p_min, base%p_min)
           call take(p_max, base%p_max)
+          call take(igs_r, base%igs(1))
+          call take(igs_m_r, base%igs(2))
+          call take(igs_m_t, base%igs(3))
+          call take(igs_beta_r, base%igs(4))
+          call take(igs_chi, base%igs(5))
           call take(lockup_density, base%lockup_rho)
           call take(lockup_modulus, base%lockup_k)
           base%k0 = 1.0_dp - sin(base%phi)
@@ -1320,6 +1341,24 @@ contains
             else if (.not. (ieee_is_finite(base%p_max) .and. (base%p_max == 0.0_dp .or. base%p_max > base%p_min))) then
               call fail('&material'//trim(tag)//': p_max = '//rtoa(base%p_max)//' is out of range; '// &
                         'expected 0 (no bound) or a pressure above p_min = '//rtoa(base%p_min)//' in Pa')
+            else if (.not. (base%igs(1) >= 0.0_dp .and. base%igs(1) < 0.1_dp)) then
+              call fail('&material'//trim(tag)//': igs_r = '//rtoa(base%igs(1))//' is out of range; '// &
+                        'expected 0 (no intergranular strain) or a strain 0 < R < 0.1 (about 1e-4 for sand)')
+            else if (.not. (base%igs(3) >= 1.0_dp .and. base%igs(3) < 100.0_dp)) then
+              call fail('&material'//trim(tag)//': igs_m_t = '//rtoa(base%igs(3))//' is out of range; '// &
+                        'expected 1 <= m_T < 100')
+            else if (.not. (base%igs(2) >= base%igs(3) .and. base%igs(2) < 100.0_dp)) then
+              call fail('&material'//trim(tag)//': igs_m_r = '//rtoa(base%igs(2))//' is out of range; '// &
+                        'expected m_T = '//rtoa(base%igs(3))//' <= m_R < 100')
+            else if (.not. (positive(base%igs(4)) .and. base%igs(4) < 100.0_dp)) then
+              call fail('&material'//trim(tag)//': igs_beta_r = '//rtoa(base%igs(4))//' is out of range; '// &
+                        'expected 0 < beta_r < 100')
+            else if (.not. (positive(base%igs(5)) .and. base%igs(5) < 100.0_dp)) then
+              call fail('&material'//trim(tag)//': igs_chi = '//rtoa(base%igs(5))//' is out of range; '// &
+                        'expected 0 < chi < 100')
+            else if (base%igs(1) == 0.0_dp .and. any([igs_m_r, igs_m_t, igs_beta_r, igs_chi] /= unset_real)) then
+              call fail('&material'//trim(tag)//': igs_m_r, igs_m_t, igs_beta_r and igs_chi have no effect '// &
+                        'without igs_r; expected igs_r > 0 with them')
             end if
             if (status /= 0) return
           end if
@@ -1869,6 +1908,13 @@ contains
       character(len=8) :: tag
       character(len=80) :: pair
       dim = deck%dim
+      ! the substeps integrate the stress alone, not the intergranular strain beside it
+      if (deck%stress_substeps .and. any(deck%materials%model == model_hypoplastic .and. &
+                                         deck%materials%igs(1) > 0.0_dp)) then
+        call fail('&numerics: stress_substeps = T does not integrate the intergranular strain of a '// &
+                  '&material with igs_r > 0; expected stress_substeps = F with it, or igs_r = 0')
+        return
+      end if
       ! the material pairs of the modified continuity equation
       allocate (deck%modified_pair(deck%nmat, deck%nmat))
       deck%modified_pair = .not. any(len_trim(deck%modified_pairs) > 0)

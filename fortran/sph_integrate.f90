@@ -11,7 +11,7 @@ module sph_integrate
   use sph_kinds, only: dp, ip
   implicit none
   private
-  public :: density_time_step, density_floor, leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step
+  public :: density_time_step, density_floor, leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step, igs_advance
 
 contains
 
@@ -44,6 +44,20 @@ contains
     end do
     !$omp end parallel do
   end subroutine leapfrog_correct
+
+  !> q_{n+1} = q_n + dt dq_n: a state variable kept at whole steps (the hypoplastic
+  !> intergranular strain), first order, which is all a strain memory needs.
+  subroutine igs_advance(m, q, dq, dt, nthreads)
+    integer, intent(in) :: m, nthreads
+    real(dp), intent(inout) :: q(m)
+    real(dp), intent(in) :: dq(m), dt
+    integer :: i
+    !$omp parallel do num_threads(nthreads) schedule(static)
+    do i = 1, m
+      q(i) = q(i) + dt * dq(i)
+    end do
+    !$omp end parallel do
+  end subroutine igs_advance
 
   !> x_{n+1} = x_n + dt v_{n+1/2}, wrapped into [lo, lo + lper) on periodic axes.
   subroutine leapfrog_drift(dim, n, x, v, dt, lo, lper, nthreads)

@@ -337,6 +337,10 @@ contains
       call put_reals(g, 'sigma', size(ps%sigma), ps%sigma)
       call put_reals(g, 'dsigma', size(ps%dsigma), ps%dsigma)
     end if
+    if (ps%has_igs) then
+      call put_reals(g, 'igs', size(ps%igs), ps%igs)
+      call put_reals(g, 'digs', size(ps%digs), ps%digs)
+    end if
     call put_ints(g, 'mat', ps%n, ps%mat)
     call put_ints(g, 'id', ps%n, ps%id)
     call put_ints(g, 'lit', ps%n, ps%lit)
@@ -497,6 +501,10 @@ contains
     if (ps%has_stress) then
       call get_reals(g, 'sigma', size(ps%sigma), ps%sigma, ok)
       call get_reals(g, 'dsigma', size(ps%dsigma), ps%dsigma, ok)
+    end if
+    if (ps%has_igs) then
+      call get_reals(g, 'igs', size(ps%igs), ps%igs, ok)
+      call get_reals(g, 'digs', size(ps%digs), ps%digs, ok)
     end if
     call get_ints(g, 'mat', ps%n, ps%mat, ok)
     call get_ints(g, 'id', ps%n, ps%id, ok)

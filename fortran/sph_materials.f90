@@ -2,11 +2,12 @@
 module sph_materials
   use sph_kinds, only: dp, ip
   use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed, jwl_pressure, jwl_sound_speed_squared
-  use sph_hypoplastic, only: hypo_wave_speed
+  use sph_hypoplastic, only: hypo_wave_speed, hypo_igs_wave_factor
   implicit none
   private
   public :: material_t, model_ideal_gas, model_jwl, model_drucker_prager, model_hypoplastic
-  public :: model_name, model_id, materials_eos, is_explosive, is_soil, soil_sound_speed, lockup_pressure
+  public :: model_name, model_id, materials_eos, is_explosive, is_soil, soil_sound_speed, lockup_pressure, &
+            has_intergranular_strain
 
   integer, parameter :: model_ideal_gas = 1, model_jwl = 2, model_drucker_prager = 3, model_hypoplastic = 4
 
@@ -30,6 +31,9 @@ module sph_materials
     real(dp) :: hypo(4) = 0.0_dp                     !< c1..c4 (tension-positive stress)
     real(dp) :: p_min = 1.0_dp                       !< hypoplastic isotropic floor, Pa
     real(dp) :: p_max = 0.0_dp                       !< hypoplastic: stiffness bounded above this pressure, Pa (0: none)
+    !> hypoplastic: intergranular strain constants R, m_R, m_T, beta_r, chi (sph_hypoplastic);
+    !> R = 0: none, the paper's law. The others are Niemunis and Herle's (1997) for a sand.
+    real(dp) :: igs(5) = [0.0_dp, 5.0_dp, 2.0_dp, 0.5_dp, 6.0_dp]
     real(dp) :: k0 = 0.0_dp                          !< lateral earth pressure at rest of geostatic stress
     real(dp) :: lockup_rho = 0.0_dp                  !< soil: density at which the grains lock up (0: never)
     real(dp) :: lockup_k = 0.0_dp                    !< soil: bulk modulus of the locked-up grains, Pa
@@ -84,6 +88,12 @@ contains
     is_soil = mat%model == model_drucker_prager .or. mat%model == model_hypoplastic
   end function is_soil
 
+  !> A hypoplastic material with the intergranular strain (igs R > 0).
+  elemental logical function has_intergranular_strain(mat)
+    type(material_t), intent(in) :: mat
+    has_intergranular_strain = mat%model == model_hypoplastic .and. mat%igs(1) > 0.0_dp
+  end function has_intergranular_strain
+
   !> Longitudinal wave speed of soil for the time step and the viscosity:
   !> elastoplastic, the P-wave modulus K + 4G/3 (sqrt(E/rho), the paper's, is
   !> 9% slower at nu = 0.25 and would not bound the fastest wave); hypoplastic,
@@ -94,6 +104,10 @@ contains
     real(dp) :: c
     if (mat%model == model_drucker_prager) then
       c = sqrt((mat%bulk + 4.0_dp * mat%shear / 3.0_dp) / rho)
+    else if (has_intergranular_strain(mat)) then
+      ! stiffer by up to m_R just after a strain reversal
+      c = hypo_wave_speed(sigma, rho, mat%hypo(1), mat%hypo(2), mat%hypo(3), mat%hypo(4), mat%p_max, &
+                          hypo_igs_wave_factor(mat%igs))
     else
       c = hypo_wave_speed(sigma, rho, mat%hypo(1), mat%hypo(2), mat%hypo(3), mat%hypo(4), mat%p_max)
     end if

@@ -6,7 +6,7 @@ module sph_particles
   use sph_kinds, only: dp, ip
   implicit none
   private
-  public :: particle_set, particles_allocate, particles_permute, particles_bytes
+  public :: particle_set, particles_allocate, particles_allocate_igs, particles_permute, particles_bytes
 
   type :: particle_set
     integer :: dim = 0
@@ -29,6 +29,10 @@ module sph_particles
     integer(ip), allocatable :: lit(:)               !< 1 once the explosive particle has lit
     real(dp), allocatable :: sigma(:, :)             !< soil stress, Voigt (xx yy zz xy xz yz) on 3D axes; 0 else
     real(dp), allocatable :: dsigma(:, :), sigma_half(:, :)
+    !> hypoplastic intergranular strain delta (Voigt, tensor components) at time n and its rate;
+    !> allocated (6, n) only with has_igs
+    logical :: has_igs = .false.
+    real(dp), allocatable :: igs(:, :), digs(:, :)
     integer(ip), allocatable :: wall(:)              !< region index of a dummy (wall) particle, 0 for a real one,
                                                      !< negative once its wall is removed
     integer(ip), allocatable :: crossed(:)           !< 1 once a real particle has been found inside a wall
@@ -66,6 +70,14 @@ contains
     allocate (ps%iwork(n), source=0_ip)
   end subroutine particles_allocate
 
+  !> The intergranular strain and its rate, zero, for a deck with a hypoplastic
+  !> material that uses it.
+  subroutine particles_allocate_igs(ps)
+    type(particle_set), intent(inout) :: ps
+    ps%has_igs = .true.
+    allocate (ps%igs(6, ps%n), ps%digs(6, ps%n), source=0.0_dp)
+  end subroutine particles_allocate_igs
+
   !> Bytes per particle of the arrays particles_allocate allocates (keep the two
   !> in step): 4 dim-vectors, 17 scalars and the dim x dim KGC matrix of reals,
   !> and 9 integer arrays.
@@ -102,6 +114,10 @@ contains
     if (ps%has_stress) then
       call permute_rows(ps%sigma)
       call permute_rows(ps%dsigma)
+    end if
+    if (ps%has_igs) then
+      call permute_rows(ps%igs)
+      call permute_rows(ps%digs)
     end if
     call permute_real(ps%rho)
     call permute_real(ps%e)

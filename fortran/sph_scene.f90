@@ -9,7 +9,8 @@ module sph_scene
   use sph_kinds, only: dp, ip, i8
   use sph_deck, only: deck_t
   use sph_region, only: lattice_cells, lattice_point, region_cutters, keeps_point, kept_count, net_volume
-  use sph_particles, only: particle_set, particles_allocate
+  use sph_particles, only: particle_set, particles_allocate, particles_allocate_igs
+  use sph_materials, only: has_intergranular_strain
   use sph_soil, only: geostatic_stress
   implicit none
   private
@@ -41,6 +42,7 @@ contains
     n = int(scene_count(deck))
     call particles_allocate(ps, dim, n)
     ps%has_stress = deck%has_soil
+    if (any(has_intergranular_strain(deck%materials))) call particles_allocate_igs(ps)
     allocate (cutters(deck%nregion))
     rng = int(abs(deck%seed), i8) * 7919_i8 + 12345_i8
     rng = modulo(rng, 2147483646_i8) + 1_i8

@@ -17,7 +17,7 @@ module sph_simulation
     contact_none, contact_frictionless, contact_friction
   use sph_guards, only: guard_state, guard_name, guard_none, guard_time_step
   use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step, density_time_step, &
-                           density_floor
+                           density_floor, igs_advance
   use sph_scene, only: scene_fill, scene_count
   use sph_burn, only: burn_lighting_times, burn_update
   use sph_diagnostics, only: energy_sums, phase_timers, timer_start, timer_stop, phase_names, nphase, &
@@ -509,9 +509,15 @@ contains
 
       ! soil: the constitutive stress rate with its Jaumann terms
       if (ps%has_stress) then
-        if (allocated(sim%separated)) then
+        if (allocated(sim%separated) .and. ps%has_igs) then
+          call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
+                                sim%stress_rate_max, nt, separated=sim%separated, igs=ps%igs, digs=ps%digs)
+        else if (allocated(sim%separated)) then
           call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
                                 sim%stress_rate_max, nt, separated=sim%separated)
+        else if (ps%has_igs) then
+          call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
+                                sim%stress_rate_max, nt, igs=ps%igs, digs=ps%digs)
         else
           call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
                                 sim%stress_rate_max, nt)
@@ -615,6 +621,8 @@ contains
         else
           call leapfrog_correct(6 * ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, sim%dt, nt)
         end if
+        ! the intergranular strain, a state variable at time n: forward over the step
+        if (ps%has_igs) call igs_advance(6 * ps%n, ps%igs, ps%digs, sim%dt, nt)
         call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt)
         if (allocated(sim%separated)) call soil_release_separated(ps%n, ps%mat, d%nmat, d%materials, sim%separated, &
                                                                   ps%sigma, sim%n_separated, nt)
@@ -1020,6 +1028,7 @@ contains
         ps%dh(i) = 0.0_dp
         ps%wall_power(i) = 0.0_dp
         if (ps%has_stress) ps%dsigma(:, i) = 0.0_dp
+        if (ps%has_igs) ps%digs(:, i) = 0.0_dp
         if (allocated(sim%lgrad)) sim%lgrad(:, :, i) = 0.0_dp
       end do
       !$omp end parallel do

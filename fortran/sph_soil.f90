@@ -7,9 +7,9 @@
 !> is (x, z) and plane strain keeps sigma_yy; in 1D the axis is z.
 module sph_soil
   use sph_kinds, only: dp, ip
-  use sph_materials, only: material_t, model_drucker_prager, model_hypoplastic
+  use sph_materials, only: material_t, model_drucker_prager, model_hypoplastic, has_intergranular_strain
   use sph_drucker_prager, only: dp_stress_rate, dp_return_map
-  use sph_hypoplastic, only: hypo_stress_rate, hypo_floor
+  use sph_hypoplastic, only: hypo_stress_rate, hypo_floor, hypo_igs_stress_rate
   implicit none
   private
   public :: soil_stress_rate, soil_stress_advance, soil_admissible, soil_release_separated, geostatic_stress
@@ -24,18 +24,26 @@ contains
   !> particle. Its stiffness is proportional to its stress, so a step longer than
   !> a fraction of 1/rate_max lets a floored particle that hits the floor (or a
   !> wall, or other sand) compress far past the stress that would stop it.
-  subroutine soil_stress_rate(n, mat, wall, nmat, mats, lgrad, sigma, dsigma, rate_max, nthreads, separated)
+  !> igs, digs: the intergranular strain and its rate (given together, and needed
+  !> where a hypoplastic material has it; digs is 0 where no law made it).
+  subroutine soil_stress_rate(n, mat, wall, nmat, mats, lgrad, sigma, dsigma, rate_max, nthreads, separated, &
+                              igs, digs)
     integer, intent(in) :: n, nmat, nthreads
     integer(ip), intent(in) :: mat(n), wall(n)
     type(material_t), intent(in) :: mats(nmat)
     real(dp), intent(in) :: lgrad(3, 3, n), sigma(6, n)
     real(dp), intent(out) :: dsigma(6, n), rate_max
     logical, intent(in), optional :: separated(n)
+    real(dp), intent(in), optional :: igs(6, n)
+    real(dp), intent(out), optional :: digs(6, n)
     integer :: i, model
+    logical :: with_igs
+    with_igs = present(igs) .and. present(digs)
     rate_max = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) private(model) reduction(max:rate_max)
     do i = 1, n
       dsigma(:, i) = 0.0_dp
+      if (with_igs) digs(:, i) = 0.0_dp
       if (wall(i) /= 0) cycle
       model = mats(mat(i))%model
       if (model /= model_drucker_prager .and. model /= model_hypoplastic) cycle
@@ -46,6 +54,10 @@ contains
         if (model == model_drucker_prager) then
           call dp_stress_rate(sigma(:, i), lgrad(:, :, i), m%bulk, m%shear, m%alpha_phi, m%k_c, m%a_psi, &
                               dsigma(:, i))
+        else if (with_igs .and. has_intergranular_strain(m)) then
+          call hypo_igs_stress_rate(sigma(:, i), igs(:, i), lgrad(:, :, i), m%hypo(1), m%hypo(2), m%hypo(3), &
+                                    m%hypo(4), m%p_max, m%igs, dsigma(:, i), digs(:, i))
+          rate_max = max(rate_max, voigt_norm(dsigma(:, i)) / max(voigt_norm(sigma(:, i)), tiny(1.0_dp)))
         else
           call hypo_stress_rate(sigma(:, i), lgrad(:, :, i), m%hypo(1), m%hypo(2), m%hypo(3), m%hypo(4), &
                                 m%p_max, dsigma(:, i))

@@ -13,13 +13,15 @@
 !> params, by model:
 !>   1 Drucker-Prager: young, poisson, phi, psi, cohesion, dilatancy_form
 !>                     (Pa, -, rad, rad, Pa, 0 paper / 1 Bui et al.)
-!>   2 hypoplastic:    c1, c2, c3, c4, p_min[, p_max] (-, -, -, -, Pa, Pa; p_max 0 or absent: no bound)
+!>   2 hypoplastic:    c1, c2, c3, c4, p_min[, p_max[, R, m_R, m_T, beta_r, chi]] (-, -, -, -, Pa, Pa;
+!>                     p_max 0 or absent: no bound; R > 0: the intergranular strain of
+!>                     sph_hypoplastic with those constants, starting from delta = 0)
 module sph_stress_point
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   use sph_kinds, only: dp, pi
   use sph_tensor, only: sym6_to_33, strain_spin
   use sph_drucker_prager, only: dp_parameters, dp_stress_rate, dp_return_map
-  use sph_hypoplastic, only: hypo_stress_rate, hypo_floor
+  use sph_hypoplastic, only: hypo_stress_rate, hypo_floor, hypo_igs_stress_rate
   implicit none
   private
   public :: stress_point_drive
@@ -56,8 +58,8 @@ contains
     integer, intent(in) :: control(6)
     real(dp), intent(out) :: sigma_out(6, nstep + 1), eps_out(6, nstep + 1)
     integer, intent(out) :: event(nstep), nstep_done, status
-    real(dp) :: bulk, shear, alpha_phi, k_c, a_psi, c(4), p_min, p_max
-    real(dp) :: sig(6), eps_acc(6), epsp(6), w(3, 3), x(6), eps(6), rate(6)
+    real(dp) :: bulk, shear, alpha_phi, k_c, a_psi, c(4), p_min, p_max, igs(5)
+    real(dp) :: sig(6), eps_acc(6), epsp(6), w(3, 3), x(6), eps(6), rate(6), dlt(6), ddlt(6)
     integer :: idx(6), nu, n, k, mapped
     logical :: floored
 
@@ -69,7 +71,7 @@ contains
     status = sp_ok
     if (dt <= 0.0_dp .or. any(control /= 0 .and. control /= 1)) status = sp_bad_control
     if (status == sp_ok) call model_constants(model, params, nparams, bulk, shear, alpha_phi, k_c, &
-                                              a_psi, c, p_min, p_max, status)
+                                              a_psi, c, p_min, p_max, igs, status)
     if (status /= sp_ok) return
 
     nu = 0
@@ -81,6 +83,7 @@ contains
     end do
 
     sig = sigma0
+    dlt = 0.0_dp
     eps_acc = 0.0_dp
     do n = 1, nstep
       call strain_spin(lgrad(:, :, n), epsp, w)
@@ -93,7 +96,12 @@ contains
         if (status /= sp_ok) exit
         eps(idx(1:nu)) = x(1:nu)
       end if
-      call rate_of(sig, sym6_to_33(eps) + w, rate)
+      if (igs(1) > 0.0_dp) then
+        call hypo_igs_stress_rate(sig, dlt, sym6_to_33(eps) + w, c(1), c(2), c(3), c(4), p_max, igs, rate, ddlt)
+        dlt = dlt + dt * ddlt
+      else
+        call rate_of(sig, sym6_to_33(eps) + w, rate)
+      end if
       sig = sig + dt * rate
       eps_acc = eps_acc + dt * eps
       if (model == model_drucker_prager) then
@@ -122,8 +130,11 @@ contains
     pure subroutine rate_of(s, l, r)
       real(dp), intent(in) :: s(6), l(3, 3)
       real(dp), intent(out) :: r(6)
+      real(dp) :: dd(6)
       if (model == model_drucker_prager) then
         call dp_stress_rate(s, l, bulk, shear, alpha_phi, k_c, a_psi, r)
+      else if (igs(1) > 0.0_dp) then
+        call hypo_igs_stress_rate(s, dlt, l, c(1), c(2), c(3), c(4), p_max, igs, r, dd)
       else
         call hypo_stress_rate(s, l, c(1), c(2), c(3), c(4), p_max, r)
       end if
@@ -192,14 +203,14 @@ contains
 
   !> Check the model and its params (count and ranges) and derive its constants.
   pure subroutine model_constants(model, params, nparams, bulk, shear, alpha_phi, k_c, a_psi, c, &
-                                  p_min, p_max, st)
+                                  p_min, p_max, igs, st)
     integer, intent(in) :: model, nparams
     real(dp), intent(in) :: params(nparams)
-    real(dp), intent(out) :: bulk, shear, alpha_phi, k_c, a_psi, c(4), p_min, p_max
+    real(dp), intent(out) :: bulk, shear, alpha_phi, k_c, a_psi, c(4), p_min, p_max, igs(5)
     integer, intent(out) :: st
     integer :: form
     st = sp_ok
-    bulk = 0; shear = 0; alpha_phi = 0; k_c = 0; a_psi = 0; c = 0; p_min = 0; p_max = 0
+    bulk = 0; shear = 0; alpha_phi = 0; k_c = 0; a_psi = 0; c = 0; p_min = 0; p_max = 0; igs = 0
     select case (model)
     case (model_drucker_prager)
       if (nparams < nparams_drucker_prager) then
@@ -234,6 +245,19 @@ contains
           return
         end if
         p_max = params(6)
+      end if
+      if (nparams > nparams_hypoplastic + 1) then
+        ! the intergranular strain: all five constants, in the deck's ranges
+        if (nparams < nparams_hypoplastic + 6) then
+          st = sp_bad_params
+          return
+        end if
+        igs = params(7:11)
+        if (.not. (all(ieee_is_finite(igs)) .and. igs(1) >= 0.0_dp .and. igs(3) >= 1.0_dp .and. &
+                   igs(2) >= igs(3) .and. igs(4) > 0.0_dp .and. igs(5) > 0.0_dp)) then
+          st = sp_bad_params
+          return
+        end if
       end if
     case default
       st = sp_bad_model

@@ -86,6 +86,10 @@ contains
             call reflect_voigt(ps%sigma(:, i), axis3(ps%dim, a))
             call reflect_voigt(ps%dsigma(:, i), axis3(ps%dim, a))
           end if
+          if (ps%has_igs) then
+            call reflect_voigt(ps%igs(:, i), axis3(ps%dim, a))
+            call reflect_voigt(ps%digs(:, i), axis3(ps%dim, a))
+          end if
           nref = nref + 1
         end if
       end do

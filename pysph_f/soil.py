@@ -103,7 +103,13 @@ class Hypoplastic:
     the floor sigma = -p_min I whenever tr(sigma) > -3 p_min, and optionally a
     bound on its stiffness: above the mean pressure p_max (> 0) the constitutive
     part is scaled by p_max/p (0: the literal law, whose stiffness grows with p
-    without end)."""
+    without end).
+
+    ``igs_r`` > 0 adds the intergranular strain of Niemunis and Herle (1997),
+    beyond the paper (sph_hypoplastic gives the equations): a strain memory of
+    size at most R that stiffens the response to a strain reversal by m_R and
+    to a turn of 90 degrees by m_T, so small strain cycles no longer ratchet. The
+    driver starts it at zero, as if the point had just reversed."""
 
     rho0: float = 2100.0
     c1: float = -55.6
@@ -112,6 +118,11 @@ class Hypoplastic:
     c4: float = -170.9
     p_min: float = 1.0      #: Pa
     p_max: float = 0.0      #: Pa (0: no bound)
+    igs_r: float = 0.0      #: intergranular strain size R (0: none, the paper's law)
+    igs_m_r: float = 5.0
+    igs_m_t: float = 2.0
+    igs_beta_r: float = 0.5
+    igs_chi: float = 6.0
 
     model_id: ClassVar[int] = 2
 
@@ -123,10 +134,21 @@ class Hypoplastic:
         _require(self.p_min > 0.0, "Hypoplastic.p_min", self.p_min, "> 0 Pa")
         _require(math.isfinite(self.p_max) and self.p_max >= 0.0, "Hypoplastic.p_max", self.p_max,
                  ">= 0 Pa (0: no bound)")
+        _require(0.0 <= self.igs_r < 0.1, "Hypoplastic.igs_r", self.igs_r,
+                 "0 (no intergranular strain) or a strain 0 < R < 0.1 (about 1e-4 for sand)")
+        _require(1.0 <= self.igs_m_t < 100.0, "Hypoplastic.igs_m_t", self.igs_m_t, "1 <= m_T < 100")
+        _require(self.igs_m_t <= self.igs_m_r < 100.0, "Hypoplastic.igs_m_r", self.igs_m_r,
+                 f"m_T = {self.igs_m_t} <= m_R < 100")
+        _require(0.0 < self.igs_beta_r < 100.0, "Hypoplastic.igs_beta_r", self.igs_beta_r, "0 < beta_r < 100")
+        _require(0.0 < self.igs_chi < 100.0, "Hypoplastic.igs_chi", self.igs_chi, "0 < chi < 100")
 
     def params(self) -> np.ndarray:
-        """The driver's params: c1, c2, c3, c4, p_min, p_max."""
-        return np.array([self.c1, self.c2, self.c3, self.c4, self.p_min, self.p_max])
+        """The driver's params: c1, c2, c3, c4, p_min, p_max, and with the intergranular
+        strain R, m_R, m_T, beta_r, chi."""
+        base = [self.c1, self.c2, self.c3, self.c4, self.p_min, self.p_max]
+        if self.igs_r > 0.0:
+            base += [self.igs_r, self.igs_m_r, self.igs_m_t, self.igs_beta_r, self.igs_chi]
+        return np.array(base)
 
 
 #: Table 2 of Chen, Peng & Lien (2019): the sand of both models.
@@ -203,10 +225,34 @@ def stress_rate(model: Model, sigma, lgrad) -> np.ndarray:
     if isinstance(model, DruckerPrager):
         rate = _api.dp_stress_rate(s, g, *model.constants())
     elif isinstance(model, Hypoplastic):
+        if model.igs_r > 0:
+            raise SoilError("stress_rate: a Hypoplastic model with igs_r > 0 needs its intergranular strain; "
+                            "expected igs_stress_rate(model, sigma, delta, lgrad) for it")
         rate = _api.hypo_stress_rate(s, g, model.c1, model.c2, model.c3, model.c4, model.p_max)
     else:
         raise _bad_model(model)
     return np.asarray(rate).T.copy()
+
+
+def igs_stress_rate(model: Hypoplastic, sigma, delta, lgrad) -> tuple[np.ndarray, np.ndarray]:
+    """The hypoplastic stress rate with the intergranular strain (Jaumann terms
+    included) and the intergranular strain's own rate, of points sigma (n, 6) with
+    intergranular strains delta (n, 6, tensor components, |delta| <= R) under
+    gradients (n, 3, 3). The model needs igs_r > 0."""
+    if not isinstance(model, Hypoplastic) or not model.igs_r > 0:
+        raise SoilError(f"igs_stress_rate: expected a Hypoplastic model with igs_r > 0, got {model!r}")
+    sigma, delta, lgrad = _points(sigma), _points(delta), _gradients(lgrad)
+    if not len(sigma) == len(delta) == len(lgrad):
+        raise SoilError(f"igs_stress_rate: {len(sigma)} stresses, {len(delta)} intergranular strains and "
+                        f"{len(lgrad)} velocity gradients; expected one of each per point")
+    rate, ddelta = _api.hypo_igs_stress_rate(_f_points(sigma), _f_points(delta), _f_gradients(lgrad),
+                                             model.c1, model.c2, model.c3, model.c4, model.p_max, _igs(model))
+    return np.asarray(rate).T.copy(), np.asarray(ddelta).T.copy()
+
+
+def _igs(model: Hypoplastic) -> np.ndarray:
+    """The intergranular strain constants R, m_R, m_T, beta_r, chi (R = 0: none)."""
+    return np.array([model.igs_r, model.igs_m_r, model.igs_m_t, model.igs_beta_r, model.igs_chi])
 
 
 def advance(model: Hypoplastic, sigma_half, sigma_now, lgrad, w: float, courant: float = 0.3):
@@ -217,6 +263,9 @@ def advance(model: Hypoplastic, sigma_half, sigma_now, lgrad, w: float, courant:
     Returns (stresses (n, 6), substeps per point; 1 is the plain leapfrog)."""
     if not isinstance(model, Hypoplastic):
         raise SoilError(f"advance: expected a Hypoplastic model, got {type(model).__name__}")
+    if model.igs_r > 0:
+        raise SoilError("advance: the substeps integrate the stress alone, not an intergranular strain; "
+                        "expected a Hypoplastic model with igs_r = 0 (the solver refuses stress_substeps with it)")
     half, now, lgrad = _points(sigma_half), _points(sigma_now), _gradients(lgrad)
     if not (len(half) == len(now) == len(lgrad)):
         raise SoilError(f"advance: {len(half)} half-step stresses, {len(now)} stresses and {len(lgrad)} "
@@ -261,7 +310,9 @@ def wave_speed(model: Model, sigma, rho: float | None = None) -> np.ndarray:
     current state. Drucker-Prager: the elastic P-wave modulus K + 4G/3 (plus the
     Jaumann share, and on the cone the stiffening a non-associated flow allows);
     hypoplastic: (3|c1| + |c2| + |c3|/3 + |c4|) p = 689.2 p at an isotropic state,
-    its constrained modulus in unloading."""
+    its constrained modulus in unloading; with the intergranular strain the c1..c3
+    part takes the factor max(m_R, m_T + sqrt 3 (m_R - m_T), m_T + sqrt 3 (m_T - 1))
+    (sph_hypoplastic's hypo_igs_wave_factor)."""
     rho = model.rho0 if rho is None else float(rho)
     if not rho > 0:
         raise SoilError(f"wave_speed: rho must be > 0 kg/m3, got {rho!r}")
@@ -270,7 +321,8 @@ def wave_speed(model: Model, sigma, rho: float | None = None) -> np.ndarray:
         k = model.constants()
         return np.asarray(_api.dp_wave_speed(s, rho, *k))
     if isinstance(model, Hypoplastic):
-        return np.asarray(_api.hypo_wave_speed(s, rho, model.c1, model.c2, model.c3, model.c4, model.p_max))
+        return np.asarray(_api.hypo_wave_speed(s, rho, model.c1, model.c2, model.c3, model.c4, model.p_max,
+                                               _igs(model)))
     raise _bad_model(model)
 
 

@@ -125,7 +125,8 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
   friction_angle = 30, dilatancy_angle = 1, cohesion = 0, dilatancy = 'paper', k0 = 0.5,
   lockup_density = 2650, lockup_modulus = 3.7e10 /
 &material name = 'hsoil', model = 'hypoplastic', preset = 'sand', c1 = -55.6, c2 = -171.2,
-  c3 = -540.9, c4 = -170.9, p_min = 1, p_max = 1e8, friction_angle = 30, k0 = 0.5 /
+  c3 = -540.9, c4 = -170.9, p_min = 1, p_max = 1e8, friction_angle = 30, k0 = 0.5, igs_r = 1e-4,
+  igs_m_r = 5, igs_m_t = 2, igs_beta_r = 0.5, igs_chi = 6 /
 &region lo = 0.6 0 0, hi = 0.7 0.1 0.1, material = 'soil', spacing = 0.02, stress = 'geostatic', surface = 0.1 /
 &region lo = 0.6 0 -0.06, hi = 0.7 0.1 0, material = 'soil', spacing = 0.02, wall = 'free_slip',
   wall_normal = 0 0 1, wall_velocity = 0 0 0, wall_remove_time = 1 /

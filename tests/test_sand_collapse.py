@@ -97,19 +97,25 @@ def test_creep_matches_grains_by_id_and_reads_the_band_only():
         creep_between(second, first)
 
 
-@pytest.mark.parametrize("model", ["drucker_prager", "hypoplastic"])
-def test_column_comes_to_rest_coarse(model, tmp_path):
+@pytest.mark.parametrize("model, igs_r", [("drucker_prager", None), ("hypoplastic", None), ("hypoplastic", 1e-4)],
+                         ids=["drucker_prager", "hypoplastic", "hypoplastic_igs"])
+def test_column_comes_to_rest_coarse(model, igs_r, tmp_path):
     """At 8 mm (650 grains, 2 threads, one to two minutes each) the case's deck
     stops at rest before its t_end: the kinetic energy has stayed below 1e-4 of
-    its peak for 0.05 s (Drucker-Prager from about 0.6 s, hypoplastic about 2 s).
-    Symmetric run-out, no crossing, no NaN, energy booked."""
+    its peak for 0.05 s (Drucker-Prager from about 0.6 s, hypoplastic about 2 s, with
+    the intergranular strain, whose slopes do not ratchet, at 0.45 s: asserted before
+    1 s). Symmetric run-out, no crossing, no NaN, energy booked."""
     mod, _ = _case_runner()
     deck = sand_collapse_deck(model, 0.008, output=str(tmp_path / "coarse.h5"), t_end=mod.T_END,
                               frames=int(round(mod.T_END / 0.05)), threads=2, rest_fraction=mod.REST_FRACTION,
                               rest_time=mod.REST_TIME)
+    if igs_r is not None:
+        deck.set("material", "igs_r", igs_r)
     res = pysph_f.run(deck, progress=False)
     d = res.diagnostics
     assert 0 < res.attrs["rest_since"] and d["t"][-1] < mod.T_END
+    if igs_r is not None:
+        assert res.attrs["rest_since"] < 1.0
     assert kinetic_energy_ratio(res) < mod.REST_FRACTION
     assert d["wall_crossed"].max() == 0
     assert np.abs(d["energy_error"]).max() < 1e-3
@@ -120,16 +126,19 @@ def test_column_comes_to_rest_coarse(model, tmp_path):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("model", ["drucker_prager", "hypoplastic"])
-def test_collapse_acceptance_at_the_papers_resolution(model):
+@pytest.mark.parametrize("model, igs_r", [("drucker_prager", None), ("hypoplastic", None), ("hypoplastic", 1e-4)],
+                         ids=["drucker_prager", "hypoplastic", "hypoplastic_igs"])
+def test_collapse_acceptance_at_the_papers_resolution(model, igs_r):
     """dx = 2 mm (10,000 grains), run by the case script into its results/:
     settled sigma_zz within 5 % of rho g depth and sigma_xx/sigma_zz within 10 %
-    of K0 below the top two rows; at rest before the case's t_end; no crossing, no NaN."""
+    of K0 below the top two rows; at rest before the case's t_end; no crossing, no NaN.
+    hypoplastic_igs: the hypoplastic sand with the intergranular strain (R = 1e-4,
+    beyond the paper), whose slopes do not ratchet."""
     mod, case = _case_runner()
     work, out = case / "work", case / "results"
     work.mkdir(exist_ok=True)
     out.mkdir(exist_ok=True)
-    row = mod.run_one(model, 2, 2, work, out)
+    row = mod.run_one(model, 2, 2, work, out, igs_r=igs_r)
     assert row["settled_sigma_zz_row_error"] < 0.05 and row["settled_k0_row_error"] < 0.10, row
     assert row["wall_crossed"] == 0 and not row["nan"]
     assert row["rest_since_s"] >= 0 and row["ke_end_over_peak"] < mod.REST_FRACTION, row

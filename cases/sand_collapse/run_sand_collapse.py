@@ -48,12 +48,15 @@ def run_name(model: str, dx_mm: float) -> str:
 
 def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end: float = T_END,
             grain_separation: float | None = None, alpha: float | None = None, p_min: float | None = None,
-            creep_window: float = 0.0) -> dict:
+            creep_window: float = 0.0, igs_r: float | None = None) -> dict:
     """One run and its row (results/<name>.json); with creep_window > 0 the run goes on
-    to t_end past rest and writes its creep instead (results/creep/<name>.json)."""
+    to t_end past rest and writes its creep instead (results/creep/<name>.json). igs_r:
+    the hypoplastic sand with the intergranular strain of that size R (&material igs_r)."""
     name = (run_name(model, dx_mm) + ("" if grain_separation is None else f"_sep{grain_separation:g}")
             + ("" if alpha is None else f"_alpha{alpha:g}") + ("" if p_min is None else f"_pmin{p_min:g}")
-            + ("_creep" if creep_window > 0 else ""))
+            + ("" if igs_r is None else f"_igs{igs_r:g}") + ("_creep" if creep_window > 0 else ""))
+    if igs_r is not None and model != "hypoplastic":
+        raise ValueError(f"igs_r = {igs_r}: the intergranular strain is for the hypoplastic sand, not {model}")
     viscosity = {} if alpha is None else {"alpha": alpha}
     deck = sand_collapse_deck(model, dx_mm * 1e-3, output=str(work / f"{name}.h5"), t_end=t_end,
                               frames=int(round(t_end / 0.05)), threads=threads,
@@ -61,6 +64,8 @@ def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end
                               rest_time=REST_TIME, grain_separation=grain_separation, **viscosity)
     if p_min is not None:
         deck.set("material", "p_min", p_min)
+    if igs_r is not None:
+        deck.set("material", "igs_r", igs_r)
     deck.save(work / f"{name}.nml")
     t0 = time.perf_counter()
     res = pysph_f.run(deck, progress=False)
@@ -81,6 +86,7 @@ def write_creep(model: str, dx_mm: float, res: Results, deck: pysph_f.Deck, wind
                for w in creep_history(res, window)]
     row = {"name": name, "model": model, "dx_mm": dx_mm, "alpha": float(deck.get("numerics", "alpha")),
            "p_min": float(deck.get("material", "p_min", default=1.0)),   # 1 Pa: &material p_min's default
+           "igs_r": float(deck.get("material", "igs_r", default=0.0)),   # 0: the paper's law
            "t_end_s": float(deck.get("run", "t_end")), "window_s": window, "windows": windows}
     (out / "creep").mkdir(exist_ok=True)
     (out / "creep" / f"{name}.json").write_text(json.dumps(row, indent=1))
@@ -96,16 +102,17 @@ def creep_report(out: Path) -> None:
         return
     lines = ["# Sand collapse: creep past rest", "",
              "Produced by `python cases/sand_collapse/run_sand_collapse.py --only MODEL:DX --creep 0.5 --t-end T "
-             "[--alpha A] [--p-min P]`: the case's deck run on to t_end without the rest stop. Kinetic energy over "
+             "[--alpha A] [--p-min P] [--igs R]`: the case's deck run on to t_end without the rest stop. "
+             "igs R: the hypoplastic sand with the intergranular strain of size R (0: the paper's law). Kinetic energy over "
              "its peak (from t = 0), least and largest in each window; creep: the mean displacement rate, away "
              "from x = 0 and down, of the grains past |x| = 0.1 m between the frames that open and close the "
              "window (`pysph_f.sand.creep`), mm/s.", "",
-             "| run | model | dx mm | alpha | p_min Pa | window s | kinetic energy / peak | outward mm/s | "
-             "down mm/s |", "|---|---|---|---|---|---|---|---|---|"]
+             "| run | model | dx mm | alpha | p_min Pa | igs R | window s | kinetic energy / peak | outward mm/s | "
+             "down mm/s |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         for w in r["windows"]:
             lines.append(f"| {r['name']} | {r['model']} | {r['dx_mm']:g} | {r['alpha']:g} | {r['p_min']:g} | "
-                         f"{w['t0']:.2f}-{w['t1']:.2f} | {w['ke_min']:.1e} - {w['ke_max']:.1e} | "
+                         f"{r.get('igs_r', 0.0):g} | {w['t0']:.2f}-{w['t1']:.2f} | {w['ke_min']:.1e} - {w['ke_max']:.1e} | "
                          f"{1e3 * w['outward_m_s']:+.2f} | {1e3 * w['down_m_s']:+.2f} |")
     (out / "creep.md").write_text("\n".join(lines) + "\n")
 
@@ -348,6 +355,9 @@ def main() -> None:
     ap.add_argument("--p-min", type=float, default=None,
                     help="&material p_min (the hypoplastic floor, Pa) instead of the preset's 1; the run is named "
                          "<model>_<dx>mm_pmin<value> and left out of the report")
+    ap.add_argument("--igs", type=float, default=None, metavar="R",
+                    help="hypoplastic sand with the intergranular strain of size R (&material igs_r, e.g. 1e-4; "
+                         "beyond the paper); the run is named <model>_<dx>mm_igs<R> and left out of the report")
     ap.add_argument("--creep", type=float, default=0.0, metavar="S",
                     help="run on to --t-end past rest and write the creep in windows of S seconds "
                          "(results/creep/<name>_creep.json, results/creep.md) instead of a row of the report")
@@ -373,7 +383,7 @@ def main() -> None:
             todo = [(s.split(":")[0], float(s.split(":")[1])) for s in args.only]
         for model, dx in todo:
             run_one(model, dx, args.threads, work, out, args.t_end, args.grain_separation, args.alpha, args.p_min,
-                    args.creep)
+                    args.creep, args.igs)
     creep_report(out)
     if args.creep > 0:
         return

@@ -130,6 +130,20 @@ contains
     end do
   end subroutine hypo_stress_rate
 
+  !> Hypoplastic stress rate with the intergranular strain delta, and delta's own
+  !> rate, of n points; igs = R, m_R, m_T, beta_r, chi.
+  subroutine hypo_igs_stress_rate(n, sigma, delta, lgrad, c1, c2, c3, c4, p_max, igs, rate, ddelta)
+    use sph_hypoplastic, only: point_rate => hypo_igs_stress_rate
+    integer(c_int), intent(in) :: n
+    real(c_double), intent(in) :: sigma(6, n), delta(6, n), lgrad(3, 3, n), c1, c2, c3, c4, p_max, igs(5)
+    real(c_double), intent(out) :: rate(6, n), ddelta(6, n)
+    integer :: i
+    do i = 1, n
+      call point_rate(sigma(:, i), delta(:, i), lgrad(:, :, i), c1, c2, c3, c4, p_max, igs, rate(:, i), &
+                      ddelta(:, i))
+    end do
+  end subroutine hypo_igs_stress_rate
+
   !> Hypoplastic floor of n points: the floored stresses and which were floored (1).
   subroutine hypo_floor(n, sigma, p_min, sigma_floored, floored)
     use sph_hypoplastic, only: point_floor => hypo_floor
@@ -147,14 +161,20 @@ contains
   end subroutine hypo_floor
 
   !> Hypoplastic CFL sound speed (tangent-stiffness bound) of n points.
-  subroutine hypo_wave_speed(n, sigma, rho, c1, c2, c3, c4, p_max, c)
-    use sph_hypoplastic, only: point_speed => hypo_wave_speed
+  !> igs: the intergranular strain constants (R = igs(1) = 0: none), whose m_R and m_T
+  !> raise the bound as in the solver (hypo_igs_wave_factor).
+  subroutine hypo_wave_speed(n, sigma, rho, c1, c2, c3, c4, p_max, igs, c)
+    use sph_hypoplastic, only: point_speed => hypo_wave_speed, hypo_igs_wave_factor
     integer(c_int), intent(in) :: n
-    real(c_double), intent(in) :: sigma(6, n), rho, c1, c2, c3, c4, p_max
+    real(c_double), intent(in) :: sigma(6, n), rho, c1, c2, c3, c4, p_max, igs(5)
     real(c_double), intent(out) :: c(n)
     integer :: i
     do i = 1, n
-      c(i) = point_speed(sigma(:, i), rho, c1, c2, c3, c4, p_max)
+      if (igs(1) > 0.0_c_double) then
+        c(i) = point_speed(sigma(:, i), rho, c1, c2, c3, c4, p_max, hypo_igs_wave_factor(igs))
+      else
+        c(i) = point_speed(sigma(:, i), rho, c1, c2, c3, c4, p_max)
+      end if
     end do
   end subroutine hypo_wave_speed
 

@@ -86,9 +86,16 @@ def collapse_points(folder: Path = CASES / "sand_collapse" / "results") -> list[
     itself has no error): the deposit run-out where both runs have it (grains
     thrown past the deposit left out), the run-out otherwise."""
     runs = [json.loads(p.read_text()) for p in sorted(folder.glob("*mm.json"))]
+    # the hypoplastic sand with the intergranular strain (--igs R): a series of its own
+    for p in sorted(folder.glob("*mm_igs*.json")):
+        r = json.loads(p.read_text())
+        r["model"] = f"{r['model']} + intergranular strain R = {r.get('igs_r', float(p.stem.split('_igs')[1])):g}"
+        runs.append(r)
     out = []
     for model in sorted({r["model"] for r in runs}):
         mine = sorted((r for r in runs if r["model"] == model), key=lambda r: r["dx_mm"])
+        if len(mine) < 2:
+            continue                      # no finer run to measure it against
         ref = mine[0]
         for r in mine[1:]:
             key, what = ("deposit", "deposit run-out") if "deposit_left_m" in r and "deposit_left_m" in ref \

@@ -72,7 +72,7 @@ def run_one(model: str, dx_mm: float, threads: int, work: Path, out: Path, t_end
     if creep_window > 0:
         return write_creep(model, dx_mm, res, deck, creep_window, name, out)
     return write_row(model, dx_mm, res, time.perf_counter() - t0, t_end, float(deck.get("numerics", "alpha")),
-                     name, out)
+                     name, out, igs_r=0.0 if igs_r is None else igs_r)
 
 
 def write_creep(model: str, dx_mm: float, res: Results, deck: pysph_f.Deck, window: float, name: str,
@@ -118,8 +118,9 @@ def creep_report(out: Path) -> None:
 
 
 def write_row(model: str, dx_mm: float, res: Results, wall: float, t_end: float, alpha: float, name: str,
-              out: Path) -> dict:
-    """The run's row of the report, written to results/<name>.json (and returned)."""
+              out: Path, igs_r: float = 0.0) -> dict:
+    """The run's row of the report, written to results/<name>.json (and returned); igs_r:
+    the intergranular strain's size R of a hypoplastic run (0: the paper's law)."""
     end = collapse_measures(res, -1)
     settled = settled_stress(res, t=0.0)
     d = res.diagnostics
@@ -136,7 +137,7 @@ def write_row(model: str, dx_mm: float, res: Results, wall: float, t_end: float,
            "nan": bool(not np.isfinite(res.frame(-1)["sigma"]).all()),
            "settled_sigma_zz_row_error": settled["sigma_zz_row_error"],
            "settled_k0_row_error": settled["k0_row_error"],
-           "alpha": alpha,
+           "alpha": alpha, "igs_r": igs_r,
            "reach_m": mean_reach(end)}
     (out / f"{name}.json").write_text(json.dumps(row, indent=1))
     print(f"{name}: {row['particles']} particles, {row['steps']} steps, {wall:.0f} s, run-out "
@@ -163,6 +164,37 @@ def contact_steps(res: Results) -> int:
     contact existed."""
     d = res.diagnostics
     return int(d["wall_contacts"].sum()) if "wall_contacts" in d else -1
+
+
+def igs_table(out: Path) -> list[str]:
+    """The hypoplastic runs with the intergranular strain (results/*mm_igs*.json, made with
+    --igs R), each run-out against the finest run of the same R."""
+    rows = [json.loads(p.read_text()) for p in sorted(out.glob("*mm_igs*.json"))]
+    if not rows:
+        return []
+    for r, p in zip(rows, sorted(out.glob("*mm_igs*.json"))):
+        # rows written before the JSON kept R: it is in the run's name
+        r.setdefault("igs_r", float(p.stem.split("_igs")[1]))
+    lines = ["", "The hypoplastic sand with the intergranular strain (`--igs R`, &material igs_r; beyond the paper): "
+             "otherwise the case's deck. Run-out and height errors against the finest run of the same R; "
+             "reach: as in the reach table below.", "",
+             "| model | R | dx mm | particles | steps | threads | wall s | stop s | run-out m | run-out err | "
+             "deposit m | height m | height err | KE end/peak | crossed | energy err | settled szz err | "
+             "settled K0 err | " + " | ".join(f"reach z >= {100 * z:g} cm" for z in REACH_HEIGHTS) + " |",
+             "|" + "---|" * (18 + len(REACH_HEIGHTS))]
+    for r in sorted(rows, key=lambda r: (r["model"], r["igs_r"], -r["dx_mm"])):
+        ref = min((q for q in rows if q["model"] == r["model"] and q["igs_r"] == r["igs_r"]),
+                  key=lambda q: q["dx_mm"])
+        run = 0.5 * (r["runout_left_m"] + r["runout_right_m"])
+        run_ref = 0.5 * (ref["runout_left_m"] + ref["runout_right_m"])
+        lines.append(f"| {r['model']} | {r['igs_r']:g} | {r['dx_mm']:g} | {r['particles']} | {r['steps']} | "
+                     f"{r['threads']} | {r['wall_s']:.0f} | {stop_label(r)} | {run:.4f} | {run / run_ref - 1:+.1%} | "
+                     f"{0.5 * (r['deposit_left_m'] + r['deposit_right_m']):.4f} | {r['central_height_m']:.4f} | "
+                     f"{r['central_height_m'] / ref['central_height_m'] - 1:+.1%} | {r['ke_end_over_peak']:.1e} | "
+                     f"{r['wall_crossed']} | {r['max_energy_error']:.1e} | {r['settled_sigma_zz_row_error']:.1%} | "
+                     f"{r['settled_k0_row_error']:.1%} | "
+                     + " | ".join(f"{r['reach_m'][f'{z:g}']:.4f}" for z in REACH_HEIGHTS) + " |")
+    return lines
 
 
 def report(work: Path, out: Path) -> None:
@@ -221,6 +253,7 @@ def report(work: Path, out: Path) -> None:
                          f"{r['central_height_m']:.4f} | {height_err} | {r['ke_end_over_peak']:.1e} | "
                          f"{r['wall_crossed']} | {r['wall_depth_dx']:.2f} | {contacts} | {r['max_energy_error']:.1e} | "
                          f"{r['settled_sigma_zz_row_error']:.1%} | {r['settled_k0_row_error']:.1%} |")
+    lines += igs_table(out)
     reach_lines = ["", "Reach of the deposit's body: the run-out (m, mean of both sides) of the sand thicker than "
                    "a given depth (`pysph_f.sand.surface_reach` on the final surface profile, bins of dx); the toe, "
                    "at best one particle row thick, is left out, so every spacing resolves these depths.", "",
@@ -376,7 +409,8 @@ def main() -> None:
         model = deck.get("material", "model")
         dx_mm = 1e3 * float(deck.get("region", "spacing"))   # the column's spacing, the first region
         write_row(model, dx_mm, res, float(res.attrs["wall_seconds"]), float(deck.get("run", "t_end")),
-                  float(deck.get("numerics", "alpha")), h5.stem, out)
+                  float(deck.get("numerics", "alpha")), h5.stem, out,
+                  igs_r=float(deck.get("material", "igs_r", default=0.0)))
     elif not args.report:
         todo = [(m, dx) for dx in SPACINGS_MM for m in MODELS]
         if args.only:

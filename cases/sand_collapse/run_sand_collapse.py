@@ -176,20 +176,22 @@ def igs_table(out: Path) -> list[str]:
         # rows written before the JSON kept R: it is in the run's name
         r.setdefault("igs_r", float(p.stem.split("_igs")[1]))
     lines = ["", "The hypoplastic sand with the intergranular strain (`--igs R`, &material igs_r; beyond the paper): "
-             "otherwise the case's deck. Run-out and height errors against the finest run of the same R; "
+             "otherwise the case's deck. Run-out, deposit and height errors against the finest run of the same R; "
              "reach: as in the reach table below.", "",
              "| model | R | dx mm | particles | steps | threads | wall s | stop s | run-out m | run-out err | "
-             "deposit m | height m | height err | KE end/peak | crossed | energy err | settled szz err | "
+             "deposit m | deposit err | height m | height err | KE end/peak | crossed | energy err | settled szz err | "
              "settled K0 err | " + " | ".join(f"reach z >= {100 * z:g} cm" for z in REACH_HEIGHTS) + " |",
-             "|" + "---|" * (18 + len(REACH_HEIGHTS))]
+             "|" + "---|" * (19 + len(REACH_HEIGHTS))]
     for r in sorted(rows, key=lambda r: (r["model"], r["igs_r"], -r["dx_mm"])):
         ref = min((q for q in rows if q["model"] == r["model"] and q["igs_r"] == r["igs_r"]),
                   key=lambda q: q["dx_mm"])
         run = 0.5 * (r["runout_left_m"] + r["runout_right_m"])
         run_ref = 0.5 * (ref["runout_left_m"] + ref["runout_right_m"])
+        deposit = 0.5 * (r["deposit_left_m"] + r["deposit_right_m"])
+        deposit_ref = 0.5 * (ref["deposit_left_m"] + ref["deposit_right_m"])
         lines.append(f"| {r['model']} | {r['igs_r']:g} | {r['dx_mm']:g} | {r['particles']} | {r['steps']} | "
                      f"{r['threads']} | {r['wall_s']:.0f} | {stop_label(r)} | {run:.4f} | {run / run_ref - 1:+.1%} | "
-                     f"{0.5 * (r['deposit_left_m'] + r['deposit_right_m']):.4f} | {r['central_height_m']:.4f} | "
+                     f"{deposit:.4f} | {deposit / deposit_ref - 1:+.1%} | {r['central_height_m']:.4f} | "
                      f"{r['central_height_m'] / ref['central_height_m'] - 1:+.1%} | {r['ke_end_over_peak']:.1e} | "
                      f"{r['wall_crossed']} | {r['max_energy_error']:.1e} | {r['settled_sigma_zz_row_error']:.1%} | "
                      f"{r['settled_k0_row_error']:.1%} | "

@@ -11,6 +11,16 @@ from pysph_f.sand import (G, RHO_SAND, collapse_measures, kinetic_energy_ratio, 
                           settled_stress)
 
 MODELS = ("drucker_prager", "hypoplastic")
+#: the hard cases also run the hypoplastic sand with the intergranular strain (beyond the paper)
+HARD = [("drucker_prager", 0.0), ("hypoplastic", 0.0), ("hypoplastic", 1e-4)]
+HARD_IDS = ["drucker_prager", "hypoplastic", "hypoplastic_igs"]
+
+
+def _with_igs(deck: pysph_f.Deck, igs_r: float) -> pysph_f.Deck:
+    """The deck's sand with the intergranular strain of size igs_r (0: as it is)."""
+    if igs_r > 0:
+        deck.set("material", "igs_r", igs_r)
+    return deck
 
 
 def _box_deck(model: str, dx: float = 0.01, width: float = 0.1, height: float = 0.1, t_end: float = 0.1,
@@ -115,12 +125,12 @@ def _bounded(res: Results) -> None:
     assert np.abs(d["total"] - d["total"][0]).max() <= 0.02 * max(released, 1e-12)
 
 
-@pytest.mark.parametrize("model", MODELS)
-def test_hard_case_tall_column_collapses_to_rest(model, workdir):
+@pytest.mark.parametrize("model, igs_r", HARD, ids=HARD_IDS)
+def test_hard_case_tall_column_collapses_to_rest(model, igs_r, workdir):
     """A column of aspect ratio 2 (0.05 m wide, 0.1 m high) released at once:
     it falls over and spreads, with no NaN, no wall crossing, energy booked."""
-    deck = sand_collapse_deck(model, 0.005, output="tall.h5", t_end=0.5, settle_time=0.02, width=0.05,
-                              height=0.1, threads=1)
+    deck = _with_igs(sand_collapse_deck(model, 0.005, output="tall.h5", t_end=0.5, settle_time=0.02, width=0.05,
+                                        height=0.1, threads=1), igs_r)
     res = pysph_f.run(deck, progress=False)
     _bounded(res)
     c = collapse_measures(res, -1, half_width=0.025)
@@ -129,11 +139,13 @@ def test_hard_case_tall_column_collapses_to_rest(model, workdir):
     assert abs(c.runout_left - c.runout_right) < 0.1 * max(c.runout_left, c.runout_right)
 
 
-def test_hard_case_hypoplastic_sand_thrown_and_landing(workdir):
+@pytest.mark.parametrize("igs_r", [0.0, 1e-4], ids=["law", "igs"])
+def test_hard_case_hypoplastic_sand_thrown_and_landing(igs_r, workdir):
     """Stress-free hypoplastic sand thrown up at 1.5 m/s: in flight it sits at
-    the isotropic floor (finite, no NaN); after landing it carries its weight again."""
-    deck = _floor_deck("hypoplastic", 0.01, 0.8, lo=[-0.05, 0.05], hi=[0.05, 0.1], floor_half=0.3,
-                       output="thrown.h5", v=[0.0, 1.5])
+    the isotropic floor (finite, no NaN); after landing it carries its weight again.
+    The same with the intergranular strain."""
+    deck = _with_igs(_floor_deck("hypoplastic", 0.01, 0.8, lo=[-0.05, 0.05], hi=[0.05, 0.1], floor_half=0.3,
+                                 output="thrown.h5", v=[0.0, 1.5]), igs_r)
     res = pysph_f.run(deck, progress=False)
     _bounded(res)
     d = res.diagnostics
@@ -150,14 +162,14 @@ def test_hard_case_hypoplastic_sand_thrown_and_landing(workdir):
     assert -fr["sigma"][sand][bottom, 2].mean() > 0.3 * weight
 
 
-@pytest.mark.parametrize("model", MODELS)
-def test_hard_case_fast_moving_wall(model, workdir):
+@pytest.mark.parametrize("model, igs_r", HARD, ids=HARD_IDS)
+def test_hard_case_fast_moving_wall(model, igs_r, workdir):
     """A plate driven at 3 m/s through a sand layer (faster than the hypoplastic
     wave speed near the surface): no particle enters the plate or the floor, no NaN,
     and the energy balance holds with the plate's work booked."""
     dx = 0.01
-    deck = _floor_deck(model, dx, 0.05, lo=[-0.2, 0.0], hi=[0.2, 0.05], floor_half=0.3, output="plough.h5",
-                       stress="geostatic")
+    deck = _with_igs(_floor_deck(model, dx, 0.05, lo=[-0.2, 0.0], hi=[0.2, 0.05], floor_half=0.3,
+                                 output="plough.h5", stress="geostatic"), igs_r)
     deck.add("region", lo=[-0.2 - 3 * dx - 0.01, 0.01], hi=[-0.2 - 0.01, 0.1], material="sand", spacing=dx,
              wall="no_slip", wall_velocity=[3.0, 0.0])
     res = pysph_f.run(deck, progress=False)

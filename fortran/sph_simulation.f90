@@ -509,19 +509,9 @@ contains
 
       ! soil: the constitutive stress rate with its Jaumann terms
       if (ps%has_stress) then
-        if (allocated(sim%separated) .and. ps%has_igs) then
-          call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
-                                sim%stress_rate_max, nt, separated=sim%separated, igs=ps%igs, digs=ps%digs)
-        else if (allocated(sim%separated)) then
-          call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
-                                sim%stress_rate_max, nt, separated=sim%separated)
-        else if (ps%has_igs) then
-          call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
-                                sim%stress_rate_max, nt, igs=ps%igs, digs=ps%digs)
-        else
-          call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
-                                sim%stress_rate_max, nt)
-        end if
+        ! an unallocated array (no grain separation, no intergranular strain) is an absent argument (F2008)
+        call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
+                              sim%stress_rate_max, nt, separated=sim%separated, igs=ps%igs, digs=ps%digs)
         call timer_stop(sim%timers, ph_stress)
       end if
       ! a grain separated from the continuum keeps its density and size: both are continuum measures, and a

@@ -133,6 +133,8 @@ def landmine_option(r: dict) -> str:
         parts.append(f"stiffness bound {r['hypo_p_max_mpa']:g} MPa")
     if r.get("sort_every", 1) > 1:
         parts.append(f"sort every {r['sort_every']}")
+    if r.get("igs_r", 0.0) > 0.0:
+        parts.append(f"intergranular strain R = {r['igs_r']:g}")
     return ", ".join(parts) or "default"
 
 

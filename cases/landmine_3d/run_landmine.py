@@ -51,10 +51,12 @@ def table3() -> dict[str, dict[float, tuple[float, float]]]:
 def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps: bool = True,
              t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
              active_set: bool = False, kgc: bool = True, continuity: str = "auto",
-             repulsion: bool = False, p_max_mpa: float = 0.0, sort_every: int = 1) -> str:
+             repulsion: bool = False, p_max_mpa: float = 0.0, sort_every: int = 1, igs_r: float = 0.0) -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
     if p_max_mpa > 0:
         tail += f"_pmax{p_max_mpa:g}MPa"
+    if igs_r > 0:
+        tail += f"_igs{igs_r:g}"
     if active_set:
         tail += "_active"
     if not kgc:
@@ -78,12 +80,12 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
             substeps: bool = True, t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
             frame_ms: float = 0.01, extend_from_ms: float | None = None, active_set: bool = False,
             kgc: bool = True, continuity: str = "auto", repulsion: bool = False, p_max_mpa: float = 0.0,
-            sort_every: int = 1) -> dict:
+            sort_every: int = 1, igs_r: float = 0.0) -> dict:
     """One run; with extend_from_ms, the finished run to that end time (same flags) is
     continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
     the run made to t_end_ms from the start) and renamed to the longer run's name."""
     name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set, kgc,
-                    continuity, repulsion, p_max_mpa, sort_every)
+                    continuity, repulsion, p_max_mpa, sort_every, igs_r)
     dx = dx_mm * 1e-3
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
                          threads=threads, stress_substeps=substeps, t_end=t_end_ms * 1e-3,
@@ -95,10 +97,13 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     deck.set("numerics", "continuity", continuity)
     if repulsion:
         deck.set("numerics", "interface_repel", True)
+    if igs_r > 0:
+        # the hypoplastic sand's intergranular strain (beyond the paper); the substeps do not integrate it
+        deck.set("material", "igs_r", igs_r)
     deck.save(work / f"{name}.nml")
     if extend_from_ms is not None:
         old = run_name(model, dx_mm, quarter, initiation, substeps, extend_from_ms, lockup, momentum_form,
-                       active_set, kgc, continuity, repulsion, p_max_mpa, sort_every)
+                       active_set, kgc, continuity, repulsion, p_max_mpa, sort_every, igs_r)
         # the frame times must stay those of the run, to the bit (t_end/frames may round otherwise)
         deck.set("output", "interval", pysph_f.Deck.load(work / f"{old}.nml").get("output", "interval"))
         deck.save(work / f"{name}.nml")
@@ -119,7 +124,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     row = {"name": name, "model": model, "dx_mm": dx_mm, "quarter": quarter, "initiation": initiation,
            "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
            "active_set": active_set, "kgc": kgc, "continuity": continuity, "interface_repel": repulsion,
-           "hypo_p_max_mpa": p_max_mpa, "sort_every": sort_every,
+           "hypo_p_max_mpa": p_max_mpa, "sort_every": sort_every, "igs_r": igs_r,
            "asleep_fraction": phase_cost(res)["asleep"], "cost": phase_cost(res),
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
            "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
@@ -439,6 +444,9 @@ def main() -> None:
     ap.add_argument("--hypo-p-max", type=float, default=0.0, metavar="MPA",
                     help="hypoplastic: bound the sand's stiffness above this mean pressure (&material p_max; "
                          f"{HYPO_P_MAX / 1e6:g} keeps its wave speed below its quartz grains'); named *_pmax<MPA>MPa")
+    ap.add_argument("--igs", type=float, default=0.0, metavar="R",
+                    help="hypoplastic: the intergranular strain of size R (&material igs_r, beyond the paper; "
+                         "needs --dt-limit, since the substeps do not integrate it); named *_igs<R>")
     ap.add_argument("--sort-every", type=int, default=1, metavar="N",
                     help="&numerics sort_every: the particle arrays follow the cells every N steps; named *_sort<N>")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
@@ -465,7 +473,7 @@ def main() -> None:
                     momentum_form=args.momentum_form, frame_ms=args.frame_every, extend_from_ms=args.extend_from,
                     active_set=args.active_set, kgc=not args.no_kgc, continuity=args.continuity,
                     repulsion=args.interface_repel, p_max_mpa=args.hypo_p_max if model == "hypoplastic" else 0.0,
-                    sort_every=args.sort_every)
+                    sort_every=args.sort_every, igs_r=args.igs if model == "hypoplastic" else 0.0)
     report(work, out)
 
 

@@ -4,7 +4,9 @@ fro in x-z by a small strain amplitude with zero mean: the hypoplastic law of th
 paper has no elastic range, so each cycle takes a little of its stress (ratcheting),
 where the Drucker-Prager point inside its yield surface comes back to where it
 started. A settling pile rings at small amplitude, so this is how a hypoplastic
-slope can keep creeping long after a Drucker-Prager one has come to rest.
+slope can keep creeping long after a Drucker-Prager one has come to rest. The last
+row of each amplitude is the hypoplastic law with the intergranular strain
+(R = 1e-4, beyond the paper), which keeps its stress.
 
     python cases/sand_collapse/cyclic_point.py
 """
@@ -36,11 +38,14 @@ def main() -> None:
     print("| model | strain amplitude | p after 0 / 10 / 100 cycles (Pa) | tau after 0 / 100 cycles (Pa) |")
     print("|---|---|---|---|")
     for amplitude in (1e-6, 1e-5):
-        for model in (Hypoplastic(), DruckerPrager()):
+        # the last: the hypoplastic law with the intergranular strain (beyond the paper), which does not ratchet
+        for model in (Hypoplastic(), DruckerPrager(), Hypoplastic(igs_r=1e-4)):
             s = drive(model, sigma0, cycles(amplitude)).sigma
             p = -(s[:, 0] + s[:, 1] + s[:, 2]) / 3
             ten = 2 * STEPS_PER_HALF * 10
-            print(f"| {type(model).__name__} | {amplitude:g} | {p[0]:.1f} / {p[ten]:.1f} / {p[-1]:.1f} | "
+            label = type(model).__name__ + (f", intergranular strain R = {model.igs_r:g}"
+                                             if getattr(model, "igs_r", 0.0) > 0 else "")
+            print(f"| {label} | {amplitude:g} | {p[0]:.1f} / {p[ten]:.1f} / {p[-1]:.1f} | "
                   f"{s[0, 5]:.1f} / {s[-1, 5]:.1f} |")
 
 

@@ -38,6 +38,15 @@ def active_run(tmp_path_factory):
     return pysph_f.run(deck, threads=2, progress=False)
 
 
+@pytest.fixture(scope="module")
+def late_run(tmp_path_factory):
+    """Past Table 3 to 0.84 ms, the time of the paper's last pictures (about a minute on 2 cores)."""
+    out = tmp_path_factory.mktemp("landmine") / "landmine_dp_late.h5"
+    deck = landmine_deck("drucker_prager", DX, output=str(out), quarter=True, threads=2, active_set=True,
+                         t_end=0.84e-3, frames=42)
+    return pysph_f.run(deck, threads=2, progress=False)
+
+
 def test_active_set_changes_nothing_it_should_not(quarter_run, active_run):
     """The active set (issue 6): the sand the blast has not reached is not computed.
     Ejecta height and width at the four Table 3 times, and the kinetic, internal and
@@ -134,9 +143,54 @@ def test_coarse_quarter_dome_rises_and_spreads(quarter_run):
     assert 0.1 < table["width"][-1] < 0.4
 
 
+def test_coarse_quarter_runs_clean_to_the_papers_last_picture(late_run):
+    """A hard case for stability: to 0.84 ms (the paper's Figs. 10, 11 and 13 (f)) the
+    products expand into the crater and out through the opened dome, and the dome's sand
+    thins to its density floor with its h at the cap. The run reaches its end with every
+    field finite and no particle through the container; the energies of the frames,
+    summed particle by particle, still add up to the released chemical energy; the
+    products keep giving up internal energy as they expand; and the highest sand (the
+    spray) keeps rising. (Measured at 12.5 mm: energy error 1.4e-3; the products' internal
+    energy from 61 to 23 kJ of 109 kJ released between 0.08 and 0.80 ms; the spray's top
+    at about 900 m/s.)"""
+    res = late_run
+    d = res.diagnostics
+    assert res.times[-1] == pytest.approx(0.84e-3)
+    last = res.frame(-1)
+    assert all(np.isfinite(last[k]).all() for k in ("x", "v", "rho", "p", "e", "h", "sigma"))
+    assert d["wall_crossed"].max() == 0
+    assert np.abs(d["energy_error"]).max() < 0.02
+    released = d["chemical"][-1]
+    ie_products, top = [], []
+    for k in range(res.nframes):
+        fr = res.frame(k)
+        real = fr["wall"] == 0
+        energy = (0.5 * fr["m"] * (fr["v"] ** 2).sum(axis=1) + fr["m"] * fr["e"])[real].sum()
+        if fr["t"] >= 0.04e-3:     # the charge has burnt (8 us at D) and the sand taken its shock
+            assert energy == pytest.approx(released, rel=0.02), fr["t"]
+        products = real & (fr["mat"] == 2)
+        ie_products.append((fr["m"] * fr["e"])[products].sum())
+        top.append(fr["x"][real & (fr["mat"] == 1), 2].max())
+    late = res.times >= 0.10e-3 - 1e-9
+    assert np.all(np.diff(np.array(ie_products)[late]) < 0)
+    assert np.all(np.diff(np.array(top)[late]) > 0)
+    assert top[-1] - top[0] > 0.3                         # the spray is well above the dome of 0.18 ms
+
+
 def _case_runner():
     """The case script's run_one (cases/landmine_3d/run_landmine.py), imported by path."""
     return load_case_script("landmine_3d", "run_landmine")
+
+
+def test_the_dome_opens_at_the_first_frame_its_axis_loses_half_its_height():
+    """results/late_time.md's 'open at' (run_landmine.rupture_ms): the first frame after
+    the highest with no surface on the axis, or one below half the highest height."""
+    mod, _ = _case_runner()
+    t = [0.0, 0.1, 0.2, 0.3, 0.4]
+    assert mod.rupture_ms(t, [0.0, 50.0, 100.0, 40.0, 30.0]) == 0.3
+    assert mod.rupture_ms(t, [0.0, 50.0, 100.0, 60.0, float("nan")]) == 0.4
+    assert mod.rupture_ms(t, [0.0, 50.0, 100.0, 120.0, 130.0]) is None
+    assert mod.rupture_ms(t, [0.0, 50.0, 100.0, -150.0, 80.0]) == 0.3     # a crater on the axis
 
 
 @pytest.mark.validation

@@ -22,6 +22,7 @@ import argparse
 import csv
 import json
 import re
+import shutil
 import time
 from pathlib import Path
 
@@ -83,7 +84,8 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
             sort_every: int = 1, igs_r: float = 0.0) -> dict:
     """One run; with extend_from_ms, the finished run to that end time (same flags) is
     continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
-    the run made to t_end_ms from the start) and renamed to the longer run's name."""
+    the run made to t_end_ms from the start) under the longer run's name: a Table 3 run
+    (to 0.18 ms) is copied and kept, a shorter one renamed."""
     name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set, kgc,
                     continuity, repulsion, p_max_mpa, sort_every, igs_r)
     dx = dx_mm * 1e-3
@@ -107,13 +109,20 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
         # the frame times must stay those of the run, to the bit (t_end/frames may round otherwise)
         deck.set("output", "interval", pysph_f.Deck.load(work / f"{old}.nml").get("output", "interval"))
         deck.save(work / f"{name}.nml")
-        if (work / f"{old}.h5").exists():
-            (work / f"{old}.h5").rename(work / f"{name}.h5")
-        elif not (work / f"{name}.h5").exists():   # (a first attempt may have renamed it already)
+        # a Table 3 run (to 0.18 ms) is a record: it is copied and kept; a shorter one is renamed
+        keep = round(extend_from_ms, 6) == 0.18
+        if (work / f"{name}.h5").exists():
+            pass   # a first attempt has copied or renamed it already
+        elif not (work / f"{old}.h5").exists():
             raise SystemExit(f"{work / old}.h5: no such run to extend; expected the run made with the same "
                              f"flags and --t-end {extend_from_ms:g}")
-        (work / f"{old}.xmf").unlink(missing_ok=True)
-        (out / f"{old}.json").unlink(missing_ok=True)
+        elif keep:
+            shutil.copyfile(work / f"{old}.h5", work / f"{name}.h5")
+        else:
+            (work / f"{old}.h5").rename(work / f"{name}.h5")
+        if not keep:
+            (work / f"{old}.xmf").unlink(missing_ok=True)
+            (out / f"{old}.json").unlink(missing_ok=True)
         res = pysph_f.run(deck, restart=str(work / f"{name}.h5"))
     else:
         res = pysph_f.run(deck)
@@ -132,6 +141,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
            "height_particle_mm": [h * 1e3 for h in at["height_particle"]],
            "frames_t_ms": [t * 1e3 for t in ej.t], "frames_height_mm": [h * 1e3 for h in ej.height],
            "frames_width_mm": [w * 1e3 for w in ej.width],
+           "frames_height_particle_mm": [h * 1e3 for h in ej.height_particle],
            "max_energy_error": float(np.abs(d["energy_error"]).max()),
            "wall_crossed": int(d["wall_crossed"].max()),
            "energy_frames": energy_split(res),
@@ -251,6 +261,122 @@ def report(work: Path, out: Path) -> None:
                           f"quarter, top initiation): results/resolution_{tag}.png"]
     (out / "table3.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+    late_report(every, work, out)
+
+
+#: the paper's times of its velocity and density pictures (Figs. 10, 11 and 13), ms
+PAPER_FIGURE_TIMES = (0.01, 0.05, 0.10, 0.35, 0.60, 0.84)
+#: the late-time table's times, ms
+LATE_TIMES = (0.18, 0.35, 0.60, 0.84)
+
+
+def rupture_ms(t_ms, height_mm) -> float | None:
+    """When the dome opens on the axis: the first frame after its highest that has no
+    sand surface on the axis (the volume fraction nowhere reaches 1/2 there) or one below
+    half the highest height. None if it has not opened by the last frame."""
+    h = np.asarray(height_mm, float)
+    finite = np.isfinite(h)
+    if not finite.any():
+        return None
+    top = int(np.nanargmax(h))
+    for k in range(top + 1, len(h)):
+        if not finite[k] or h[k] < 0.5 * h[top]:
+            return float(t_ms[k])
+    return None
+
+
+def late_report(every: list[dict], work: Path, out: Path) -> None:
+    """results/late_time.md for the runs past 0.18 ms (``--t-end 0.84``, the paper's last
+    picture): the dome's height by the volume fraction and by the highest sand particle,
+    its width, when it opens on the axis, the energy balance; and per run the mid-plane
+    pictures at the paper's times, height and width against time, and the energy."""
+    rows = sorted((r for r in every if r["frames_t_ms"][-1] > 0.18 + 1e-6),
+                  key=lambda r: (r["model"], -r["dx_mm"]))
+    if not rows:
+        return
+    t3 = table3()
+    for r in rows:
+        h5 = work / f"{r['name']}.h5"
+        if "frames_top_mm" not in r and h5.exists():
+            # measured once from the run and kept in its JSON
+            r["frames_top_mm"] = [z * 1e3 for z in spray_top(Results(h5))]
+            (out / f"{r['name']}.json").write_text(json.dumps(r, indent=1))
+    lines = ["# The landmine after 0.18 ms", "",
+             "Produced by `python cases/landmine_3d/run_landmine.py --t-end 0.84 ...` (the paper's Figs. 10, 11 "
+             "and 13 run to 0.84 ms; Table 3 ends at 0.18 ms and there are no measurements after it). H: the "
+             "height of the sand surface on the axis by the volume fraction (the issue's measure, as in "
+             "table3.md); top: the highest sand particle anywhere (spray counts) above the highest at t = 0; W: "
+             "the width (dx/4 rise), "
+             "which cannot pass the container's diameter, 500 mm (beyond its rim there is no surface at t = 0 to "
+             "rise from). Open: the first frame after the dome's highest with no surface on the axis or one "
+             "below half that height. mm, ms; energy error: the largest of the run.", "",
+             "| run | particles | steps | threads | wall s | " + " | ".join(f"H {t:g}" for t in LATE_TIMES) + " | "
+             + " | ".join(f"top {t:g}" for t in LATE_TIMES) + " | " + " | ".join(f"W {t:g}" for t in LATE_TIMES)
+             + " | highest H (at) | open at | energy err | crossed |", "|" + "---|" * 22]
+    for r in rows:
+        t = np.asarray(r["frames_t_ms"])
+        reached = [tm for tm in LATE_TIMES if tm <= t[-1] + 1e-9]
+
+        def at(key: str) -> str:
+            vals = np.interp(reached, t, np.asarray(r[key], float)) if key in r else [np.nan] * len(reached)
+            cells = ["no sand" if not np.isfinite(v) else f"{v:.1f}" for v in vals]
+            return " | ".join(cells + ["-"] * (len(LATE_TIMES) - len(reached)))
+
+        h = np.asarray(r["frames_height_mm"], float)
+        top = int(np.nanargmax(h))
+        opened = rupture_ms(t, h)
+        lines.append(f"| {r['name']} | {r['particles']} | {r['steps']} | {r['threads']} | {r['wall_s']:.0f} | "
+                     f"{at('frames_height_mm')} | {at('frames_top_mm')} | {at('frames_width_mm')} | "
+                     f"{h[top]:.1f} ({t[top]:.2f}) | {'-' if opened is None else f'{opened:.2f}'} | "
+                     f"{r['max_energy_error']:.1e} | {r['wall_crossed']} |")
+        stamp = (out / f"{r['name']}.json").stat().st_mtime
+        fresh = lambda png: png.exists() and png.stat().st_mtime > stamp   # noqa: E731
+        if not fresh(out / f"ejecta_{r['name']}.png"):
+            plot_ejecta(r, t3, out / f"ejecta_{r['name']}.png")
+        if "energy_frames" in r and not fresh(out / f"energy_{r['name']}.png"):
+            plot_energy(r, out / f"energy_{r['name']}.png")
+        if (work / f"{r['name']}.h5").exists() and not fresh(out / f"midplane_{r['name']}.png"):
+            times = [tm for tm in PAPER_FIGURE_TIMES if tm <= t[-1] + 1e-9]
+            plot_midplane(Results(work / f"{r['name']}.h5"), r, out / f"midplane_{r['name']}.png", times)
+    for model in SOIL_MODELS:
+        runs = [r for r in rows if r["model"] == model and r["quarter"]]
+        if runs:
+            plot_late_heights(runs, out / f"late_heights_{model}.png")
+            lines += ["", f"Height against time ({model}, every spacing run past 0.18 ms): "
+                          f"results/late_heights_{model}.png"]
+    (out / "late_time.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def spray_top(res: Results, sand_mat: int = 1) -> list[float]:
+    """The highest real sand particle of each frame above the highest at t = 0, m."""
+    tops = []
+    for k in range(res.nframes):
+        fr = res.frame(k)
+        sand = (fr["mat"] == sand_mat) & (fr["wall"] == 0)
+        tops.append(float(fr["x"][sand, 2].max()))
+    return [z - tops[0] for z in tops]
+
+
+def plot_late_heights(runs: list[dict], path: Path) -> None:
+    """The dome's height on the axis against time for each run past 0.18 ms, by the
+    volume fraction (solid), and the highest sand particle anywhere (dotted), with
+    Table 3's experiment (to 0.18 ms)."""
+    t3 = table3()
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for r in runs:
+        line, = ax.plot(r["frames_t_ms"], r["frames_height_mm"], "-",
+                        label=f"{r['name']} ({r['wall_s']:.0f} s, {r['threads']} threads)")
+        if "frames_top_mm" in r:
+            ax.plot(r["frames_t_ms"], r["frames_top_mm"], ":", color=line.get_color())
+    ts = sorted(t3["experiment"])
+    ax.plot(ts, [t3["experiment"][t][0] for t in ts], "ks", label="experiment (Table 3)")
+    ax.set(xlabel="t (ms)", ylabel="height on the axis (mm)",
+           title="solid: volume fraction >= 1/2 on the axis; dotted: highest sand particle")
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def plot_resolution(runs: list[dict], t3: dict, path: Path) -> None:
@@ -431,7 +557,8 @@ def main() -> None:
                     help="&numerics momentum_form; 'standard' runs are named *_standard")
     ap.add_argument("--frame-every", type=float, default=0.01, help="frame interval in ms (default 0.01)")
     ap.add_argument("--extend-from", type=float, metavar="T_MS", help="continue the finished run made with the "
-                    "same flags and --t-end T_MS to this --t-end (from its checkpoint), renamed to the longer run")
+                    "same flags and --t-end T_MS to this --t-end (from its checkpoint) under the longer run's name; a "
+                    "Table 3 run (T_MS = 0.18) is copied and kept, a shorter one renamed")
     ap.add_argument("--active-set", action="store_true", help="&numerics active_set: the sand no disturbance "
                     "has reached is not computed; named *_active")
     ap.add_argument("--no-kgc", action="store_true", help="&numerics kgc = F (no kernel gradient correction); "

@@ -117,14 +117,20 @@ def test_coarse_quarter_equals_full_container(quarter_run, full_run):
     assert 4 * dq["kinetic"][-1] == pytest.approx(df["kinetic"][-1], rel=0.02)
 
 
-def test_coarse_quarter_runs_clean(quarter_run):
-    res = quarter_run
+def _assert_ran_clean(res, t_end: float) -> None:
+    """To t_end with every field of the last frame finite, no particle through the
+    container and the energy balance within 2 %."""
     d = res.diagnostics
-    assert res.times[-1] == pytest.approx(0.18e-3)
+    assert res.times[-1] == pytest.approx(t_end)
     fr = res.frame(-1)
     assert all(np.isfinite(fr[k]).all() for k in ("x", "v", "rho", "p", "e", "h", "sigma"))
     assert d["wall_crossed"].max() == 0
     assert np.abs(d["energy_error"]).max() < 0.02
+
+
+def test_coarse_quarter_runs_clean(quarter_run):
+    _assert_ran_clean(quarter_run, 0.18e-3)
+    d = quarter_run.diagnostics
     # the container is fixed and the symmetry planes are mirror images (no wall): the work
     # booked for the walls stays a small part of the released energy (16 to 38 % with the
     # planes as dummies at rest)
@@ -154,13 +160,8 @@ def test_coarse_quarter_runs_clean_to_the_papers_last_picture(late_run):
     energy from 61 to 23 kJ of 109 kJ released between 0.08 and 0.80 ms; the spray's top
     at about 900 m/s.)"""
     res = late_run
-    d = res.diagnostics
-    assert res.times[-1] == pytest.approx(0.84e-3)
-    last = res.frame(-1)
-    assert all(np.isfinite(last[k]).all() for k in ("x", "v", "rho", "p", "e", "h", "sigma"))
-    assert d["wall_crossed"].max() == 0
-    assert np.abs(d["energy_error"]).max() < 0.02
-    released = d["chemical"][-1]
+    _assert_ran_clean(res, 0.84e-3)
+    released = res.diagnostics["chemical"][-1]
     ie_products, top = [], []
     for k in range(res.nframes):
         fr = res.frame(k)

@@ -200,18 +200,7 @@ def report(work: Path, out: Path) -> None:
         lines.append(f"| {r['name']} | {r['particles']} | {r['steps']} | {r['threads']} | {r['wall_s']:.0f} | "
                      f"{vals} | {np.mean(errs):.1%} | {max(herrs):.1%} | {r['max_energy_error']:.1e} | "
                      f"{r['wall_crossed']} |")
-        # a run's pictures are drawn again only when its results are newer than them
-        stamp = (out / f"{r['name']}.json").stat().st_mtime
-        fresh = lambda png: png.exists() and png.stat().st_mtime > stamp   # noqa: E731
-        if not fresh(out / f"ejecta_{r['name']}.png"):
-            plot_ejecta(r, t3, out / f"ejecta_{r['name']}.png")
-        if "energy_frames" in r and not fresh(out / f"energy_{r['name']}.png"):
-            plot_energy(r, out / f"energy_{r['name']}.png")
-        h5 = work / f"{r['name']}.h5"
-        if h5.exists() and not (fresh(out / f"surface_{r['name']}.png") and fresh(out / f"midplane_{r['name']}.png")):
-            res = Results(h5)
-            plot_surfaces(res, r, out / f"surface_{r['name']}.png")
-            plot_midplane(res, r, out / f"midplane_{r['name']}.png")
+        draw_pictures(r, t3, work, out, (0.01, 0.05, 0.10, 0.18))
     lines += ["", "Cost per phase (core-microseconds per particle-step, every particle held counting: real, "
               "dummies, images, parked pool; from the runs' seconds_* attributes). The last three columns divide "
               "the same total by the scene's own particles (real and dummies: not the mirror images, not the pool "
@@ -329,15 +318,7 @@ def late_report(every: list[dict], work: Path, out: Path) -> None:
                      f"{at('frames_height_mm')} | {at('frames_top_mm')} | {at('frames_width_mm')} | "
                      f"{h[top]:.1f} ({t[top]:.2f}) | {'-' if opened is None else f'{opened:.2f}'} | "
                      f"{r['max_energy_error']:.1e} | {r['wall_crossed']} |")
-        stamp = (out / f"{r['name']}.json").stat().st_mtime
-        fresh = lambda png: png.exists() and png.stat().st_mtime > stamp   # noqa: E731
-        if not fresh(out / f"ejecta_{r['name']}.png"):
-            plot_ejecta(r, t3, out / f"ejecta_{r['name']}.png")
-        if "energy_frames" in r and not fresh(out / f"energy_{r['name']}.png"):
-            plot_energy(r, out / f"energy_{r['name']}.png")
-        if (work / f"{r['name']}.h5").exists() and not fresh(out / f"midplane_{r['name']}.png"):
-            times = [tm for tm in PAPER_FIGURE_TIMES if tm <= t[-1] + 1e-9]
-            plot_midplane(Results(work / f"{r['name']}.h5"), r, out / f"midplane_{r['name']}.png", times)
+        draw_pictures(r, t3, work, out, [tm for tm in PAPER_FIGURE_TIMES if tm <= t[-1] + 1e-9])
     for model in SOIL_MODELS:
         runs = [r for r in rows if r["model"] == model and r["quarter"]]
         if runs:
@@ -377,6 +358,22 @@ def plot_late_heights(runs: list[dict], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def draw_pictures(r: dict, t3: dict, work: Path, out: Path, midplane_ms) -> None:
+    """A run's ejecta, energy, surface and mid-plane (at midplane_ms) pictures, each drawn
+    again only when the run's results are newer than it."""
+    stamp = (out / f"{r['name']}.json").stat().st_mtime
+    fresh = lambda png: png.exists() and png.stat().st_mtime > stamp   # noqa: E731
+    if not fresh(out / f"ejecta_{r['name']}.png"):
+        plot_ejecta(r, t3, out / f"ejecta_{r['name']}.png")
+    if "energy_frames" in r and not fresh(out / f"energy_{r['name']}.png"):
+        plot_energy(r, out / f"energy_{r['name']}.png")
+    h5 = work / f"{r['name']}.h5"
+    if h5.exists() and not (fresh(out / f"surface_{r['name']}.png") and fresh(out / f"midplane_{r['name']}.png")):
+        res = Results(h5)
+        plot_surfaces(res, r, out / f"surface_{r['name']}.png")
+        plot_midplane(res, r, out / f"midplane_{r['name']}.png", midplane_ms)
 
 
 def plot_resolution(runs: list[dict], t3: dict, path: Path) -> None:

@@ -2205,15 +2205,17 @@ contains
   !> continues the same run, so every key of every group must agree (defaults
   !> filled in, values compared as read) but those that cannot change the
   !> computed state: &run threads, title, memory_limit, and &output path,
-  !> progress, xdmf, checkpoint_every, checkpoint_wall; and t_end, max_steps,
+  !> progress, xdmf, checkpoint_every, checkpoint_wall; the guards &numerics
+  !> max_neighbours and h_limit, which can stop a run but never change it (a run
+  !> stopped by one continues with it raised); and t_end, max_steps,
   !> rest_fraction and rest_time, which may extend or shorten the run (so long
   !> as the frame times stay).
   function deck_difference(old, new) result(what)
     type(deck_t), intent(in) :: old, new
     character(len=:), allocatable :: what
     character(len=*), parameter :: may = '(a restart continues the same run: only &run threads, title, t_end, '// &
-      'max_steps, rest_fraction, rest_time, memory_limit and &output path, progress, xdmf, checkpoint_every, '// &
-      'checkpoint_wall may change)'
+      'max_steps, rest_fraction, rest_time, memory_limit, &numerics max_neighbours, h_limit and &output path, '// &
+      'progress, xdmf, checkpoint_every, checkpoint_wall may change)'
     character(len=:), allocatable :: lo, ln, go, gn, ko, kn, vo, vn
     integer :: po, pn
     what = ''
@@ -2291,6 +2293,8 @@ contains
       case ('run')
         free = any(key == [character(len=16) :: 'threads', 'title', 't_end', 'max_steps', 'memory_limit', &
                                            'rest_fraction', 'rest_time'])
+      case ('numerics')
+        free = any(key == [character(len=16) :: 'max_neighbours', 'h_limit'])
       case ('output')
         free = any(key == [character(len=16) :: 'path', 'progress', 'xdmf', 'checkpoint_every', 'checkpoint_wall'])
       case default

@@ -26,7 +26,7 @@ contains
     case (guard_density)
       name = 'a density <= 0'
     case (guard_smoothing)
-      name = 'a smoothing length past h_max'
+      name = 'a smoothing length past h_limit'
     case (guard_domain)
       name = 'a particle outside the domain box'
     case (guard_neighbours)

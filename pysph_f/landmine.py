@@ -107,9 +107,11 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
                      "active_set": active_set, "wake_speed": wake_speed, "sort_every": int(sort_every),
                      "interface_repel": interface_repel,
                      "h_max": h_max_factor * dx,
-                     # a products particle at the cap among sand at dx has a pair support of
-                     # (cap + 1.5) dx: about 1800 neighbours; the guard sits one spacing beyond
-                     "max_neighbours": int(np.ceil(4.0 / 3.0 * np.pi * (h_max_factor + 2.5) ** 3))},
+                     # a particle at the cap among sand at dx has a pair support of (cap + 1.5) dx:
+                     # about 1800 neighbours. The guard sits one spacing beyond, and half again
+                     # for compacted sand: at 4.17 mm and 0.76 ms a sand particle at its density
+                     # floor and at the cap, in the crater's dense bottom, had 2608 neighbours
+                     "max_neighbours": int(np.ceil(1.5 * 4.0 / 3.0 * np.pi * (h_max_factor + 2.5) ** 3))},
         # the products' density floor, a thousandth of rho0 (about the air they would meet): a
         # products particle vented alone into the sand takes its density rate from the sand's
         # masses and would reach zero density in finite time (at 12.5 mm it did at 0.12 ms)

@@ -71,7 +71,7 @@ def test_smoothing_length_guard(workdir):
     deck.add("region", lo=[0.0], hi=[1.0], material="gas", spacing=0.02, rho=1.0, p=10.0)
     proc = _run(deck, workdir)
     assert proc.returncode == 12, proc.stderr
-    assert "smoothing length past h_max" in proc.stderr
+    assert "smoothing length past h_limit" in proc.stderr
     attrs, ids, x, _ = _fault(workdir)
     assert attrs["value"] > 0.06
 

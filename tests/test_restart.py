@@ -271,6 +271,36 @@ def test_restart_with_a_longer_t_end_continues(workdir):
     assert "t_end = 8e-06" in pysph_f.Results("short.h5").deck_text    # the deck it continued with
 
 
+def test_a_run_stopped_by_a_guard_continues_with_the_guard_raised(slab_reference, workdir):
+    """The guards &numerics h_limit and max_neighbours stop a run but cannot change it.
+    A run that h_limit stopped (status 12, here in its first microsecond) restarts from
+    its checkpoint with the guard off and gives bitwise the run made without it; a
+    finished run continued to a later t_end with max_neighbours changed is bitwise the
+    run made to that t_end. Any other key still refuses (test_restart_refuses_a_deck_that_differs)."""
+    ref, _ = slab_reference
+    stopped = _slab("slab.h5", interval=2e-6)
+    stopped.set("numerics", "h_limit", 3.39e-4)     # the products' h passes it at step 28 (3.394e-4)
+    stopped.save("stopped.nml")
+    proc = pysph_f.run_sphf("stopped.nml")
+    assert proc.returncode == 12, proc.stderr
+    raised = _slab("slab.h5", interval=2e-6)
+    raised.set("numerics", "h_limit", 0.0)
+    raised.save("raised.nml")
+    proc = pysph_f.run_sphf("raised.nml", restart="slab.h5", threads=1)
+    assert proc.returncode == 0, proc.stderr
+    assert _differences(ref, "slab.h5") == []
+    short = _slab("short.h5", interval=2e-6)
+    short.set("run", "t_end", 6e-6)
+    short.save("short.nml")
+    assert pysph_f.run_sphf("short.nml").returncode == 0
+    longer = _slab("short.h5", interval=2e-6)
+    longer.set("numerics", "max_neighbours", 50)
+    longer.save("longer.nml")
+    proc = pysph_f.run_sphf("longer.nml", restart="short.h5", threads=1)
+    assert proc.returncode == 0, proc.stderr
+    assert _differences(ref, "short.h5") == []
+
+
 def test_checkpoint_by_wall_time(workdir):
     """checkpoint_every = 0 with checkpoint_wall: checkpoints by wall-clock time
     only (here after every step), overwriting two slots in place; the newest

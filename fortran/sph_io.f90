@@ -435,7 +435,7 @@ contains
   !> Open a run's output for its restart and read its newest checkpoint into
   !> ps (allocated by the scene fill of the same deck: dim, n, has_stress must
   !> match) and values (by names). Nothing in the file changes until io_resume.
-  subroutine io_open_restart(io, path, xdmf, ps, names, values, status, message)
+  subroutine io_open_restart(io, path, xdmf, ps, names, values, status, message, optional_from)
     type(io_file), intent(inout) :: io
     character(len=*), intent(in) :: path
     logical, intent(in) :: xdmf
@@ -444,6 +444,8 @@ contains
     real(dp), intent(out) :: values(:)
     integer, intent(out) :: status
     character(len=*), intent(out) :: message
+    !> names(optional_from:) may be missing (a checkpoint of an older version): 0 then
+    integer, intent(in), optional :: optional_from
     integer(hid_t) :: cg, g
     integer :: err, slot, k
     real(dp) :: sequence, n_ck, dim_ck, stress_ck, frames, rows
@@ -516,7 +518,14 @@ contains
       call get_reals(g, 'lmat', size(ps%lmat), ps%lmat, ok)
     end if
     do k = 1, size(names)
-      if (ok) call get_real_attribute(g, trim(names(k)), values(k), ok)
+      if (.not. ok) exit
+      call get_real_attribute(g, trim(names(k)), values(k), ok)
+      if (.not. ok .and. present(optional_from)) then
+        if (k >= optional_from) then
+          values(k) = 0.0_dp
+          ok = .true.
+        end if
+      end if
     end do
     if (ok) call get_real_attribute(g, 'frames', frames, ok)
     if (ok) call get_real_attribute(g, 'diagnostics_rows', rows, ok)

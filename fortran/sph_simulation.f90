@@ -41,6 +41,9 @@ module sph_simulation
     'n_dt_over_cfl', 'n_h_capped', 'particle_steps', 'wall_seconds', 'restarts', 'n_substepped', 'max_substeps', &
     'dt_by', 'asleep_ready', 'contact_work', 'n_contact', 'kinetic_peak', 'rest_since', 'computed_steps', &
     'pair_steps']
+  !> the checkpoint also holds the phase timers, so that a restarted run's seconds_* sum
+  !> over its parts as wall_seconds does (older checkpoints lack them: they start at 0)
+  integer, parameter :: ncheckpoint = nstate + nphase
 
   type :: simulation
     type(deck_t) :: deck
@@ -250,7 +253,7 @@ contains
     character(len=*), intent(in) :: path
     integer, intent(out) :: status
     character(len=max_message), intent(out) :: message
-    real(dp) :: values(nstate)
+    real(dp) :: values(ncheckpoint)
     real(dp), allocatable :: mass0(:)
     integer(ip), allocatable :: mat0(:)
     logical, allocatable :: seen(:)
@@ -259,7 +262,8 @@ contains
       ! the scene in input order: a checkpoint of this run holds the same particles in another order
       allocate (mass0, source=ps%mass)
       allocate (mat0, source=ps%mat)
-      call io_open_restart(sim%out, path, sim%deck%xdmf, ps, state_names, values, status, message)
+      call io_open_restart(sim%out, path, sim%deck%xdmf, ps, checkpoint_names(), values, status, message, &
+                           optional_from=nstate + 1)
       if (status /= 0) then
         call io_close(sim%out)
         return
@@ -283,7 +287,8 @@ contains
         return
       end do
     end associate
-    call unpack_state(sim, values)
+    call unpack_state(sim, values(1:nstate))
+    sim%timers%seconds = values(nstate + 1:)
     sim%checkpoint_step = sim%step
     sim%restarts = sim%restarts + 1
     call io_resume(sim%out)
@@ -305,13 +310,14 @@ contains
     type(simulation), intent(inout) :: sim
     integer, intent(out) :: status
     character(len=max_message), intent(out) :: message
-    real(dp) :: values(nstate)
+    real(dp) :: values(ncheckpoint)
     status = 0
     message = ''
     if (.not. sim%write_output .or. sim%out%fid < 0) return
     if (sim%checkpoint_step == sim%step) return
-    call pack_state(sim, values)
-    call io_write_checkpoint(sim%out, sim%ps, state_names, values, status, message)
+    call pack_state(sim, values(1:nstate))
+    values(nstate + 1:) = sim%timers%seconds
+    call io_write_checkpoint(sim%out, sim%ps, checkpoint_names(), values, status, message)
     if (status /= 0) return
     sim%checkpoint_step = sim%step
     sim%checkpoint_time = omp_get_wtime()
@@ -328,6 +334,16 @@ contains
       if (wall > 0.0_dp) due = due .or. omp_get_wtime() - sim%checkpoint_time >= wall
     end associate
   end function checkpoint_due
+
+  !> The names of the checkpoint's scalars: the state, then the phase timers.
+  pure function checkpoint_names() result(names)
+    character(len=24) :: names(ncheckpoint)
+    integer :: k
+    names(1:nstate) = state_names
+    do k = 1, nphase
+      names(nstate + k) = 'seconds_'//trim(phase_names(k))
+    end do
+  end function checkpoint_names
 
   subroutine pack_state(sim, values)
     type(simulation), intent(in) :: sim

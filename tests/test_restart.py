@@ -186,9 +186,14 @@ def test_restart_c4_slab_is_bitwise(steps, slab_reference, workdir):
     assert _stop_after(deck, steps) == steps
     with h5py.File("slab.h5", "r") as f:
         assert len(f["frames"]) < 7
+        # the phase timers go through the checkpoint, so that seconds_* sum over the parts
+        newest = max(f["checkpoint"].values(), key=lambda g: g.attrs["sequence"])
+        timers = {k: newest.attrs[k] for k in newest.attrs if k.startswith("seconds_")}
+    assert len(timers) == 8 and timers["seconds_momentum"] > 0
     res = pysph_f.restart("slab.h5", progress=False)
     assert res.attrs["restarts"] == 1
     assert _differences(ref, "slab.h5") == []
+    assert all(res.attrs[k] >= v for k, v in timers.items())
 
 
 @pytest.mark.parametrize("case", ["drucker_prager", "hypoplastic", "moving_wall", "symmetry", "landmine",

@@ -141,7 +141,6 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
            "height_particle_mm": [h * 1e3 for h in at["height_particle"]],
            "frames_t_ms": [t * 1e3 for t in ej.t], "frames_height_mm": [h * 1e3 for h in ej.height],
            "frames_width_mm": [w * 1e3 for w in ej.width],
-           "frames_height_particle_mm": [h * 1e3 for h in ej.height_particle],
            "max_energy_error": float(np.abs(d["energy_error"]).max()),
            "wall_crossed": int(d["wall_crossed"].max()),
            "energy_frames": energy_split(res),

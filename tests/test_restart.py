@@ -283,25 +283,22 @@ def test_a_run_stopped_by_a_guard_continues_with_the_guard_raised(slab_reference
     finished run continued to a later t_end with max_neighbours changed is bitwise the
     run made to that t_end. Any other key still refuses (test_restart_refuses_a_deck_that_differs)."""
     ref, _ = slab_reference
-    stopped = _slab("slab.h5", interval=2e-6)
-    stopped.set("numerics", "h_limit", 3.39e-4)     # the products' h passes it at step 28 (3.394e-4)
-    stopped.save("stopped.nml")
-    proc = pysph_f.run_sphf("stopped.nml")
+
+    def saved(deck_path: str, output: str, group: str, key: str, value) -> str:
+        deck = _slab(output, interval=2e-6)
+        deck.set(group, key, value)
+        deck.save(deck_path)
+        return deck_path
+
+    # the products' h passes 3.39e-4 at step 28 (3.394e-4)
+    proc = pysph_f.run_sphf(saved("stopped.nml", "slab.h5", "numerics", "h_limit", 3.39e-4))
     assert proc.returncode == 12, proc.stderr
-    raised = _slab("slab.h5", interval=2e-6)
-    raised.set("numerics", "h_limit", 0.0)
-    raised.save("raised.nml")
-    proc = pysph_f.run_sphf("raised.nml", restart="slab.h5", threads=1)
+    proc = pysph_f.run_sphf(saved("raised.nml", "slab.h5", "numerics", "h_limit", 0.0), restart="slab.h5", threads=1)
     assert proc.returncode == 0, proc.stderr
     assert _differences(ref, "slab.h5") == []
-    short = _slab("short.h5", interval=2e-6)
-    short.set("run", "t_end", 6e-6)
-    short.save("short.nml")
-    assert pysph_f.run_sphf("short.nml").returncode == 0
-    longer = _slab("short.h5", interval=2e-6)
-    longer.set("numerics", "max_neighbours", 50)
-    longer.save("longer.nml")
-    proc = pysph_f.run_sphf("longer.nml", restart="short.h5", threads=1)
+    assert pysph_f.run_sphf(saved("short.nml", "short.h5", "run", "t_end", 6e-6)).returncode == 0
+    proc = pysph_f.run_sphf(saved("longer.nml", "short.h5", "numerics", "max_neighbours", 50), restart="short.h5",
+                            threads=1)
     assert proc.returncode == 0, proc.stderr
     assert _differences(ref, "short.h5") == []
 

@@ -10,7 +10,10 @@ omp = dependency('openmp', language: 'fortran')
 hdf5 = dependency('hdf5', language: 'fortran')
 
 # Release flags are -O3 and portable; -Dnative=true adds -march=native for this CPU only.
-core_args = ['-fimplicit-none', '-std=f2008', '-fall-intrinsics']
+# -fno-trapping-math: no program here traps on floating-point exceptions, and without it
+# GCC will not turn the selects of the pair passes' kernel loops into vector blends
+# (it changes no computed value: nothing is reassociated)
+core_args = ['-fimplicit-none', '-std=f2008', '-fall-intrinsics', '-fno-trapping-math']
 if get_option('native')
   core_args += ['-march=native']
 endif

@@ -6,7 +6,7 @@
 !> grad_i W_ij = x_ij / r dW/dr(r, h_ij).
 module sph_rates
   use sph_kinds, only: dp, ip, i8
-  use sph_kernel, only: kernel_dwdr, kernel_w
+  use sph_kernel, only: kernel_dwdr, kernel_w, kernel_gradient_factors
   use sph_neighbours, only: min_image
   use sph_tensor, only: axes_of_dim
   implicit none
@@ -195,6 +195,38 @@ contains
     logical, parameter :: dim_is_fixed = .true.
     include 'sph_rates_momentum_energy_rate_body.f90'
   end subroutine momentum_energy_rate_2d
+
+  !> The artificial viscosity (eq. 15) and the density factor of the momentum pass for one
+  !> neighbour row of particle i, in one loop without branches that the compiler vectorises
+  !> (pair by pair its divisions and its compression test were a chain of latencies and a
+  !> branch the processor mispredicts): phi_ij = h_ij v_ij.x_ij / (r^2 + (eps h_ij)^2) and
+  !> Pi_ij = (-alpha c_ij phi + beta phi^2) / rho_ij where v_ij.x_ij < 0, both 0 elsewhere;
+  !> rr = 1/(rho_i rho_j), or 1/rho_j^2 in the standard form. rho_j and c_j are the pair's
+  !> (a dummy's are i's). The same values as the pairwise form.
+  subroutine viscosity_row(nrow, rho_i, c_i, alpha, beta, eps_phi, standard_form, r2, h, vdotx, rho_j, c_j, &
+                           phi, pi_ij, rr)
+    integer, intent(in) :: nrow
+    real(dp), intent(in) :: rho_i, c_i, alpha, beta, eps_phi
+    logical, intent(in) :: standard_form
+    real(dp), intent(in) :: r2(nrow), h(nrow), vdotx(nrow), rho_j(nrow), c_j(nrow)
+    real(dp), intent(out) :: phi(nrow), pi_ij(nrow), rr(nrow)
+    integer :: k
+    do k = 1, nrow
+      ! min(v.x, 0): an expanding pair gets phi = 0 and so Pi = 0, which is what the
+      ! pairwise test gave it
+      phi(k) = h(k) * min(vdotx(k), 0.0_dp) / (r2(k) + (eps_phi * h(k))**2)
+      pi_ij(k) = (-alpha * 0.5_dp * (c_i + c_j(k)) * phi(k) + beta * phi(k) * phi(k)) / (0.5_dp * (rho_i + rho_j(k)))
+    end do
+    if (standard_form) then
+      do k = 1, nrow
+        rr(k) = 1.0_dp / rho_j(k)**2
+      end do
+    else
+      do k = 1, nrow
+        rr(k) = 1.0_dp / (rho_i * rho_j(k))
+      end do
+    end if
+  end subroutine viscosity_row
 
   !> vol = mass/rho, each particle's volume, for the two pair passes: one division a
   !> particle instead of one or more a pair (the same quotient, so the same results).

@@ -22,8 +22,10 @@
     real(dp), intent(inout) :: lgrad(3, 3, *)
     real(dp), intent(in) :: separation
     logical, intent(inout) :: separated(*)
-    integer :: i, j, a, b, c, ax(dim)
+    integer :: i, j, a, b, c, ax(dim), kk, nrow, maxrow
     integer(i8) :: k
+    ! one row's geometry, per thread (see the loops over kk below)
+    real(dp), allocatable :: row_d(:, :), row_r2(:), row_r(:), row_h(:), row_fac(:)
     ! fixed-size locals and explicit loops: a runtime-size temporary in the pair
     ! loop is a malloc per pair, which serialises the threads
     real(dp) :: d(3), vij(3), vji(3), r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho
@@ -54,9 +56,16 @@
     vij = 0.0_dp
     vji = 0.0_dp
     lin = 0.0_dp
-    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
-    !$omp private(j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho, mom, t_rho, g_v, lg, &
-    !$omp real_i, grad_i, dummy, modified_i) firstprivate(d, vij, vji, lin) reduction(+:n_fallback)
+    maxrow = 0
+    do i = 1, n
+      maxrow = max(maxrow, int(start(i + 1) - start(i)))
+    end do
+    !$omp parallel num_threads(nthreads) &
+    !$omp private(i, j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho, mom, t_rho, g_v, lg, &
+    !$omp real_i, grad_i, dummy, modified_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac) firstprivate(d, vij, vji, lin) &
+    !$omp reduction(+:n_fallback)
+    allocate (row_d(3, maxrow), row_r2(maxrow), row_r(maxrow), row_h(maxrow), row_fac(maxrow))
+    !$omp do schedule(dynamic, 128)
     do i = 1, n
       real_i = wall(i) == 0
       modified_i = modified
@@ -73,14 +82,27 @@
       g_v = 0.0_dp
       s_rho = 0.0_dp
       contact = 0.0_dp
-      do k = start(i), start(i + 1) - 1
-        j = list(k)
+      ! the row's geometry first: the gathers of x and h, then the kernel for the whole
+      ! row in one loop without branches, which the compiler vectorises, and then the
+      ! sums; the same values as computing each pair in turn
+      nrow = int(start(i + 1) - start(i))
+      do kk = 1, nrow
+        j = list(start(i) + kk - 1)
         d(1:dim) = x(:, i) - x(:, j)
         call min_image(dim, lper, d(1:dim))
-        r = sqrt(sum(d(1:dim) * d(1:dim)))
-        hij = 0.5_dp * (h(i) + h(j))
+        row_d(1:dim, kk) = d(1:dim)
+        row_r2(kk) = sum(d(1:dim) * d(1:dim))
+        row_h(kk) = 0.5_dp * (h(i) + h(j))
+      end do
+      call kernel_gradient_factors(dim, nrow, row_r2, row_h, row_r, row_fac)
+      do kk = 1, nrow
+        k = start(i) + kk - 1
+        j = list(k)
+        r = row_r(kk)
+        hij = row_h(kk)
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
-        fac = kernel_dwdr(dim, r, hij) / r
+        d(1:dim) = row_d(1:dim, kk)
+        fac = row_fac(kk)
         dummy = wall(j) > 0
         if (dummy) dummy = .not. image(wall(j))
         ! the moment matrix of eq. 21 (every neighbour, dummies at their own density)
@@ -192,4 +214,6 @@
       end do
       lgrad(:, :, i) = lg
     end do
-    !$omp end parallel do
+    !$omp end do
+    deallocate (row_d, row_r2, row_r, row_h, row_fac)
+    !$omp end parallel

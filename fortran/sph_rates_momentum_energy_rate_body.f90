@@ -25,11 +25,15 @@
     !> it (Thomas and Couchman 1992), so that they keep repelling at short range; the cubic
     !> spline's fades to zero at q = 0 and lets a dense products particle through the sand
     logical, intent(in), optional :: held
-    integer :: i, j, a, b, ax(dim)
+    integer :: i, j, a, b, ax(dim), kk, nrow, maxrow
     integer(i8) :: k
+    ! one row's geometry, per thread (as in kinematic_rates)
+    real(dp), allocatable :: row_d(:, :), row_r2(:), row_r(:), row_h(:), row_fac(:)
+    real(dp), allocatable :: row_v(:, :), row_vdotx(:), row_rho(:), row_c(:), row_phi(:), row_pi(:), row_rr(:)
+    logical, allocatable :: row_dummy(:)
     ! fixed-size locals and explicit loops (see kinematic_rates: no temporaries in the pair loop)
-    real(dp) :: d(3), vij(3), gradw(3), g(3), lsum(3, 3), acc(3), f(3), r, r2, hij, fac, vdotx, phi, pi_ij
-    real(dp) :: pterm, energy, phim, power, rho_j, p_j, c_j, si(3, 3), sj(3, 3), spair, m_j, rs(3, 3), rr, rr_i
+    real(dp) :: d(3), vij(3), gradw(3), g(3), lsum(3, 3), acc(3), f(3), r, r2, hij, fac, pi_ij
+    real(dp) :: pterm, energy, phim, power, p_j, si(3, 3), sj(3, 3), spair, m_j, rs(3, 3), rr, rr_i
     real(dp) :: refl(3, 3, nreg)
     logical :: dummy, hold
 
@@ -67,9 +71,19 @@
     acc = 0.0_dp
     f = 0.0_dp
     rs = 0.0_dp
-    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) &
-    !$omp private(j, a, b, k, r, r2, hij, fac, vdotx, phi, pi_ij, pterm, energy, phim, &
-    !$omp power, rho_j, p_j, c_j, spair, dummy, m_j, rr, rr_i) firstprivate(si, sj, d, vij, gradw, g, lsum, acc, f, rs)
+    maxrow = 0
+    do i = 1, n
+      maxrow = max(maxrow, int(start(i + 1) - start(i)))
+    end do
+    !$omp parallel num_threads(nthreads) &
+    !$omp private(i, j, a, b, k, r, r2, hij, fac, pi_ij, pterm, energy, phim, &
+    !$omp power, p_j, spair, dummy, m_j, rr, rr_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac, &
+    !$omp row_v, row_vdotx, row_rho, row_c, row_phi, row_pi, row_rr, row_dummy) &
+    !$omp firstprivate(si, sj, d, vij, gradw, g, lsum, acc, f, rs)
+    allocate (row_d(3, maxrow), row_r2(maxrow), row_r(maxrow), row_h(maxrow), row_fac(maxrow))
+    allocate (row_v(3, maxrow), row_vdotx(maxrow), row_rho(maxrow), row_c(maxrow), row_phi(maxrow), &
+              row_pi(maxrow), row_rr(maxrow), row_dummy(maxrow))
+    !$omp do schedule(dynamic, 128)
     do i = 1, n
       acc = 0.0_dp
       energy = 0.0_dp
@@ -84,15 +98,46 @@
       end if
       if (has_stress) call deviator33(sigma(:, i), si)
       rr_i = 1.0_dp / rho(i)**2
-      do k = start(i), start(i + 1) - 1
-        j = list(k)
+      ! the row in three sweeps: the gathers (geometry, and the relative velocity,
+      ! density and sound speed with the dummies' rules); the kernel, the artificial
+      ! viscosity and the density factor for the whole row in loops without branches,
+      ! which the compiler vectorises (see kinematic_rates); then the forces. The same
+      ! values as computing each pair in turn.
+      nrow = int(start(i + 1) - start(i))
+      do kk = 1, nrow
+        j = list(start(i) + kk - 1)
         d(1:dim) = x(:, i) - x(:, j)
         call min_image(dim, lper, d(1:dim))
-        r2 = sum(d(1:dim) * d(1:dim))
-        r = sqrt(r2)
-        hij = 0.5_dp * (h(i) + h(j))
+        row_d(1:dim, kk) = d(1:dim)
+        row_r2(kk) = sum(d(1:dim) * d(1:dim))
+        row_h(kk) = 0.5_dp * (h(i) + h(j))
+        vij(1:dim) = v(:, i) - v(:, j)
+        dummy = wall(j) > 0
+        if (dummy) dummy = .not. image(wall(j))
+        if (dummy) then
+          row_rho(kk) = rho(i)
+          row_c(kk) = c(i)
+          if (free_slip(wall(j))) vij(1:dim) = 2.0_dp * sum(vij(1:dim) * normal(:, wall(j))) * normal(:, wall(j))
+        else
+          row_rho(kk) = rho(j)
+          row_c(kk) = c(j)
+        end if
+        row_dummy(kk) = dummy
+        row_v(1:dim, kk) = vij(1:dim)
+        row_vdotx(kk) = sum(vij(1:dim) * d(1:dim))
+      end do
+      call kernel_gradient_factors(dim, nrow, row_r2, row_h, row_r, row_fac)
+      call viscosity_row(nrow, rho(i), c(i), alpha, beta, eps_phi, standard_form, row_r2, row_h, &
+                         row_vdotx, row_rho, row_c, row_phi, row_pi, row_rr)
+      do kk = 1, nrow
+        k = start(i) + kk - 1
+        j = list(k)
+        r = row_r(kk)
+        hij = row_h(kk)
         if (r <= 0.0_dp .or. r >= 2.0_dp * hij) cycle
-        fac = kernel_dwdr(dim, r, hij) / r
+        d(1:dim) = row_d(1:dim, kk)
+        r2 = row_r2(kk)
+        fac = row_fac(kk)
         if (hold) then
           if (mat(j) /= mat(i) .and. r < 2.0_dp / 3.0_dp * hij) &
             fac = kernel_dwdr(dim, 2.0_dp / 3.0_dp * hij, hij) / r
@@ -109,13 +154,10 @@
           end do
           gradw(1:dim) = 0.5_dp * g(1:dim)
         end if
-        vij(1:dim) = v(:, i) - v(:, j)
-        dummy = wall(j) > 0
-        if (dummy) dummy = .not. image(wall(j))
+        vij(1:dim) = row_v(1:dim, kk)
+        dummy = row_dummy(kk)
         m_j = mass(j)
         if (dummy) then
-          rho_j = rho(i)
-          c_j = c(i)
           if (mat(j) /= mat(i) .or. .not. keep_mass(mat(i))) m_j = dummy_mass(vol(j), rho(i))
           if (mirror) then
             p_j = p(i)
@@ -132,26 +174,16 @@
             p_j = p(j)
             if (has_stress) call deviator33(sigma(:, j), sj)
           end if
-          if (free_slip(wall(j))) vij(1:dim) = 2.0_dp * sum(vij(1:dim) * normal(:, wall(j))) * normal(:, wall(j))
         else
-          rho_j = rho(j)
           p_j = p(j)
-          c_j = c(j)
           if (has_stress) call deviator33(sigma(:, j), sj)
         end if
-        vdotx = sum(vij(1:dim) * d(1:dim))
-        pi_ij = 0.0_dp
-        if (vdotx < 0.0_dp) then
-          phi = hij * vdotx / (r2 + (eps_phi * hij)**2)
-          pi_ij = (-alpha * 0.5_dp * (c(i) + c_j) * phi + beta * phi * phi) / (0.5_dp * (rho(i) + rho_j))
-          phim = max(phim, abs(phi))
-        end if
-        ! one division a pair for the density factors (divisions, not products, bound these loops)
+        pi_ij = row_pi(kk)
+        phim = max(phim, abs(row_phi(kk)))
+        rr = row_rr(kk)
         if (standard_form) then
-          rr = 1.0_dp / rho_j**2
           pterm = m_j * (p(i) * rr_i + p_j * rr + pi_ij)
         else
-          rr = 1.0_dp / (rho(i) * rho_j)
           pterm = m_j * ((p(i) + p_j) * rr + pi_ij)
         end if
         f(1:dim) = -pterm * gradw(1:dim)
@@ -181,4 +213,7 @@
       phimax(i) = phim
       wall_power(i) = power
     end do
-    !$omp end parallel do
+    !$omp end do
+    deallocate (row_d, row_r2, row_r, row_h, row_fac)
+    deallocate (row_v, row_vdotx, row_rho, row_c, row_phi, row_pi, row_rr, row_dummy)
+    !$omp end parallel

@@ -65,3 +65,24 @@ def test_numpy_kernel_matches_the_solver(dim):
     r = np.linspace(0.0, 2.5, 101)
     w, _ = kernel(dim, r, 0.7)
     np.testing.assert_allclose(kernel_w(dim, r, 0.7), w, rtol=1e-13, atol=1e-15)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_row_kernel_is_the_pairwise_kernel_to_the_bit(dim):
+    """The rate passes evaluate a neighbour row at once (kernel_gradient_factors, branch-free
+    and vectorised); it must give the pairwise dW/dr / r exactly, and 0 at r = 0 and from 2h on."""
+    rng = np.random.default_rng(7)
+    m = 1001   # odd: the vector loop's remainder is exercised too
+    h = rng.uniform(0.5e-3, 6e-3, m)
+    r = h * rng.uniform(0.0, 2.2, m)
+    r[:5] = 0.0
+    r[5:10] = 2.0 * h[5:10]
+    r[10:15] = h[10:15]          # q = 1, where the two pieces meet
+    r_out, fac, fac_pair = api.kernel_gradient_row(dim, r * r, h)
+    np.testing.assert_array_equal(r_out, np.sqrt(r * r))
+    np.testing.assert_array_equal(fac, fac_pair)
+    inside = (r_out > 0) & (r_out < 2 * h)
+    assert np.all(fac[~inside] == 0.0) and np.all(fac[inside] < 0.0)
+    assert inside.sum() > 800
+    _, dw = kernel(dim, r_out[20:21], h[20])
+    np.testing.assert_allclose(fac[20], dw[0] / r_out[20], rtol=1e-14)

@@ -317,6 +317,23 @@ contains
     end do
   end subroutine kernel_values
 
+  !> The rate passes' kernel for one neighbour row (kernel_gradient_factors), from squared
+  !> distances r2 and pair smoothing lengths h: distances r and factors fac = dW/dr / r;
+  !> fac_pairwise: kernel_dwdr(dim, r, h) / r pair by pair where 0 < r < 2h, else 0, the
+  !> form the passes had before, which fac must equal to the bit.
+  subroutine kernel_gradient_row(dim, m, r2, h, r, fac, fac_pairwise)
+    use sph_kernel, only: kernel_gradient_factors, kernel_dwdr
+    integer(c_int), intent(in) :: dim, m
+    real(c_double), intent(in) :: r2(m), h(m)
+    real(c_double), intent(out) :: r(m), fac(m), fac_pairwise(m)
+    integer :: i
+    call kernel_gradient_factors(int(dim), int(m), r2, h, r, fac)
+    do i = 1, m
+      fac_pairwise(i) = 0.0_c_double
+      if (r(i) > 0.0_c_double .and. r(i) < 2.0_c_double * h(i)) fac_pairwise(i) = kernel_dwdr(int(dim), r(i), h(i)) / r(i)
+    end do
+  end subroutine kernel_gradient_row
+
   !> Neighbour rows of particles (x, h), in input order: counts(i) neighbours of
   !> particle i (1-based indices) in pairs(start_i : start_i + counts(i) - 1), rows
   !> stored one after another. status 1: more than maxpairs; 2: support too long

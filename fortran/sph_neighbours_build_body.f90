@@ -139,8 +139,13 @@
       integer(i8), intent(inout) :: used
       integer(ip), allocatable :: grown(:)
       integer :: idx(3), first(3), ncand(3), m1, m2, m3, cc(3), cell, j, a, rem, reach_cells, k, kc
-      real(dp) :: d(3), r2, rad, reach, gap, gap2(0:3)
+      real(dp) :: d(3), r2, rad, reach, gap, gap2(0:3), xi(3), h_i
+      logical :: periodic_any
 
+      periodic_any = any(nl%lper > 0.0_dp)
+      xi = 0.0_dp
+      xi(1:dim) = x(:, i)
+      h_i = h(i)
       rem = nl%pcell(i) - 1
       idx(1) = mod(rem, nl%ncell(1))
       rem = rem / nl%ncell(1)
@@ -184,18 +189,33 @@
               grown(1:size(buf)) = buf
               call move_alloc(grown, buf)
             end if
-            do kc = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
-              j = nl%member(kc)
-              d(1:dim) = x(:, i) - x(:, j)
-              call min_image(dim, nl%lper, d(1:dim))
-              r2 = 0.0_dp
-              do a = 1, dim
-                r2 = r2 + d(a) * d(a)
+            if (periodic_any) then
+              do kc = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
+                j = nl%member(kc)
+                d(1:dim) = x(:, i) - x(:, j)
+                call min_image(dim, nl%lper, d(1:dim))
+                r2 = 0.0_dp
+                do a = 1, dim
+                  r2 = r2 + d(a) * d(a)
+                end do
+                rad = grow * (h(i) + h(j))
+                buf(used + 1) = j
+                used = used + merge(1, 0, r2 < rad * rad .and. j /= i)
               end do
-              rad = grow * (h(i) + h(j))
-              buf(used + 1) = j
-              used = used + merge(1, 0, r2 < rad * rad .and. j /= i)
-            end do
+            else
+              ! the same loop without the periodic wrap's tests (most scenes have none)
+              do kc = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
+                j = nl%member(kc)
+                d(1:dim) = xi(1:dim) - x(:, j)
+                r2 = 0.0_dp
+                do a = 1, dim
+                  r2 = r2 + d(a) * d(a)
+                end do
+                rad = grow * (h_i + h(j))
+                buf(used + 1) = j
+                used = used + merge(1, 0, r2 < rad * rad .and. j /= i)
+              end do
+            end if
           end do
         end do
       end do

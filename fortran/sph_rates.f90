@@ -196,6 +196,17 @@ contains
     include 'sph_rates_momentum_energy_rate_body.f90'
   end subroutine momentum_energy_rate_2d
 
+  !> The length of the longest neighbour row: the size of the pair passes' row buffers.
+  pure integer function longest_row(n, start) result(m)
+    integer, intent(in) :: n
+    integer(i8), intent(in) :: start(n + 1)
+    integer :: i
+    m = 0
+    do i = 1, n
+      m = max(m, int(start(i + 1) - start(i)))
+    end do
+  end function longest_row
+
   !> The artificial viscosity (eq. 15) and the density factor of the momentum pass for one
   !> neighbour row of particle i, in one loop without branches that the compiler vectorises
   !> (pair by pair its divisions and its compression test were a chain of latencies and a

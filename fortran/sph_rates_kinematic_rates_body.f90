@@ -56,10 +56,7 @@
     vij = 0.0_dp
     vji = 0.0_dp
     lin = 0.0_dp
-    maxrow = 0
-    do i = 1, n
-      maxrow = max(maxrow, int(start(i + 1) - start(i)))
-    end do
+    maxrow = longest_row(n, start)
     !$omp parallel num_threads(nthreads) &
     !$omp private(i, j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho, mom, t_rho, g_v, lg, &
     !$omp real_i, grad_i, dummy, modified_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac) firstprivate(d, vij, vji, lin) &

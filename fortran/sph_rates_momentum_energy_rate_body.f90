@@ -71,10 +71,7 @@
     acc = 0.0_dp
     f = 0.0_dp
     rs = 0.0_dp
-    maxrow = 0
-    do i = 1, n
-      maxrow = max(maxrow, int(start(i + 1) - start(i)))
-    end do
+    maxrow = longest_row(n, start)
     !$omp parallel num_threads(nthreads) &
     !$omp private(i, j, a, b, k, r, r2, hij, fac, pi_ij, pterm, energy, phim, &
     !$omp power, p_j, spair, dummy, m_j, rr, rr_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac, &

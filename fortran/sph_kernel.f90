@@ -62,39 +62,32 @@ contains
     integer, intent(in) :: dim
     real(dp), intent(in) :: r, h
     real(dp) :: dwdr, q, hinv
+    real(dp) :: t, inner, outer
     hinv = 1.0_dp / h
     q = r * hinv
-    if (q < 1.0_dp) then
-      dwdr = -2.0_dp * q + 1.5_dp * q * q
-    else if (q < 2.0_dp) then
-      dwdr = -0.5_dp * (2.0_dp - q)**2
-    else
-      dwdr = 0.0_dp
-    end if
-    dwdr = dwdr * alpha_over_h(dim, hinv, 1)
+    ! both pieces, each a statement of its own, and a select instead of branches: the
+    ! rate passes evaluate it for a whole neighbour row in vector instructions
+    ! (kernel_gradient_factors)
+    t = 2.0_dp - q
+    inner = -2.0_dp * q + 1.5_dp * q * q
+    outer = -0.5_dp * t**2
+    dwdr = merge(merge(inner, outer, q < 1.0_dp), 0.0_dp, q < 2.0_dp) * alpha_over_h(dim, hinv, 1)
   end function kernel_dwdr
 
   !> For one neighbour row of nrow pairs, from the squared distances r2 and the pair
   !> smoothing lengths h: the distances r and the gradient factors fac = dW/dr(r, h) / r
   !> of grad_i W_ij = x_ij fac, 0 outside 0 < r < 2h. One loop over the row without
-  !> branches (both pieces and a select), which the compiler vectorises: pair by pair,
-  !> the square root and the two divisions were a chain of latencies. Where nonzero,
-  !> fac is kernel_dwdr(dim, r, h) / r to the bit.
+  !> branches (kernel_dwdr has none), which the compiler vectorises: pair by pair, the
+  !> square root and the two divisions were a chain of latencies.
   subroutine kernel_gradient_factors(dim, nrow, r2, h, r, fac)
     integer, intent(in) :: dim, nrow
     real(dp), intent(in) :: r2(nrow), h(nrow)
     real(dp), intent(out) :: r(nrow), fac(nrow)
-    real(dp) :: q, t, hinv, inner, outer, dwdr, r_safe
+    real(dp) :: dwdr, r_safe
     integer :: k
     do k = 1, nrow
       r(k) = sqrt(r2(k))
-      hinv = 1.0_dp / h(k)
-      q = r(k) * hinv
-      t = 2.0_dp - q
-      ! each piece a statement of its own, so that the selects are selects
-      inner = -2.0_dp * q + 1.5_dp * q * q
-      outer = -0.5_dp * t**2
-      dwdr = merge(inner, outer, q < 1.0_dp) * alpha_over_h(dim, hinv, 1)
+      dwdr = kernel_dwdr(dim, r(k), h(k))
       r_safe = merge(r(k), 1.0_dp, r(k) > 0.0_dp)
       fac(k) = merge(dwdr / r_safe, 0.0_dp, r(k) > 0.0_dp .and. r(k) < 2.0_dp * h(k))
     end do

@@ -189,33 +189,19 @@
               grown(1:size(buf)) = buf
               call move_alloc(grown, buf)
             end if
-            if (periodic_any) then
-              do kc = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
-                j = nl%member(kc)
-                d(1:dim) = x(:, i) - x(:, j)
-                call min_image(dim, nl%lper, d(1:dim))
-                r2 = 0.0_dp
-                do a = 1, dim
-                  r2 = r2 + d(a) * d(a)
-                end do
-                rad = grow * (h(i) + h(j))
-                buf(used + 1) = j
-                used = used + merge(1, 0, r2 < rad * rad .and. j /= i)
+            do kc = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
+              j = nl%member(kc)
+              d(1:dim) = xi(1:dim) - x(:, j)
+              ! the wrap's three tests only where an axis is periodic (most scenes have none)
+              if (periodic_any) call min_image(dim, nl%lper, d(1:dim))
+              r2 = 0.0_dp
+              do a = 1, dim
+                r2 = r2 + d(a) * d(a)
               end do
-            else
-              ! the same loop without the periodic wrap's tests (most scenes have none)
-              do kc = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
-                j = nl%member(kc)
-                d(1:dim) = xi(1:dim) - x(:, j)
-                r2 = 0.0_dp
-                do a = 1, dim
-                  r2 = r2 + d(a) * d(a)
-                end do
-                rad = grow * (h_i + h(j))
-                buf(used + 1) = j
-                used = used + merge(1, 0, r2 < rad * rad .and. j /= i)
-              end do
-            end if
+              rad = grow * (h_i + h(j))
+              buf(used + 1) = j
+              used = used + merge(1, 0, r2 < rad * rad .and. j /= i)
+            end do
           end do
         end do
       end do

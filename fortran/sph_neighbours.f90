@@ -32,6 +32,11 @@ module sph_neighbours
     !> are, and member lists the particles of cell c at cell_start(c):cell_start(c+1)-1
     integer(ip), allocatable :: member(:)
     integer(ip), allocatable :: pcell(:)
+    !> the cells' particles' positions and h in cell order, each axis contiguous
+    !> (xs(k, a) = x(a, member(k))): the scan reads them without an indirection,
+    !> in loops the compiler vectorises
+    real(dp), allocatable :: xs(:, :)
+    real(dp), allocatable :: hs(:)
     integer(i8), allocatable :: start(:)      !< row starts of the list, n+1
     integer(ip), allocatable :: list(:)       !< neighbour indices
     integer(i8) :: npairs = 0
@@ -62,6 +67,23 @@ contains
       end if
     end do
   end subroutine min_image
+
+  !> keep(k) = 1 where candidate k of a cell makes a pair with the particle at xi of
+  !> smoothing length h_i (r < grow (h_i + h_k)), else 0; the axes past the scene's
+  !> dim hold 0 in xi and xs, and adding their 0 changes no sum. A plain loop with
+  !> explicit shapes, no branch and no indirection: the compiler vectorises it.
+  pure subroutine cell_pair_mask(nk, xi, h_i, grow, xs1, xs2, xs3, hs, keep)
+    integer, intent(in) :: nk
+    real(dp), intent(in) :: xi(3), h_i, grow, xs1(nk), xs2(nk), xs3(nk), hs(nk)
+    real(dp), intent(out) :: keep(nk)       !< real: GCC 12 vectorises a select of doubles, not of integers
+    integer :: k
+    real(dp) :: r2, rad
+    do k = 1, nk
+      r2 = (xi(1) - xs1(k))**2 + (xi(2) - xs2(k))**2 + (xi(3) - xs3(k))**2
+      rad = grow * (h_i + hs(k))
+      keep(k) = merge(1.0_dp, 0.0_dp, r2 < rad * rad)
+    end do
+  end subroutine cell_pair_mask
 
   !> Lay the cell grid over the particles and compute the counting-sort
   !> permutation nl%perm (new index -> old index). The caller reorders its
@@ -276,7 +298,8 @@ contains
   pure real(dp) function neighbours_bytes(neighbours, per_cell) result(bytes)
     real(dp), intent(in) :: neighbours, per_cell
     integer, parameter :: ib = storage_size(1_ip) / 8, lb = storage_size(1_i8) / 8, rb = storage_size(1.0_dp) / 8
-    bytes = (1.0_dp + 1.0_dp / list_slack) * ib * neighbours + real(6 * ib + lb, dp) + real(2 * ib + rb, dp) / max(per_cell, 1.0_dp)
+    bytes = (1.0_dp + 1.0_dp / list_slack) * ib * neighbours + real(6 * ib + lb + 4 * rb, dp) &
+            + real(2 * ib + rb, dp) / max(per_cell, 1.0_dp)
   end function neighbours_bytes
 
   subroutine neighbours_free(nl)
@@ -289,6 +312,8 @@ contains
     if (allocated(nl%pcell)) deallocate (nl%pcell)
     if (allocated(nl%start)) deallocate (nl%start)
     if (allocated(nl%list)) deallocate (nl%list)
+    if (allocated(nl%xs)) deallocate (nl%xs)
+    if (allocated(nl%hs)) deallocate (nl%hs)
     nl%npairs = 0
   end subroutine neighbours_free
 

@@ -18,6 +18,7 @@
     integer :: i, c, k, m, nmine, round, nchunks, per_round, i0, i1
     logical :: overflow
     real(dp) :: hmax
+    real(dp), allocatable :: keep(:)        !< 1 for a cell's candidates that make a pair with the particle, else 0
 
     ! the generic instance hands dim = 2 and 3 to the ones compiled for them
     if (.not. dim_is_fixed) then
@@ -29,11 +30,20 @@
         return
       end if
     end if
+    if (allocated(nl%xs)) then
+      if (size(nl%xs, 1) /= n) deallocate (nl%xs, nl%hs)
+    end if
+    if (.not. allocated(nl%xs)) then
+      allocate (nl%xs(n, 3), nl%hs(n))
+      nl%xs(:, dim + 1:) = 0.0_dp
+    end if
     !$omp parallel do num_threads(nthreads) schedule(static) private(k)
     do c = 1, nl%ncells
       nl%cell_hmax(c) = -huge(1.0_dp)
       do k = nl%cell_start(c), nl%cell_start(c + 1) - 1
         nl%cell_hmax(c) = max(nl%cell_hmax(c), h(nl%member(k)))
+        nl%xs(k, 1:dim) = x(:, nl%member(k))
+        nl%hs(k) = h(nl%member(k))
       end do
     end do
     !$omp end parallel do
@@ -67,8 +77,8 @@
     overflow = .false.
     nchunks = (n + chunk - 1) / chunk
     per_round = chunks_per_thread * max(nthreads, 1)
-    !$omp parallel num_threads(nthreads) private(buf, used, row0, mine, mine_at, nmine, round, m, i, i0, i1)
-    allocate (buf(1024), mine(per_round), mine_at(per_round))
+    !$omp parallel num_threads(nthreads) private(buf, used, row0, mine, mine_at, nmine, round, m, i, i0, i1, keep)
+    allocate (buf(1024), mine(per_round), mine_at(per_round), keep(64))
     do round = 0, (nchunks - 1) / per_round
       used = 0
       nmine = 0
@@ -81,9 +91,9 @@
           row0 = used
           if (nl%pcell(i) <= nl%ncells) then
             if (.not. present(rowless)) then
-              call scan_particle(i, buf, used)
+              call scan_particle(i, buf, used, keep)
             else if (.not. rowless(i)) then
-              call scan_particle(i, buf, used)
+              call scan_particle(i, buf, used, keep)
             end if
           end if
           nl%start(i + 1) = used - row0    ! the count, until the starts are summed
@@ -107,24 +117,24 @@
       end if
       !$omp barrier
     end do
-    deallocate (buf, mine, mine_at)
+    deallocate (buf, mine, mine_at, keep)
     !$omp end parallel
     nl%npairs = nl%start(n + 1) - 1
     if (overflow) then
       deallocate (nl%list)
       allocate (nl%list(list_room(nl%npairs)))
       ! the starts are known: each particle scans its row again and copies it to its place
-      !$omp parallel num_threads(nthreads) private(buf, used)
-      allocate (buf(1024))
+      !$omp parallel num_threads(nthreads) private(buf, used, keep)
+      allocate (buf(1024), keep(64))
       !$omp do schedule(static, chunk)
       do i = 1, n
         if (nl%start(i + 1) == nl%start(i)) cycle
         used = 0
-        call scan_particle(i, buf, used)
+        call scan_particle(i, buf, used, keep)
         nl%list(nl%start(i):nl%start(i + 1) - 1) = buf(1:used)
       end do
       !$omp end do
-      deallocate (buf)
+      deallocate (buf, keep)
       !$omp end parallel
     end if
 
@@ -132,14 +142,18 @@
 
     !> Append the neighbours of particle i to buf (growing it): the cells within
     !> its reach grow (h_i + h_max), less those farther than grow (h_i + the
-    !> cell's largest h), in a fixed order.
-    subroutine scan_particle(i, buf, used)
+    !> cell's largest h), in a fixed order. Each axis's candidate cells and their
+    !> squared gaps to the particle are computed once, not once per cell visited:
+    !> with a few large-h particles (the products) the reach spans 7 cells a side,
+    !> 343 cells, of which the cells' own test rejects most.
+    subroutine scan_particle(i, buf, used, keep)
       integer, intent(in) :: i
       integer(ip), allocatable, intent(inout) :: buf(:)
       integer(i8), intent(inout) :: used
+      real(dp), allocatable, intent(inout) :: keep(:)
       integer(ip), allocatable :: grown(:)
-      integer :: idx(3), first(3), ncand(3), m1, m2, m3, cc(3), cell, j, a, rem, reach_cells, k, kc
-      real(dp) :: d(3), r2, rad, reach, gap, gap2(0:3), xi(3), h_i
+      integer :: idx(3), first(3), ncand(3), m1, m2, m3, cell, j, a, rem, reach_cells, kc, base2, base3, k0, k1
+      real(dp) :: d(3), r2, rad, reach, reach2, g3, g23, xi(3), h_i
       logical :: periodic_any
 
       periodic_any = any(nl%lper > 0.0_dp)
@@ -151,7 +165,7 @@
       rem = rem / nl%ncell(1)
       idx(2) = mod(rem, nl%ncell(2))
       idx(3) = rem / nl%ncell(2)
-      reach = grow * (h(i) + hmax)
+      reach = grow * (h_i + hmax)
       first = 0
       ncand = 1
       do a = 1, dim
@@ -169,46 +183,71 @@
           ncand(a) = min(nl%ncell(a) - 1, idx(a) + reach_cells) - first(a) + 1
         end if
       end do
-      gap2 = 0.0_dp
-      do m3 = 0, ncand(3) - 1
-        call axis_candidate(3, m3, first(3), i, cc(3), gap)
-        gap2(3) = gap
-        do m2 = 0, ncand(2) - 1
-          call axis_candidate(2, m2, first(2), i, cc(2), gap)
-          gap2(2) = gap2(3) + gap
-          do m1 = 0, ncand(1) - 1
-            call axis_candidate(1, m1, first(1), i, cc(1), gap)
-            gap2(1) = gap2(2) + gap
-            cell = 1 + cc(1) + nl%ncell(1) * (cc(2) + nl%ncell(2) * cc(3))
-            rad = grow * (h(i) + nl%cell_hmax(cell))
-            if (gap2(1) >= rad * rad) cycle
-            ! room for the whole cell first, so that the test below needs no branch:
-            ! each candidate is written, and kept by advancing `used` only for a pair
-            if (used + (nl%cell_start(cell + 1) - nl%cell_start(cell)) > size(buf, kind=i8)) then
-              allocate (grown(size(buf) + size(buf) / 2 + 1024 + (nl%cell_start(cell + 1) - nl%cell_start(cell))))
-              grown(1:size(buf)) = buf
-              call move_alloc(grown, buf)
-            end if
-            do kc = nl%cell_start(cell), nl%cell_start(cell + 1) - 1
-              j = nl%member(kc)
-              d(1:dim) = xi(1:dim) - x(:, j)
-              ! the wrap's three tests only where an axis is periodic (most scenes have none)
-              if (periodic_any) call min_image(dim, nl%lper, d(1:dim))
-              r2 = 0.0_dp
-              do a = 1, dim
-                r2 = r2 + d(a) * d(a)
+      block
+        integer :: cell_axis(0:maxval(ncand) - 1, 3)
+        real(dp) :: gap_axis(0:maxval(ncand) - 1, 3)
+        do a = 1, 3
+          do m1 = 0, ncand(a) - 1
+            call axis_candidate(a, m1, first(a), i, cell_axis(m1, a), gap_axis(m1, a))
+          end do
+        end do
+        ! a plane or a row of cells farther than the reach holds no pair (the cells' own test
+        ! below would reject each of them: this skips the visit, not a pair)
+        reach2 = reach * reach
+        do m3 = 0, ncand(3) - 1
+          g3 = gap_axis(m3, 3)
+          if (g3 >= reach2) cycle
+          base3 = 1 + nl%ncell(1) * nl%ncell(2) * cell_axis(m3, 3)
+          do m2 = 0, ncand(2) - 1
+            g23 = g3 + gap_axis(m2, 2)
+            if (g23 >= reach2) cycle
+            base2 = base3 + nl%ncell(1) * cell_axis(m2, 2)
+            do m1 = 0, ncand(1) - 1
+              cell = base2 + cell_axis(m1, 1)
+              rad = grow * (h_i + nl%cell_hmax(cell))
+              if (g23 + gap_axis(m1, 1) >= rad * rad) cycle
+              k0 = nl%cell_start(cell)
+              k1 = nl%cell_start(cell + 1) - 1
+              ! room for the whole cell first, so that the rows need no branch: each
+              ! candidate is written, and kept by advancing `used` only for a pair
+              if (used + (k1 - k0 + 1) > size(buf, kind=i8)) then
+                allocate (grown(size(buf) + size(buf) / 2 + 1024 + (k1 - k0 + 1)))
+                grown(1:size(buf)) = buf
+                call move_alloc(grown, buf)
+              end if
+              if (k1 - k0 + 1 > size(keep)) then
+                deallocate (keep)
+                allocate (keep(2 * (k1 - k0 + 1)))
+              end if
+              if (periodic_any) then
+                do kc = k0, k1
+                  d(1:dim) = xi(1:dim) - nl%xs(kc, 1:dim)
+                  call min_image(dim, nl%lper, d(1:dim))
+                  r2 = 0.0_dp
+                  do a = 1, dim
+                    r2 = r2 + d(a) * d(a)
+                  end do
+                  rad = grow * (h_i + nl%hs(kc))
+                  keep(kc - k0 + 1) = merge(1.0_dp, 0.0_dp, r2 < rad * rad)
+                end do
+              else
+                call cell_pair_mask(k1 - k0 + 1, xi, h_i, grow, nl%xs(k0:k1, 1), nl%xs(k0:k1, 2), nl%xs(k0:k1, 3), &
+                                    nl%hs(k0:k1), keep)
+              end if
+              do kc = k0, k1
+                j = nl%member(kc)
+                buf(used + 1) = j
+                used = used + merge(1, 0, keep(kc - k0 + 1) > 0.0_dp .and. j /= i)
               end do
-              rad = grow * (h_i + h(j))
-              buf(used + 1) = j
-              used = used + merge(1, 0, r2 < rad * rad .and. j /= i)
             end do
           end do
         end do
-      end do
+      end block
     end subroutine scan_particle
 
     !> Cell index along axis a of candidate m around particle i (wrapped on
-    !> periodic axes) and the squared gap between the particle and that slab.
+    !> periodic axes) and the squared gap between the particle and that slab
+    !> (0 and 0 on the axes past dim).
     subroutine axis_candidate(a, m, first_a, this, cell_a, gap_sq)
       integer, intent(in) :: a, m, first_a, this
       integer, intent(out) :: cell_a

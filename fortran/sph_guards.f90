@@ -41,10 +41,13 @@ contains
   !> The particle guards on the state at time n (after the rates): non-finite
   !> values, density, smoothing length, domain box, neighbour count. Real
   !> particles only (wall = 0), except for finiteness. The first guard that
-  !> trips wins; code = guard_none when all pass.
+  !> trips wins; code = guard_none when all pass. With nthreads, one parallel
+  !> sweep first tells whether any particle trips any guard; only then do the
+  !> serial sweeps below find which guard and which particle came first.
   subroutine guard_state(dim, n, x, v, rho, e, h, dv, sigma, has_stress, wall, start, h_limit, check_box, &
-                         box_lo, box_hi, max_neighbours, code, first, count_bad, value)
+                         box_lo, box_hi, max_neighbours, code, first, count_bad, value, nthreads)
     integer, intent(in) :: dim, n, max_neighbours
+    integer, intent(in), optional :: nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), rho(n), e(n), h(n), dv(dim, n), sigma(6, n)
     logical, intent(in) :: has_stress, check_box(3)
     integer(ip), intent(in) :: wall(n)
@@ -58,6 +61,28 @@ contains
     first = 0
     count_bad = 0
     value = 0.0_dp
+    if (present(nthreads)) then
+      bad = .false.
+      !$omp parallel do num_threads(nthreads) schedule(static) private(a) reduction(.or.:bad)
+      do i = 1, n
+        if (.not. (all(ieee_is_finite(x(:, i))) .and. all(ieee_is_finite(v(:, i))) .and. ieee_is_finite(rho(i)) &
+                   .and. ieee_is_finite(e(i)) .and. ieee_is_finite(h(i)) .and. all(ieee_is_finite(dv(:, i))))) bad = .true.
+        if (has_stress) then
+          if (.not. all(ieee_is_finite(sigma(:, i)))) bad = .true.
+        end if
+        if (max_neighbours > 0) then
+          if (start(i + 1) - start(i) > max_neighbours) bad = .true.
+        end if
+        if (wall(i) /= 0) cycle
+        if (.not. (rho(i) > 0.0_dp)) bad = .true.
+        if (h_limit > 0.0_dp .and. h(i) > h_limit) bad = .true.
+        do a = 1, dim
+          if (check_box(a) .and. (x(a, i) < box_lo(a) .or. x(a, i) > box_hi(a))) bad = .true.
+        end do
+      end do
+      !$omp end parallel do
+      if (.not. bad) return
+    end if
     ! non-finite anywhere
     do i = 1, n
       bad = .not. (all(ieee_is_finite(x(:, i))) .and. all(ieee_is_finite(v(:, i))) .and. ieee_is_finite(rho(i)) &

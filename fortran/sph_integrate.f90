@@ -76,28 +76,43 @@ contains
   end subroutine leapfrog_drift
 
   !> dt = C min_i h_i / (c_i + |v_i| + 1.2 (alpha c_i + beta phimax_i)).
-  !> imin is the particle that sets it (a minimum is exact, so thread-independent).
-  subroutine cfl_time_step(dim, n, h, c, v, phimax, wall, alpha, beta, courant, dt, imin)
-    integer, intent(in) :: dim, n
+  !> imin is the particle that sets it, the first of equal minima (a minimum is
+  !> exact, so both are thread-independent).
+  subroutine cfl_time_step(dim, n, h, c, v, phimax, wall, alpha, beta, courant, dt, imin, nthreads)
+    integer, intent(in) :: dim, n, nthreads
     real(dp), intent(in) :: h(n), c(n), v(dim, n), phimax(n), alpha, beta, courant
     integer(ip), intent(in) :: wall(n)   !< parked particles (wall < 0) are out of the computation
     real(dp), intent(out) :: dt
     integer, intent(out) :: imin
-    integer :: i
-    real(dp) :: s, dti
+    integer :: i, imin_mine
+    real(dp) :: s, dti, dt_mine
     dt = huge(1.0_dp)
     imin = 0
+    !$omp parallel num_threads(nthreads) private(s, dti, dt_mine, imin_mine)
+    dt_mine = huge(1.0_dp)
+    imin_mine = 0
+    !$omp do schedule(static)
     do i = 1, n
       if (wall(i) < 0) cycle
       s = c(i) + sqrt(sum(v(:, i)**2)) + 1.2_dp * (alpha * c(i) + beta * phimax(i))
       if (s > 0.0_dp) then
         dti = courant * h(i) / s
-        if (dti < dt) then
-          dt = dti
-          imin = i
+        if (dti < dt_mine) then
+          dt_mine = dti
+          imin_mine = i
         end if
       end if
     end do
+    !$omp end do
+    !$omp critical (cfl_minimum)
+    if (imin_mine > 0) then
+      if (dt_mine < dt .or. (dt_mine == dt .and. imin_mine < imin)) then
+        dt = dt_mine
+        imin = imin_mine
+      end if
+    end if
+    !$omp end critical (cfl_minimum)
+    !$omp end parallel
   end subroutine cfl_time_step
 
   !> The density floor of each material (rho_min, 0: none): a real particle's
@@ -132,17 +147,19 @@ contains
   !> where neighbours weigh alike; a light particle among heavy ones (expanding
   !> products vented into sand) takes its rate from their masses, and one step of
   !> the CFL length carried such a density below zero (the landmine at 12.5 mm).
-  pure subroutine density_time_step(n, rho, drho, wall, courant, dt)
-    integer, intent(in) :: n
+  subroutine density_time_step(n, rho, drho, wall, courant, dt, nthreads)
+    integer, intent(in) :: n, nthreads
     real(dp), intent(in) :: rho(n), drho(n), courant
     integer(ip), intent(in) :: wall(n)
     real(dp), intent(out) :: dt
     integer :: i
     dt = huge(1.0_dp)
+    !$omp parallel do num_threads(nthreads) schedule(static) reduction(min:dt)
     do i = 1, n
       if (wall(i) /= 0 .or. .not. (rho(i) > 0.0_dp .and. abs(drho(i)) > 0.0_dp)) cycle
       dt = min(dt, courant * rho(i) / abs(drho(i)))
     end do
+    !$omp end parallel do
   end subroutine density_time_step
 
 end module sph_integrate

@@ -569,7 +569,7 @@ contains
       if (sim%done) return
 
       ! time step: CFL (eq. 20) or fixed, landing exactly on frames and t_end
-      call cfl_time_step(ps%dim, ps%n, ps%h, ps%c, ps%v, ps%phimax, ps%wall, d%alpha, d%beta, d%cfl, sim%dt_cfl, imin)
+      call cfl_time_step(ps%dim, ps%n, ps%h, ps%c, ps%v, ps%phimax, ps%wall, d%alpha, d%beta, d%cfl, sim%dt_cfl, imin, nt)
       sim%dt_by = 1
       ! a hypoplastic stress may change by at most a fraction C of itself a step
       ! (unless it integrates its law in substeps, soil_stress_advance)
@@ -579,7 +579,7 @@ contains
       end if
       dt_wave = sim%dt_cfl
       ! and so may a density
-      call density_time_step(ps%n, ps%rho, ps%drho, ps%wall, d%cfl, dt_rho)
+      call density_time_step(ps%n, ps%rho, ps%drho, ps%wall, d%cfl, dt_rho, nt)
       if (dt_rho < sim%dt_cfl) sim%dt_by = 3
       sim%dt_cfl = min(sim%dt_cfl, dt_rho)
       ! the detonation front is a signal too: it may not skip particles
@@ -633,10 +633,7 @@ contains
         if (allocated(sim%separated)) call soil_release_separated(ps%n, ps%mat, d%nmat, d%materials, sim%separated, &
                                                                   ps%sigma, sim%n_separated, nt)
       end if
-      if (d%h_max > 0.0_dp) then
-        sim%n_h_capped = sim%n_h_capped + count(ps%h > d%h_max)
-        ps%h = min(ps%h, d%h_max)
-      end if
+      if (d%h_max > 0.0_dp) call cap_smoothing_length(sim)
       call leapfrog_drift(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, nt)
       ! walls: what reached the first dummy layer is put back there (grains without stress, which the dummies cannot push)
       if (d%has_walls .and. allocated(sim%separated)) then
@@ -719,7 +716,7 @@ contains
       end if
       call guard_state(ps%dim, ps%n, ps%x, ps%v, ps%rho, ps%e, ps%h, ps%dv, ps%sigma, ps%has_stress, ps%wall, &
                        sim%nl%start, d%h_limit, check_box, d%domain_lo, d%domain_hi, d%max_neighbours, code, first, &
-                       nbad, value)
+                       nbad, value, nthreads=sim%nthreads)
       if (code /= guard_none) call stop_by_guard(sim, code, first, nbad, value, status, message)
     end associate
   end subroutine check_guards
@@ -998,7 +995,8 @@ contains
   !> resolves. Serial: many rows may name the same sleeper.
   subroutine wake_neighbours(sim)
     type(simulation), intent(inout) :: sim
-    integer :: i
+    integer :: i, j
+    integer(ip) :: state
     integer(i8) :: k
     real(dp) :: v2
     associate (ps => sim%ps, nl => sim%nl)
@@ -1010,12 +1008,21 @@ contains
         end if
       end do
       !$omp end parallel do
+      ! every writer writes the same 1 over a 0, so the order does not matter (atomic: no torn access)
+      !$omp parallel do num_threads(sim%nthreads) schedule(dynamic, 512) private(k, j, state)
       do i = 1, ps%n
         if (ps%wake(i) /= 2_ip) cycle
         do k = nl%start(i), nl%start(i + 1) - 1
-          if (ps%wake(nl%list(k)) == 0_ip) ps%wake(nl%list(k)) = 1_ip
+          j = nl%list(k)
+          !$omp atomic read
+          state = ps%wake(j)
+          if (state == 0_ip) then
+            !$omp atomic write
+            ps%wake(j) = 1_ip
+          end if
         end do
       end do
+      !$omp end parallel do
     end associate
   end subroutine wake_neighbours
 
@@ -1041,17 +1048,39 @@ contains
     end associate
   end subroutine sleeping_rates_zero
 
+  !> &run h_max: a smoothing length may not grow past it (counted).
+  subroutine cap_smoothing_length(sim)
+    type(simulation), intent(inout) :: sim
+    integer :: i, capped
+    capped = 0
+    associate (ps => sim%ps, h_max => sim%deck%h_max)
+      !$omp parallel do num_threads(sim%nthreads) schedule(static) reduction(+:capped)
+      do i = 1, ps%n
+        if (ps%h(i) > h_max) then
+          capped = capped + 1
+          ps%h(i) = h_max
+        end if
+      end do
+      !$omp end parallel do
+    end associate
+    sim%n_h_capped = sim%n_h_capped + capped
+  end subroutine cap_smoothing_length
+
   subroutine limit_by_front(sim)
     type(simulation), intent(inout) :: sim
     integer :: i
-    real(dp) :: speed
+    real(dp) :: speed, dt
     associate (ps => sim%ps, d => sim%deck)
+      dt = sim%dt_cfl
+      !$omp parallel do num_threads(sim%nthreads) schedule(static) private(speed) reduction(min:dt)
       do i = 1, ps%n
         if (ps%lit(i) /= 0 .or. ps%t_light(i) >= huge(1.0_dp)) cycle
         speed = d%materials(ps%mat(i))%d
         if (d%det_velocity > 0.0_dp) speed = d%det_velocity
-        sim%dt_cfl = min(sim%dt_cfl, d%cfl * ps%h(i) / speed)
+        dt = min(dt, d%cfl * ps%h(i) / speed)
       end do
+      !$omp end parallel do
+      sim%dt_cfl = dt
     end associate
   end subroutine limit_by_front
 

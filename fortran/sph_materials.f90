@@ -131,19 +131,24 @@ contains
   !> be (gas, burnt products; floored to 0 for products, which carry no tension),
   !> n_c_floor those whose c^2 came out negative (floored to 0).
   !> Soil: p = -tr(sigma)/3 (plus the lock-up pressure) and its wave speed.
-  subroutine materials_eos(nmat, mats, n, mat, rho, e, burn, sigma, p, c, n_floor, n_c_floor, nthreads)
+  subroutine materials_eos(nmat, mats, n, mat, rho, e, burn, sigma, p, c, n_floor, n_c_floor, nthreads, skip)
     integer, intent(in) :: nmat, n, nthreads
     type(material_t), intent(in) :: mats(nmat)
     integer(ip), intent(in) :: mat(n)
     real(dp), intent(in) :: rho(n), e(n), burn(n), sigma(6, n)
-    real(dp), intent(out) :: p(n), c(n)
+    real(dp), intent(inout) :: p(n), c(n)      !< out, except where skip keeps them
     integer, intent(out) :: n_floor, n_c_floor
+    !> particles whose state has not changed since p and c were last computed (left as they are)
+    logical, intent(in), optional :: skip(n)
     integer :: i, k
     real(dp) :: c2
     n_floor = 0
     n_c_floor = 0
     !$omp parallel do num_threads(nthreads) schedule(static) private(k, c2) reduction(+:n_floor, n_c_floor)
     do i = 1, n
+      if (present(skip)) then
+        if (skip(i)) cycle
+      end if
       k = mat(i)
       select case (mats(k)%model)
       case (model_ideal_gas)

@@ -40,6 +40,9 @@ module sph_particles
     integer(ip), allocatable :: image_flip(:)        !< an image: bit a-1 set when axis a is mirrored
     integer(ip), allocatable :: wake(:)              !< the active set: 0 asleep (not computed), 1 awake,
                                                      !< 2 awake and waking the soil within its support
+    !> the active set: asleep since before the previous step, so that its state, p and c are
+    !> those of the step before and the per-particle updates leave it as it is (set each step, not moved)
+    logical, allocatable :: frozen(:)
     real(dp), allocatable :: wall_power(:)           !< power of the wall forces on each particle (scratch)
     real(dp), allocatable :: work(:)                 !< scratch for permutations
     integer(ip), allocatable :: iwork(:)
@@ -66,6 +69,7 @@ contains
     allocate (ps%sigma(6, n), ps%dsigma(6, n), ps%sigma_half(6, n), source=0.0_dp)
     allocate (ps%wall(n), ps%crossed(n), ps%image_src(n), ps%image_flip(n), source=0_ip)
     allocate (ps%wake(n), source=1_ip)
+    allocate (ps%frozen(n), source=.false.)
     allocate (ps%wall_power(n), source=0.0_dp)
     allocate (ps%iwork(n), source=0_ip)
   end subroutine particles_allocate
@@ -80,15 +84,16 @@ contains
 
   !> Bytes per particle of the arrays particles_allocate allocates (keep the two
   !> in step): 4 dim-vectors, 17 scalars and the dim x dim KGC matrix of reals,
-  !> and 9 integer arrays.
+  !> and 10 integer-sized arrays (9 integers and the logical frozen).
   pure real(dp) function particles_bytes(dim) result(bytes)
     integer, intent(in) :: dim
     integer, parameter :: real_bytes = storage_size(1.0_dp) / 8, int_bytes = storage_size(1_ip) / 8
-    bytes = real(real_bytes * (4 * dim + 17 + dim * dim) + int_bytes * 9, dp)
+    bytes = real(real_bytes * (4 * dim + 17 + dim * dim) + int_bytes * 10, dp)
   end function particles_bytes
 
   !> Reorder the persistent state by perm (new index -> old index).
-  !> p, c, phimax and the half-step scratch are recomputed each step and not moved.
+  !> phimax and the half-step scratch are recomputed each step and not moved; so are p and c,
+  !> except with the active set, whose frozen sleepers keep theirs (as they keep lmat).
   !> Only the range where perm is not the identity is touched: where most of the
   !> particles keep their cells (the active set's sleeping soil) that is a part.
   subroutine particles_permute(ps, perm, nthreads)
@@ -128,6 +133,8 @@ contains
     call permute_real(ps%dh)
     call permute_real(ps%t_light)
     if (ps%active_set) then
+      call permute_real(ps%p)
+      call permute_real(ps%c)
       do a = 1, ps%dim
         do b = 1, ps%dim
           !$omp parallel do num_threads(nt) schedule(static)

@@ -117,6 +117,8 @@ module sph_simulation
     integer :: restarts = 0                !< times this run has been restarted
     ! the active set (&numerics active_set)
     logical :: asleep_ready = .false.      !< the soil at rest has been put to sleep (first step with t >= 0)
+    integer :: asleep_steps = 0            !< steps completed since (from 2 on a sleeper's state is frozen)
+    logical :: any_frozen = .false.        !< ps%frozen may hold a .true.
     integer :: n_asleep = 0                !< particles not computed this step (counted for the diagnostics)
   end type simulation
 
@@ -353,7 +355,8 @@ contains
               sim%dt_first, sim%stress_rate_max, sim%wall_depth, real(sim%n_crossed, dp), real(sim%n_lit, dp), &
               real(sim%n_dt_over_cfl, dp), real(sim%n_h_capped, dp), real(sim%particle_steps, dp), &
               omp_get_wtime() - sim%wall_start, real(sim%restarts, dp), real(sim%n_substepped, dp), &
-              real(sim%max_substeps, dp), real(sim%dt_by, dp), merge(1.0_dp, 0.0_dp, sim%asleep_ready), &
+              real(sim%max_substeps, dp), real(sim%dt_by, dp), &
+              merge(real(max(sim%asleep_steps, 1), dp), 0.0_dp, sim%asleep_ready), &
               sim%contact_work, real(sim%n_contact, dp), sim%kinetic_peak, sim%rest_since, &
               real(sim%computed_steps, dp), real(sim%pair_steps, dp)]
   end subroutine pack_state
@@ -387,6 +390,7 @@ contains
     sim%max_substeps = nint(values(24))
     sim%dt_by = nint(values(25))
     sim%asleep_ready = values(26) /= 0.0_dp
+    sim%asleep_steps = nint(values(26))   ! steps since the soil fell asleep (checkpoints before it: 1)
     sim%contact_work = values(27)
     sim%n_contact = nint(values(28))   ! of the last step, written in the next row
     sim%kinetic_peak = values(29)
@@ -456,6 +460,7 @@ contains
         call fall_asleep(sim)
         sim%asleep_ready = .true.
       end if
+      call mark_frozen(sim)
       if (sim%step == 0 .and. d%initial_density == 'summation') then
         call summation_density(ps%dim, ps%n, ps%x, ps%mass, ps%h, sim%lper, sim%nl%start, sim%nl%list, ps%rho, nt)
       end if
@@ -469,7 +474,8 @@ contains
       call leapfrog_predict(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, nt)
       if (ps%has_stress) then
         call leapfrog_predict(6 * ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, nt)
-        call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt)
+        call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt, &
+                             skip=ps%frozen)
       end if
       call timer_stop(sim%timers, ph_integrate)
 
@@ -485,7 +491,7 @@ contains
 
       ! equation of state (soil: p = -tr sigma/3 and its wave speed)
       call materials_eos(d%nmat, d%materials, ps%n, ps%mat, ps%rho, ps%e, ps%burn, ps%sigma, ps%p, ps%c, &
-                         sim%n_pressure_floor, sim%n_sound_floor, nt)
+                         sim%n_pressure_floor, sim%n_sound_floor, nt, skip=ps%frozen)
       call timer_stop(sim%timers, ph_eos)
 
       ! walls: the stress of the dummies, extrapolated from the material beside them
@@ -527,7 +533,8 @@ contains
       if (ps%has_stress) then
         ! an unallocated array (no grain separation, no intergranular strain) is an absent argument (F2008)
         call soil_stress_rate(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%dsigma, &
-                              sim%stress_rate_max, nt, separated=sim%separated, igs=ps%igs, digs=ps%digs)
+                              sim%stress_rate_max, nt, separated=sim%separated, igs=ps%igs, digs=ps%digs, &
+                              skip=ps%frozen)
         call timer_stop(sim%timers, ph_stress)
       end if
       ! a grain separated from the continuum keeps its density and size: both are continuum measures, and a
@@ -629,7 +636,8 @@ contains
         end if
         ! the intergranular strain, a state variable at time n: forward over the step
         if (ps%has_igs) call igs_advance(6 * ps%n, ps%igs, ps%digs, sim%dt, nt)
-        call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt)
+        call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt, &
+                             skip=ps%frozen)
         if (allocated(sim%separated)) call soil_release_separated(ps%n, ps%mat, d%nmat, d%materials, sim%separated, &
                                                                   ps%sigma, sim%n_separated, nt)
       end if
@@ -655,6 +663,7 @@ contains
       sim%t = sim%t + sim%dt
       sim%dt_prev = sim%dt
       sim%step = sim%step + 1
+      if (sim%asleep_ready) sim%asleep_steps = min(sim%asleep_steps + 1, huge(1) - 1)
       sim%particle_steps = sim%particle_steps + ps%n
       sim%computed_steps = sim%computed_steps + sim%nl%nrows
       sim%pair_steps = sim%pair_steps + sim%nl%npairs
@@ -1025,6 +1034,37 @@ contains
       !$omp end parallel do
     end associate
   end subroutine wake_neighbours
+
+  !> ps%frozen: the particles the EOS and the soil's per-particle updates leave as
+  !> they are this step, to the bit the same as computing them again.
+  !> - A sleeper from the second step after it fell asleep on: its rates are 0 from
+  !>   that step on (sleeping_rates_zero), so from the end of the next its v, rho,
+  !>   e, h and sigma stay what they are (the leapfrog adds 0, its stress is already
+  !>   admissible) and its p and c are those of the step before. (The first step
+  !>   asleep still predicts with the rates of the step before.)
+  !> - A symmetry image: it takes its source's state, p and c (symmetry_sync). (Not
+  !>   a parked slot of the pool: out of the computation, but its p is in the frames.)
+  subroutine mark_frozen(sim)
+    type(simulation), intent(inout) :: sim
+    integer :: i
+    logical :: sleepers, slot
+    associate (ps => sim%ps)
+      sleepers = sim%asleep_ready .and. sim%asleep_steps >= 2
+      if (.not. sleepers .and. sim%sym%nplane == 0) then
+        if (sim%any_frozen) ps%frozen = .false.
+        sim%any_frozen = .false.
+        return
+      end if
+      !$omp parallel do num_threads(sim%nthreads) schedule(static) private(slot)
+      do i = 1, ps%n
+        slot = .false.
+        if (ps%wall(i) > 0) slot = sim%image(ps%wall(i))
+        ps%frozen(i) = slot .or. (sleepers .and. ps%wake(i) == 0_ip)
+      end do
+      !$omp end parallel do
+      sim%any_frozen = .true.
+    end associate
+  end subroutine mark_frozen
 
   !> The rates of the sleeping particles are 0: they were computed in the
   !> step that put them to sleep, and gravity is added to every real particle.

@@ -27,21 +27,26 @@ contains
   !> igs, digs: the intergranular strain and its rate (given together, and needed
   !> where a hypoplastic material has it; digs is 0 where no law made it).
   subroutine soil_stress_rate(n, mat, wall, nmat, mats, lgrad, sigma, dsigma, rate_max, nthreads, separated, &
-                              igs, digs)
+                              igs, digs, skip)
     integer, intent(in) :: n, nmat, nthreads
     integer(ip), intent(in) :: mat(n), wall(n)
     type(material_t), intent(in) :: mats(nmat)
     real(dp), intent(in) :: lgrad(3, 3, n), sigma(6, n)
-    real(dp), intent(out) :: dsigma(6, n), rate_max
+    real(dp), intent(inout) :: dsigma(6, n)         !< out, except where skip keeps it
+    real(dp), intent(out) :: rate_max
     logical, intent(in), optional :: separated(n)
     real(dp), intent(in), optional :: igs(6, n)
-    real(dp), intent(out), optional :: digs(6, n)
+    real(dp), intent(inout), optional :: digs(6, n)  !< out, except where skip keeps it
+    logical, intent(in), optional :: skip(n)        !< particles left as they are (rates already 0)
     integer :: i, model
     logical :: with_igs
     with_igs = present(igs) .and. present(digs)
     rate_max = 0.0_dp
     !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) private(model) reduction(max:rate_max)
     do i = 1, n
+      if (present(skip)) then
+        if (skip(i)) cycle
+      end if
       dsigma(:, i) = 0.0_dp
       if (with_igs) digs(:, i) = 0.0_dp
       if (wall(i) /= 0) cycle
@@ -137,12 +142,13 @@ contains
 
   !> After a stress update: Drucker-Prager return mapping (eq. 33-34) and the
   !> hypoplastic isotropic floor. Counts the particles each one touched.
-  subroutine soil_admissible(n, mat, wall, nmat, mats, sigma, n_mapped, n_floored, nthreads)
+  subroutine soil_admissible(n, mat, wall, nmat, mats, sigma, n_mapped, n_floored, nthreads, skip)
     integer, intent(in) :: n, nmat, nthreads
     integer(ip), intent(in) :: mat(n), wall(n)
     type(material_t), intent(in) :: mats(nmat)
     real(dp), intent(inout) :: sigma(6, n)
     integer, intent(out) :: n_mapped, n_floored
+    logical, intent(in), optional :: skip(n)   !< particles left as they are (their stress made admissible before)
     integer :: i, mapped
     logical :: floored
     n_mapped = 0
@@ -151,6 +157,9 @@ contains
     !$omp reduction(+:n_mapped, n_floored)
     do i = 1, n
       if (wall(i) /= 0) cycle
+      if (present(skip)) then
+        if (skip(i)) cycle
+      end if
       associate (m => mats(mat(i)))
         select case (m%model)
         case (model_drucker_prager)

@@ -74,6 +74,23 @@ def test_active_set_changes_nothing_it_should_not(quarter_run, active_run):
     assert db["wall_crossed"].max() == 0
 
 
+def test_active_set_frozen_sleepers_keep_their_own_pressure(active_run):
+    """The EOS and the soil updates leave the frozen sleepers (and the symmetry images)
+    alone and keep the p they computed before (ps%frozen). Each particle's p in every
+    frame must still be the one of its own stress, to the bit: p = -tr(sigma)/3 for the
+    sand (no lock-up here), images and dummies included, through the reorderings of
+    every step (a p left behind when the arrays follow the cells, as when p was not
+    moved with them, fails this)."""
+    checked = 0
+    for k in range(len(active_run.times)):
+        fr = active_run.frame(k)
+        sand = fr["mat"] == 1
+        s = fr["sigma"][sand]
+        np.testing.assert_array_equal(fr["p"][sand], -(s[:, 0] + s[:, 1] + s[:, 2]) / 3.0, err_msg=f"frame {k}")
+        checked += int((fr["wake"][sand] == 0).sum()) if "wake" in fr else 0
+    assert checked > 0          # the sleepers were among them
+
+
 def test_cost_counters_count_what_was_computed(quarter_run, active_run, full_run):
     """The counters behind the cost per computed particle-step (issue 6). The whole container
     has no images and no parked pool: its scene is every particle, and every particle-step is

@@ -1075,10 +1075,13 @@ contains
       !$omp parallel do num_threads(sim%nthreads) schedule(static)
       do i = 1, ps%n
         if (ps%wake(i) /= 0_ip) cycle
-        ps%dv(:, i) = 0.0_dp
+        ps%dv(:, i) = 0.0_dp      ! (gravity was added to every real particle)
+        ps%dh(i) = 0.0_dp
+        ! a frozen sleeper's other rates are 0 already: the passes gave it no row (0) or
+        ! skipped it (soil_stress_rate), and this loop zeroed them in the steps before
+        if (ps%frozen(i)) cycle
         ps%drho(i) = 0.0_dp
         ps%de(i) = 0.0_dp
-        ps%dh(i) = 0.0_dp
         ps%wall_power(i) = 0.0_dp
         if (ps%has_stress) ps%dsigma(:, i) = 0.0_dp
         if (ps%has_igs) ps%digs(:, i) = 0.0_dp

@@ -126,6 +126,8 @@ contains
       mask = 0
       do k = 1, sym%nplane
         dist = ps%x(sym%axis(k), i) - sym%coordinate(k)
+        ! beyond the reach of the largest h the tiles need not be asked (local_hmax <= hmax)
+        if (dist >= reach_margin * (ps%h(i) + hmax)) cycle
         ! 10 % over the reach: h grows in the predictor after the search
         if (dist < reach_margin * (ps%h(i) + local_hmax(k, i))) mask = ior(mask, ishft(1, k - 1))
       end do

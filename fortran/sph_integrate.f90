@@ -15,70 +15,32 @@ module sph_integrate
 
 contains
 
-  !> Save q_{n-1/2} into q_half and predict q to time n. q holds ncomp values a
-  !> particle. With frozen and wake (the active set) the frozen sleepers (frozen and
-  !> wake = 0: asleep since before the previous step) are left alone: their rates have
-  !> been 0 for a whole step, so q_half = q already and q + 0 is q, to the bit.
-  subroutine leapfrog_predict(ncomp, n, q, q_half, dq, dt_prev, nthreads, frozen, wake)
-    integer, intent(in) :: ncomp, n, nthreads
-    real(dp), intent(inout) :: q(ncomp, n)
-    real(dp), intent(inout) :: q_half(ncomp, n)   !< inout: a frozen sleeper's is kept
-    real(dp), intent(in) :: dq(ncomp, n), dt_prev
-    logical, intent(in), optional :: frozen(n)
-    integer(ip), intent(in), optional :: wake(n)
-    integer :: i, a
-    if (present(frozen) .and. present(wake)) then
-      !$omp parallel do num_threads(nthreads) schedule(static) private(a)
-      do i = 1, n
-        if (frozen(i)) then
-          if (wake(i) == 0_ip) cycle
-        end if
-        do a = 1, ncomp
-          q_half(a, i) = q(a, i)
-          q(a, i) = q(a, i) + 0.5_dp * dt_prev * dq(a, i)
-        end do
-      end do
-      !$omp end parallel do
-      return
-    end if
-    !$omp parallel do num_threads(nthreads) schedule(static) private(a)
-    do i = 1, n
-      do a = 1, ncomp
-        q_half(a, i) = q(a, i)
-        q(a, i) = q(a, i) + 0.5_dp * dt_prev * dq(a, i)
-      end do
+  !> Save q_{n-1/2} into q_half and predict q to time n.
+  subroutine leapfrog_predict(m, q, q_half, dq, dt_prev, nthreads)
+    integer, intent(in) :: m, nthreads
+    real(dp), intent(inout) :: q(m)
+    real(dp), intent(out) :: q_half(m)
+    real(dp), intent(in) :: dq(m), dt_prev
+    integer :: i
+    !$omp parallel do num_threads(nthreads) schedule(static)
+    do i = 1, m
+      q_half(i) = q(i)
+      q(i) = q(i) + 0.5_dp * dt_prev * dq(i)
     end do
     !$omp end parallel do
   end subroutine leapfrog_predict
 
-  !> q_{n+1/2} = q_{n-1/2} + (dt_prev + dt)/2 * dq; frozen and wake as in leapfrog_predict.
-  subroutine leapfrog_correct(ncomp, n, q, q_half, dq, dt_prev, dt, nthreads, frozen, wake)
-    integer, intent(in) :: ncomp, n, nthreads
-    real(dp), intent(inout) :: q(ncomp, n)   !< inout: a frozen sleeper's is kept
-    real(dp), intent(in) :: q_half(ncomp, n), dq(ncomp, n), dt_prev, dt
-    logical, intent(in), optional :: frozen(n)
-    integer(ip), intent(in), optional :: wake(n)
-    integer :: i, a
+  !> q_{n+1/2} = q_{n-1/2} + (dt_prev + dt)/2 * dq.
+  subroutine leapfrog_correct(m, q, q_half, dq, dt_prev, dt, nthreads)
+    integer, intent(in) :: m, nthreads
+    real(dp), intent(out) :: q(m)
+    real(dp), intent(in) :: q_half(m), dq(m), dt_prev, dt
+    integer :: i
     real(dp) :: w
     w = 0.5_dp * (dt_prev + dt)
-    if (present(frozen) .and. present(wake)) then
-      !$omp parallel do num_threads(nthreads) schedule(static) private(a)
-      do i = 1, n
-        if (frozen(i)) then
-          if (wake(i) == 0_ip) cycle
-        end if
-        do a = 1, ncomp
-          q(a, i) = q_half(a, i) + w * dq(a, i)
-        end do
-      end do
-      !$omp end parallel do
-      return
-    end if
-    !$omp parallel do num_threads(nthreads) schedule(static) private(a)
-    do i = 1, n
-      do a = 1, ncomp
-        q(a, i) = q_half(a, i) + w * dq(a, i)
-      end do
+    !$omp parallel do num_threads(nthreads) schedule(static)
+    do i = 1, m
+      q(i) = q_half(i) + w * dq(i)
     end do
     !$omp end parallel do
   end subroutine leapfrog_correct
@@ -97,24 +59,14 @@ contains
     !$omp end parallel do
   end subroutine igs_advance
 
-  !> x_{n+1} = x_n + dt v_{n+1/2}, wrapped into [lo, lo + lper) on periodic axes;
-  !> frozen and wake as in leapfrog_predict (a sleeper's v is 0: fall_asleep).
-  subroutine leapfrog_drift(dim, n, x, v, dt, lo, lper, nthreads, frozen, wake)
+  !> x_{n+1} = x_n + dt v_{n+1/2}, wrapped into [lo, lo + lper) on periodic axes.
+  subroutine leapfrog_drift(dim, n, x, v, dt, lo, lper, nthreads)
     integer, intent(in) :: dim, n, nthreads
     real(dp), intent(inout) :: x(dim, n)
     real(dp), intent(in) :: v(dim, n), dt, lo(3), lper(3)
-    logical, intent(in), optional :: frozen(n)
-    integer(ip), intent(in), optional :: wake(n)
     integer :: i, a
-    logical :: masked
-    masked = present(frozen) .and. present(wake)
     !$omp parallel do num_threads(nthreads) schedule(static) private(a)
     do i = 1, n
-      if (masked) then
-        if (frozen(i)) then
-          if (wake(i) == 0_ip) cycle
-        end if
-      end if
       do a = 1, dim
         x(a, i) = x(a, i) + dt * v(a, i)
         if (lper(a) > 0.0_dp) x(a, i) = lo(a) + modulo(x(a, i) - lo(a), lper(a))

@@ -467,13 +467,13 @@ contains
       call timer_stop(sim%timers, ph_neighbours)
 
       ! predict v, rho, e, h (and the soil stress, kept admissible) to time n
-      call leapfrog_predict(ps%dim, ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, nt, ps%frozen, ps%wake)
-      call leapfrog_predict(1, ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, nt, ps%frozen, ps%wake)
+      call leapfrog_predict(ps%dim * ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, nt)
+      call leapfrog_predict(ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, nt)
       if (sim%has_density_floor) call clamp_density(sim)
-      call leapfrog_predict(1, ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, nt, ps%frozen, ps%wake)
-      call leapfrog_predict(1, ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, nt, ps%frozen, ps%wake)
+      call leapfrog_predict(ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, nt)
+      call leapfrog_predict(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, nt)
       if (ps%has_stress) then
-        call leapfrog_predict(6, ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, nt, ps%frozen, ps%wake)
+        call leapfrog_predict(6 * ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, nt)
         call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt, &
                              skip=ps%frozen)
       end if
@@ -621,18 +621,18 @@ contains
       call book_external_work(sim)
 
       ! leapfrog update to n+1/2 (v, rho, e, h, sigma) and n+1 (x)
-      call leapfrog_correct(ps%dim, ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, sim%dt, nt, ps%frozen, ps%wake)
-      call leapfrog_correct(1, ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, sim%dt, nt, ps%frozen, ps%wake)
+      call leapfrog_correct(ps%dim * ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, sim%dt, nt)
+      call leapfrog_correct(ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, sim%dt, nt)
       if (sim%has_density_floor) call clamp_density(sim)
-      call leapfrog_correct(1, ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, sim%dt, nt, ps%frozen, ps%wake)
-      call leapfrog_correct(1, ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, sim%dt, nt, ps%frozen, ps%wake)
+      call leapfrog_correct(ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, sim%dt, nt)
+      call leapfrog_correct(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, sim%dt, nt)
       if (ps%has_stress) then
         if (d%stress_substeps) then
           call soil_stress_advance(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%sigma_half, &
                                    ps%dsigma, 0.5_dp * (sim%dt_prev + sim%dt), d%cfl, sim%n_substepped, &
-                                   sim%max_substeps, nt, ps%frozen, ps%wake)
+                                   sim%max_substeps, nt)
         else
-          call leapfrog_correct(6, ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, sim%dt, nt, ps%frozen, ps%wake)
+          call leapfrog_correct(6 * ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, sim%dt, nt)
         end if
         ! the intergranular strain, a state variable at time n: forward over the step
         if (ps%has_igs) call igs_advance(6 * ps%n, ps%igs, ps%digs, sim%dt, nt)
@@ -642,7 +642,7 @@ contains
                                                                   ps%sigma, sim%n_separated, nt)
       end if
       if (d%h_max > 0.0_dp) call cap_smoothing_length(sim)
-      call leapfrog_drift(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, nt, ps%frozen, ps%wake)
+      call leapfrog_drift(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, nt)
       ! walls: what reached the first dummy layer is put back there (grains without stress, which the dummies cannot push)
       if (d%has_walls .and. allocated(sim%separated)) then
         ! and a grain separated from the continuum is held half a spacing off the face, with friction

@@ -89,17 +89,13 @@ contains
   !> n_sub: particles substepped; m_max: the most substeps any took (capped at
   !> max_substeps, beyond which the step is taken in max_substeps).
   subroutine soil_stress_advance(n, mat, wall, nmat, mats, lgrad, sigma, sigma_half, dsigma, w, courant, &
-                                 n_sub, m_max, nthreads, frozen, wake)
+                                 n_sub, m_max, nthreads)
     integer, intent(in) :: n, nmat, nthreads
     integer(ip), intent(in) :: mat(n), wall(n)
     type(material_t), intent(in) :: mats(nmat)
     real(dp), intent(in) :: lgrad(3, 3, n), sigma_half(6, n), w, courant
     real(dp), intent(inout) :: sigma(6, n), dsigma(6, n)
     integer, intent(out) :: n_sub, m_max
-    !> the active set's frozen sleepers (frozen and wake = 0) are left alone: their rate is 0
-    !> and their sigma_half stale (the cell sort does not carry the halves along)
-    logical, intent(in), optional :: frozen(n)
-    integer(ip), intent(in), optional :: wake(n)
     integer, parameter :: max_substeps = 10000
     integer :: i, k, m
     real(dp) :: r, tau, s(6), s_mid(6), rate(6)
@@ -109,11 +105,6 @@ contains
     !$omp parallel do num_threads(nthreads) schedule(dynamic, 256) private(k, m, r, tau, s, s_mid, rate, floored) &
     !$omp reduction(+:n_sub) reduction(max:m_max)
     do i = 1, n
-      if (present(frozen) .and. present(wake)) then
-        if (frozen(i)) then
-          if (wake(i) == 0_ip) cycle
-        end if
-      end if
       m = 1
       if (wall(i) == 0 .and. mats(mat(i))%model == model_hypoplastic) then
         r = voigt_norm(dsigma(:, i)) / max(voigt_norm(sigma(:, i)), tiny(1.0_dp))

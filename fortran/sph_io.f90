@@ -349,6 +349,9 @@ contains
     if (ps%active_set) then
       call put_ints(g, 'wake', ps%n, ps%wake)
       call put_reals(g, 'lmat', size(ps%lmat), ps%lmat)
+      ! the frozen sleepers' p and c are the EOS's of an earlier step (a dummy's its extrapolated stress's)
+      call put_reals(g, 'p', ps%n, ps%p)
+      call put_reals(g, 'c', ps%n, ps%c)
     end if
     do k = 1, size(names)
       call put_real_attribute(g, trim(names(k)), values(k))
@@ -435,7 +438,7 @@ contains
   !> Open a run's output for its restart and read its newest checkpoint into
   !> ps (allocated by the scene fill of the same deck: dim, n, has_stress must
   !> match) and values (by names). Nothing in the file changes until io_resume.
-  subroutine io_open_restart(io, path, xdmf, ps, names, values, status, message, optional_from)
+  subroutine io_open_restart(io, path, xdmf, ps, names, values, status, message, optional_from, eos_read)
     type(io_file), intent(inout) :: io
     character(len=*), intent(in) :: path
     logical, intent(in) :: xdmf
@@ -446,12 +449,17 @@ contains
     character(len=*), intent(out) :: message
     !> names(optional_from:) may be missing (a checkpoint of an older version): 0 then
     integer, intent(in), optional :: optional_from
+    !> the active set's p and c were in the checkpoint (false without the active set)
+    logical, intent(out), optional :: eos_read
+    logical :: have_eos
     integer(hid_t) :: cg, g
     integer :: err, slot, k
     real(dp) :: sequence, n_ck, dim_ck, stress_ck, frames, rows
     logical :: ok, exists
     status = 5
     values = 0.0_dp
+    have_eos = .false.
+    if (present(eos_read)) eos_read = .false.
     call io_init_file(io, path, xdmf, ps%dim, ps%n)
     call h5open_f(err)
     call h5eset_auto_f(0, err)
@@ -516,7 +524,12 @@ contains
     if (ps%active_set) then
       call get_ints(g, 'wake', ps%n, ps%wake, ok)
       call get_reals(g, 'lmat', size(ps%lmat), ps%lmat, ok)
+      ! p and c: a checkpoint written before they were kept has neither (eos_read false)
+      have_eos = ok
+      call get_reals(g, 'p', ps%n, ps%p, have_eos)
+      call get_reals(g, 'c', ps%n, ps%c, have_eos)
     end if
+    if (present(eos_read)) eos_read = have_eos
     do k = 1, size(names)
       if (.not. ok) exit
       call get_real_attribute(g, trim(names(k)), values(k), ok)

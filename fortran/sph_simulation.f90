@@ -259,13 +259,14 @@ contains
     real(dp), allocatable :: mass0(:)
     integer(ip), allocatable :: mat0(:)
     logical, allocatable :: seen(:)
-    integer :: i, k
+    logical :: eos_read
+    integer :: i, k, n_floor, n_c_floor
     associate (ps => sim%ps)
       ! the scene in input order: a checkpoint of this run holds the same particles in another order
       allocate (mass0, source=ps%mass)
       allocate (mat0, source=ps%mat)
       call io_open_restart(sim%out, path, sim%deck%xdmf, ps, checkpoint_names(), values, status, message, &
-                           optional_from=nstate + 1)
+                           optional_from=nstate + 1, eos_read=eos_read)
       if (status /= 0) then
         call io_close(sim%out)
         return
@@ -290,6 +291,12 @@ contains
       end do
     end associate
     call unpack_state(sim, values(1:nstate))
+    ! the EOS leaves the frozen sleepers' p and c as they are: a checkpoint from before they
+    ! were kept in it gets them from the EOS again (a sleeping dummy's p is then its stress's)
+    if (sim%ps%active_set .and. .not. eos_read) then
+      call materials_eos(sim%deck%nmat, sim%deck%materials, sim%ps%n, sim%ps%mat, sim%ps%rho, sim%ps%e, &
+                         sim%ps%burn, sim%ps%sigma, sim%ps%p, sim%ps%c, n_floor, n_c_floor, sim%nthreads)
+    end if
     sim%timers%seconds = values(nstate + 1:)
     sim%checkpoint_step = sim%step
     sim%restarts = sim%restarts + 1
@@ -494,6 +501,9 @@ contains
                          sim%n_pressure_floor, sim%n_sound_floor, nt, skip=ps%frozen)
       call timer_stop(sim%timers, ph_eos)
 
+      ! the images take their sources' EOS (the EOS leaves them alone) before the dummies beside
+      ! them read their p below
+      call symmetry_sync(sim%sym, ps, sync_eos, nt)
       ! walls: the stress of the dummies, extrapolated from the material beside them
       ! (a sleeping dummy keeps the stress it had)
       if (d%has_walls .and. d%wall_stress == 'extrapolate') then

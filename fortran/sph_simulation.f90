@@ -511,8 +511,7 @@ contains
                                      sim%wall_normal, d%gravity, sim%lper, sim%nl%start, sim%nl%list, &
                                      ps%has_stress, ps%p, ps%sigma, nt, keep=sleeping .and. ps%wake == 0)
       end if
-      ! the images take their sources' EOS, the dummies behind a plane their twins' stress
-      call symmetry_sync(sim%sym, ps, sync_eos, nt)
+      ! the dummies behind a plane take their twins' stress (the extrapolation leaves the images alone)
       if (d%has_walls .and. d%wall_stress == 'extrapolate') call symmetry_sync(sim%sym, ps, sync_dummy_stress, nt)
 
       ! kernel gradient correction (eq. 21-22) where the deck asks for it, mass (eq. 8a, or eq.

@@ -241,6 +241,30 @@ def test_restart_soil_is_bitwise(case, workdir):
     assert _differences("ref.h5", "soil.h5") == []
 
 
+def test_restart_from_a_checkpoint_without_p_and_c(workdir):
+    """With the active set the EOS leaves the frozen sleepers' p and c as they are, so a
+    checkpoint keeps them; one written before it did (here: with them deleted) gets them
+    from the EOS again. For this scene's sand that is to the bit what they were (p =
+    -tr(sigma)/3), so the restart is still bitwise the uninterrupted run; without the
+    EOS call the sleepers would carry p = c = 0."""
+    _soil("landmine_active", "ref.h5").save("ref.nml")
+    proc = pysph_f.run_sphf("ref.nml")
+    assert proc.returncode == 0, proc.stderr
+    with h5py.File("ref.h5", "r") as f:
+        steps = len(f["diagnostics/step"])
+        asleep = f["diagnostics/asleep"][()]
+    stop = steps // 2
+    assert asleep[stop] > 0                                   # frozen sleepers at the stop
+    _stop_after(_soil("landmine_active", "soil.h5"), stop)
+    with h5py.File("soil.h5", "r+") as f:
+        for slot in f["checkpoint"].values():
+            for name in ("p", "c"):
+                if name in slot:
+                    del slot[name]
+    pysph_f.restart("soil.h5", progress=False)
+    assert _differences("ref.h5", "soil.h5") == []
+
+
 def test_frames_after_the_checkpoint_are_written_again(slab_reference, workdir):
     """checkpoint_every = 2: a run stopped (without a checkpoint of its own) after
     the third frame holds frames written after its newest checkpoint; the restart

@@ -31,6 +31,8 @@
     real(dp) :: d(3), vij(3), vji(3), r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho
     real(dp) :: mom(3, 3), lin(3, 3), t_rho(3, 3), g_v(3, 3), lg(3, 3)
     logical :: real_i, grad_i, dummy, test, modified_i
+    !> any periodic axis: else the pairs skip min_image's three tests (4 % of a landmine step)
+    logical :: periodic
     ! the generic instance hands dim = 2 and 3 to the ones compiled for them
     if (.not. dim_is_fixed) then
       if (dim == 3) then
@@ -56,6 +58,7 @@
     vij = 0.0_dp
     vji = 0.0_dp
     lin = 0.0_dp
+    periodic = any(lper > 0.0_dp)
     maxrow = longest_row(n, start)
     !$omp parallel num_threads(nthreads) &
     !$omp private(i, j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho, mom, t_rho, g_v, lg, &
@@ -86,7 +89,7 @@
       do kk = 1, nrow
         j = list(start(i) + kk - 1)
         d(1:dim) = x(:, i) - x(:, j)
-        call min_image(dim, lper, d(1:dim))
+        if (periodic) call min_image(dim, lper, d(1:dim))
         row_d(1:dim, kk) = d(1:dim)
         row_r2(kk) = sum(d(1:dim) * d(1:dim))
         row_h(kk) = 0.5_dp * (h(i) + h(j))

@@ -36,6 +36,8 @@
     real(dp) :: pterm, energy, phim, power, p_j, si(3, 3), sj(3, 3), spair, m_j, rs(3, 3), rr, rr_i
     real(dp) :: refl(3, 3, nreg)
     logical :: dummy, hold
+    !> any periodic axis: else the pairs skip min_image's three tests (4 % of a landmine step)
+    logical :: periodic
 
     ! the generic instance hands dim = 2 and 3 to the ones compiled for them
     if (.not. dim_is_fixed) then
@@ -71,6 +73,7 @@
     acc = 0.0_dp
     f = 0.0_dp
     rs = 0.0_dp
+    periodic = any(lper > 0.0_dp)
     maxrow = longest_row(n, start)
     !$omp parallel num_threads(nthreads) &
     !$omp private(i, j, a, b, k, r, r2, hij, fac, pi_ij, pterm, energy, phim, &
@@ -104,7 +107,7 @@
       do kk = 1, nrow
         j = list(start(i) + kk - 1)
         d(1:dim) = x(:, i) - x(:, j)
-        call min_image(dim, lper, d(1:dim))
+        if (periodic) call min_image(dim, lper, d(1:dim))
         row_d(1:dim, kk) = d(1:dim)
         row_r2(kk) = sum(d(1:dim) * d(1:dim))
         row_h(kk) = 0.5_dp * (h(i) + h(j))

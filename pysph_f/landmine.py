@@ -47,7 +47,8 @@ SAND_LOCKUP_DENSITY = 2650.0  # kg/m3, the sand's solid (quartz grain) density
 SAND_LOCKUP_MODULUS = 37.0e9  # Pa, the bulk modulus of quartz
 H_MAX_FACTOR = 6.0            # the smoothing length cap, in spacings
 # a bound on the hypoplastic stiffness that keeps the sand's CFL wave speed (689.2 p / rho at an
-# isotropic state) at or below that of its quartz grains, about 6 km/s: 5.7 km/s at 100 MPa
+# isotropic state) near that of its quartz grains, about 6 km/s: 5.7 km/s at 100 MPa isotropic,
+# 8.5 km/s on the law's triaxial limit surface (1503 p / rho; tests/test_soil_point.py)
 HYPO_P_MAX = 100.0e6          # Pa
 
 

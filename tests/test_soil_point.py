@@ -433,6 +433,35 @@ def test_hypo_wave_speed_bounds_the_measured_moduli():
     assert soil.wave_speed(m, soil.isotropic(4 * P0))[0] == pytest.approx(2 * c, rel=1e-12)
 
 
+def test_hypo_wave_speed_is_attained_on_the_triaxial_limit_surface():
+    """On the law's limit surface in triaxial compression (sigma_1 = 3 sigma_3, phi = 30
+    deg) the plane wave along the major axis (m = n = e1, extension) attains the CFL
+    bound but for its Jaumann share r(s*), which that wave does not excite: 1503.5 p
+    against 689.2 p at an isotropic state of the same mean pressure p, 2.18 times, so
+    the wave speed is 1.48 times the isotropic one (8.46 km/s at the 100 MPa stiffness
+    bound, where the isotropic state gives 5.73 km/s)."""
+    m = soil.SAND_HYPO
+    s3 = P0
+    sigma = np.array([[-3 * s3, -s3, -s3, 0.0, 0.0, 0.0]])
+    p = 5 * s3 / 3
+    bound = m.rho0 * soil.wave_speed(m, sigma)[0] ** 2
+    jaumann_share = 4 * s3 / 3                              # r(s*), s* = diag(-4, 2, 2) s3 / 3
+    e1 = np.array([1.0, 0.0, 0.0])
+    attained = max(sign * e1 @ soil.to_matrix(soil.stress_rate(m, sigma, sign * np.outer(e1, e1)[None]))[0] @ e1
+                   for sign in (1.0, -1.0))
+    assert attained / p == pytest.approx(1503.47, rel=1e-5)
+    assert bound - jaumann_share == pytest.approx(attained, rel=1e-12)
+    iso = m.rho0 * soil.wave_speed(m, soil.isotropic(p))[0] ** 2
+    assert attained / iso == pytest.approx(2.18, abs=0.005)
+    # at the landmine's stiffness bound (pysph_f.landmine.HYPO_P_MAX; the state scaled to p = p_max)
+    p_max = 100e6
+    bounded = dataclasses.replace(m, p_max=p_max)
+    c_lim = soil.wave_speed(bounded, sigma * p_max / p)[0]
+    c_iso = soil.wave_speed(bounded, soil.isotropic(p_max))[0]
+    assert c_lim == pytest.approx(8460.0, rel=1e-3)
+    assert c_iso == pytest.approx(5730.0, rel=1e-3)
+
+
 @pytest.mark.parametrize("model", [soil.SAND_DP, soil.SAND_HYPO], ids=["dp", "hypo"])
 def test_wave_speed_bounds_every_plane_wave(model):
     """rho c^2 >= m.(dsigma/dt n) for grad v = +-m n^T, random unit m, n and random

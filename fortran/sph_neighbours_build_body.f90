@@ -18,6 +18,7 @@
     integer :: i, c, k, m, nmine, round, nchunks, per_round, i0, i1
     logical :: overflow
     real(dp) :: hmax
+    logical :: periodic_any   !< any periodic axis: else the candidates skip min_image's tests
     real(dp), allocatable :: keep(:)        !< 1 for a cell's candidates that make a pair with the particle, else 0
 
     ! the generic instance hands dim = 2 and 3 to the ones compiled for them
@@ -48,6 +49,7 @@
     end do
     !$omp end parallel do
     hmax = maxval(h)
+    periodic_any = any(nl%lper > 0.0_dp)
     ! the particles the rate passes compute: those with a row (in the grid, not rowless)
     if (present(rowless)) then
       nl%nrows = count(nl%pcell(1:n) <= nl%ncells .and. .not. rowless)
@@ -154,9 +156,7 @@
       integer(ip), allocatable :: grown(:)
       integer :: idx(3), first(3), ncand(3), m1, m2, m3, cell, j, a, rem, reach_cells, kc, base2, base3, k0, k1
       real(dp) :: d(3), r2, rad, reach, reach2, g3, g23, xi(3), h_i
-      logical :: periodic_any
 
-      periodic_any = any(nl%lper > 0.0_dp)
       xi = 0.0_dp
       xi(1:dim) = x(:, i)
       h_i = h(i)

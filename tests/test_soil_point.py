@@ -449,6 +449,11 @@ def test_hypo_wave_speed_is_attained_on_the_triaxial_limit_surface():
     e1 = np.array([1.0, 0.0, 0.0])
     attained = max(sign * e1 @ soil.to_matrix(soil.stress_rate(m, sigma, sign * np.outer(e1, e1)[None]))[0] @ e1
                    for sign in (1.0, -1.0))
+    # eq. 38 by hand for grad v = e1 e1 (epsdot = e1 e1, no spin), tr sigma = -5 s3,
+    # sigma_11 = -3 s3, (sigma + sigma*)_11 = -13/3 s3
+    c1, c2, c3, c4 = -55.6, -171.2, -540.9, -170.9
+    by_hand = c1 * (-5 * s3) + c2 * (-3 * s3) + c3 * (-3 * s3) / (-5 * s3) * (-3 * s3) + c4 * (-13 * s3 / 3)
+    assert attained == pytest.approx(by_hand, rel=1e-12)
     assert attained / p == pytest.approx(1503.47, rel=1e-5)
     assert bound - jaumann_share == pytest.approx(attained, rel=1e-12)
     iso = m.rho0 * soil.wave_speed(m, soil.isotropic(p))[0] ** 2

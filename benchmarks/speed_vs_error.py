@@ -135,6 +135,8 @@ def landmine_option(r: dict) -> str:
         parts.append(f"sort every {r['sort_every']}")
     if r.get("igs_r", 0.0) > 0.0:
         parts.append(f"intergranular strain R = {r['igs_r']:g}")
+    if abs(r.get("cfl", 0.2) - 0.2) > 1e-12:
+        parts.append(f"Courant number {r['cfl']:g}")
     return ", ".join(parts) or "default"
 
 

@@ -56,7 +56,8 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
                   t_end: float = 0.18e-3, initiation: str = "top", frames: int = 18, threads: int = 0,
                   dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR, stress_substeps: bool = True,
                   lockup: bool = False, active_set: bool = False, wake_speed: float = 1.0e-3,
-                  interface_repel: bool = False, hypo_p_max: float = 0.0, sort_every: int = 1) -> Deck:
+                  interface_repel: bool = False, hypo_p_max: float = 0.0, sort_every: int = 1,
+                  cfl: float = 0.2) -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
@@ -71,7 +72,9 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     sand's stiffness stops growing above this mean pressure (&material p_max; HYPO_P_MAX is
     the bound at which its wave speed stays below its quartz grains'). ``sort_every``: the particle
     arrays follow the cells every this many steps, not every step (&numerics sort_every; the
-    sums over neighbours change by round-off)."""
+    sums over neighbours change by round-off). ``cfl``: the Courant number C of the step
+    C h/(c + |v| + 1.2 (alpha c + beta phi)) (&run cfl; the deck's default 0.2 is about 0.09 h/c
+    with alpha = 1, against the paper's 0.2 h/c)."""
     if model not in SOIL_MODELS:
         raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
     if initiation not in ("top", "centre"):
@@ -91,7 +94,7 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     bottom_charge = top_charge - CHARGE_HEIGHT
     z_init = top_charge if initiation == "top" else 0.5 * (top_charge + bottom_charge)
     groups = {
-        "run": {"dim": 3, "t_end": t_end, "dt": dt, "gravity": 9.81, "threads": threads,
+        "run": {"dim": 3, "t_end": t_end, "dt": dt, "cfl": cfl, "gravity": 9.81, "threads": threads,
                 "title": f"landmine, {model}, dx = {dx * 1e3:g} mm, {'quarter' if quarter else 'full'}"},
         "output": {"path": output, "interval": t_end / frames, "progress": 2.0},
         # wall_stress 'mirror' (each dummy takes the particle's own stress in the pair): the

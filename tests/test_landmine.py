@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import pysph_f
-from pysph_f.landmine import TABLE3_TIMES, at_times, ejecta, landmine_deck
+from pysph_f.landmine import HYPO_P_MAX, TABLE3_TIMES, at_times, ejecta, landmine_deck
 
 from case_scripts import load_case_script
 
@@ -269,7 +269,6 @@ def test_hypoplastic_stiffness_bound_changes_the_ejecta_little_and_the_steps_muc
     to 0.10 ms (active set) the dome is the same within 3 % and the CFL step longer.
     (To 0.18 ms, measured with run_landmine.py: H within 2.4 %, W within 0.4 %,
     719 steps against 1136.)"""
-    from pysph_f.landmine import HYPO_P_MAX
     rows = {}
     for p_max in (0.0, HYPO_P_MAX):
         deck = landmine_deck("hypoplastic", DX, output=str(tmp_path / f"hypo_{p_max:g}.h5"), quarter=True,
@@ -283,3 +282,29 @@ def test_hypoplastic_stiffness_bound_changes_the_ejecta_little_and_the_steps_muc
     assert h_b == pytest.approx(h_lit, rel=0.03) and w_b == pytest.approx(w_lit, rel=0.03)
     assert h_lit > 0.05                      # a dome, not an empty comparison
     assert n_b < 0.8 * n_lit, (n_b, n_lit)
+
+
+@pytest.mark.parametrize("model", ["drucker_prager", "hypoplastic"])
+def test_a_longer_courant_step_changes_the_ejecta_little(model, tmp_path):
+    """&run cfl = 0.3 against the default 0.2 (issue 6): our step C h/(c + |v| + 1.2 (alpha c +
+    beta phi)) takes the viscosity's share into the denominator, so C = 0.2 is about 0.09 h/c at
+    alpha = 1 against the paper's 0.2 h/c. At 12.5 mm (quarter, active set, to 0.18 ms) the
+    longer step gives the same dome within 1 % at every Table 3 time (measured: 0.5 % at
+    0.03 ms, 0.1-0.4 % after) in two thirds of the steps, and the energy balance stays within
+    the case's 2 % (measured 3.1e-3 against 1.4e-3). An integrator that went unstable at the
+    longer step, or whose result hung on the step, would miss it."""
+    p_max = HYPO_P_MAX if model == "hypoplastic" else 0.0
+    rows = {}
+    for cfl in (0.2, 0.3):
+        deck = landmine_deck(model, DX, output=str(tmp_path / f"{model}_{cfl:g}.h5"), quarter=True, threads=2,
+                             active_set=True, sort_every=10, hypo_p_max=p_max, cfl=cfl)
+        res = pysph_f.run(deck, threads=2, progress=False)
+        d = res.diagnostics
+        assert d["wall_crossed"].max() == 0 and np.abs(d["energy_error"]).max() < 0.02
+        assert all(np.isfinite(res.frame(-1)[k]).all() for k in ("x", "v", "rho", "sigma"))
+        rows[cfl] = (int(res.attrs["steps"]), at_times(ejecta(res, DX, quarter=True), TABLE3_TIMES))
+    (n2, a), (n3, b) = rows[0.2], rows[0.3]
+    for key in ("height", "width"):
+        np.testing.assert_allclose(b[key], a[key], rtol=0.01, err_msg=key)
+    assert a["height"][-1] > 0.1                       # a dome, not an empty comparison
+    assert n3 < 0.75 * n2, (n3, n2)

@@ -52,7 +52,8 @@ def table3() -> dict[str, dict[float, tuple[float, float]]]:
 def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps: bool = True,
              t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
              active_set: bool = False, kgc: bool = True, continuity: str = "auto",
-             repulsion: bool = False, p_max_mpa: float = 0.0, sort_every: int = 1, igs_r: float = 0.0) -> str:
+             repulsion: bool = False, p_max_mpa: float = 0.0, sort_every: int = 1, igs_r: float = 0.0,
+             cfl: float = 0.2) -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
     if p_max_mpa > 0:
         tail += f"_pmax{p_max_mpa:g}MPa"
@@ -68,6 +69,8 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
         tail += "_repulsion"
     if sort_every != 1:
         tail += f"_sort{sort_every}"
+    if abs(cfl - 0.2) > 1e-12:
+        tail += f"_cfl{cfl:g}"
     if lockup:
         tail += "_lockup"
     if momentum_form != "paper":
@@ -81,18 +84,18 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
             substeps: bool = True, t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
             frame_ms: float = 0.01, extend_from_ms: float | None = None, active_set: bool = False,
             kgc: bool = True, continuity: str = "auto", repulsion: bool = False, p_max_mpa: float = 0.0,
-            sort_every: int = 1, igs_r: float = 0.0) -> dict:
+            sort_every: int = 1, igs_r: float = 0.0, cfl: float = 0.2) -> dict:
     """One run; with extend_from_ms, the finished run to that end time (same flags) is
     continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
     the run made to t_end_ms from the start) under the longer run's name: a Table 3 run
     (to 0.18 ms) is copied and kept, a shorter one renamed."""
     name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set, kgc,
-                    continuity, repulsion, p_max_mpa, sort_every, igs_r)
+                    continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl)
     dx = dx_mm * 1e-3
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
                          threads=threads, stress_substeps=substeps, t_end=t_end_ms * 1e-3,
                          frames=max(1, round(t_end_ms / frame_ms)), lockup=lockup,
-                         hypo_p_max=p_max_mpa * 1e6, sort_every=sort_every,
+                         hypo_p_max=p_max_mpa * 1e6, sort_every=sort_every, cfl=cfl,
                          **({"active_set": True} if active_set else {}))
     deck.set("numerics", "momentum_form", momentum_form)
     deck.set("numerics", "kgc", kgc)
@@ -105,7 +108,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     deck.save(work / f"{name}.nml")
     if extend_from_ms is not None:
         old = run_name(model, dx_mm, quarter, initiation, substeps, extend_from_ms, lockup, momentum_form,
-                       active_set, kgc, continuity, repulsion, p_max_mpa, sort_every, igs_r)
+                       active_set, kgc, continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl)
         # the frame times must stay those of the run, to the bit (t_end/frames may round otherwise)
         deck.set("output", "interval", pysph_f.Deck.load(work / f"{old}.nml").get("output", "interval"))
         deck.save(work / f"{name}.nml")
@@ -133,7 +136,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     row = {"name": name, "model": model, "dx_mm": dx_mm, "quarter": quarter, "initiation": initiation,
            "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
            "active_set": active_set, "kgc": kgc, "continuity": continuity, "interface_repel": repulsion,
-           "hypo_p_max_mpa": p_max_mpa, "sort_every": sort_every, "igs_r": igs_r,
+           "hypo_p_max_mpa": p_max_mpa, "sort_every": sort_every, "igs_r": igs_r, "cfl": cfl,
            "asleep_fraction": phase_cost(res)["asleep"], "cost": phase_cost(res),
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
            "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
@@ -237,7 +240,7 @@ def report(work: Path, out: Path) -> None:
                        and r.get("momentum_form", "paper") == "paper"
                        and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
                        and not r.get("interface_repel", False) and r.get("hypo_p_max_mpa", 0.0) == p_max
-                       and r.get("sort_every", 1) == 1),
+                       and r.get("sort_every", 1) == 1 and abs(r.get("cfl", 0.2) - 0.2) < 1e-12),
                       key=lambda r: (-r["dx_mm"], r.get("active_set", False)))
         # the active set changes none of the figures (results/active_set_4.17mm.md): its run stands in
         # for a spacing that has no run computing everything
@@ -250,6 +253,48 @@ def report(work: Path, out: Path) -> None:
     (out / "table3.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     late_report(every, work, out)
+    courant_report(rows, out)
+
+
+def courant_report(rows: list[dict], out: Path) -> None:
+    """results/courant.md: the runs that differ only in their Courant number (``--cfl``),
+    side by side, each with its steps, wall time, Table 3 row and errors, and its largest
+    change of height and width against the run of the smallest number (the time-step
+    error the longer step costs)."""
+    exp = table3()["experiment"]
+    groups: dict[str, list[dict]] = {}
+    for r in rows:
+        groups.setdefault(re.sub(r"_cfl[0-9.]+", "", r["name"]), []).append(r)
+    groups = {k: sorted(v, key=lambda r: r.get("cfl", 0.2)) for k, v in groups.items() if len(v) > 1}
+    if not groups:
+        return
+    lines = ["# The landmine's time step", "",
+             "Produced by `python cases/landmine_3d/run_landmine.py ... --cfl C` (the same run with another "
+             "Courant number C of the step C h/(c + |v| + 1.2 (alpha c + beta phi)); the default 0.2 is about "
+             "0.09 h/c at alpha = 1, the paper's 0.2 h/c about C = 0.44). H and W in mm at 0.03, 0.10, 0.14, "
+             "0.18 ms; dH, dW: the largest change at those times against the run of the smallest C; wall "
+             "times are each run's own, on 2 threads of this machine, whose speed moves 10-25 % from hour "
+             "to hour (the steps do not).", "",
+             "| run | C | steps | wall s | H | W | dH | dW | mean err | worst H | energy err |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for base, runs in sorted(groups.items()):
+        ref = runs[0]
+        for r in runs:
+            errs = relative_errors(r, exp)
+            dh = largest_relative(ref["height_mm"], r["height_mm"])
+            dw = largest_relative(ref["width_mm"], r["width_mm"])
+            lines.append(f"| {base} | {r.get('cfl', 0.2):g} | {r['steps']} | {r['wall_s']:.0f} | "
+                         + ", ".join(f"{h:.1f}" for h in r["height_mm"]) + " | "
+                         + ", ".join(f"{w:.1f}" for w in r["width_mm"])
+                         + f" | {dh:.2%} | {dw:.2%} | {np.mean(errs):.2%} | {max(errs[0::2]):.2%} | "
+                         f"{r['max_energy_error']:.1e} |")
+    (out / "courant.md").write_text("\n".join(lines) + "\n")
+
+
+def largest_relative(a: list[float], b: list[float]) -> float:
+    """max |b - a| / |a| over the entries of two equally long rows."""
+    a_, b_ = np.asarray(a, float), np.asarray(b, float)
+    return float(np.max(np.abs(b_ - a_) / np.abs(a_)))
 
 
 #: the paper's times of its velocity and density pictures (Figs. 10, 11 and 13), ms
@@ -572,6 +617,9 @@ def main() -> None:
                          "needs --dt-limit, since the substeps do not integrate it); named *_igs<R>")
     ap.add_argument("--sort-every", type=int, default=1, metavar="N",
                     help="&numerics sort_every: the particle arrays follow the cells every N steps; named *_sort<N>")
+    ap.add_argument("--cfl", type=float, default=0.2, metavar="C",
+                    help="&run cfl, the Courant number of the step C h/(c + |v| + 1.2 (alpha c + beta phi)) "
+                         "(default 0.2, about 0.09 h/c against the paper's 0.2 h/c); named *_cfl<C>")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     ap.add_argument("--measure", metavar="H5", help="print the ejecta height and width of an existing run's "
                     "frames (also one a guard stopped) and at the Table 3 times it reached; needs --dx")
@@ -596,7 +644,8 @@ def main() -> None:
                     momentum_form=args.momentum_form, frame_ms=args.frame_every, extend_from_ms=args.extend_from,
                     active_set=args.active_set, kgc=not args.no_kgc, continuity=args.continuity,
                     repulsion=args.interface_repel, p_max_mpa=args.hypo_p_max if model == "hypoplastic" else 0.0,
-                    sort_every=args.sort_every, igs_r=args.igs if model == "hypoplastic" else 0.0)
+                    sort_every=args.sort_every, igs_r=args.igs if model == "hypoplastic" else 0.0,
+                    cfl=args.cfl)
     report(work, out)
 
 

@@ -126,6 +126,20 @@ def test_slab_front_moves_at_d_and_energy_balances(slab):
         assert np.all(fr["p"][fr["lit"] == 0] == 0)        # unlit explosive carries no pressure
 
 
+def test_slab_peak_is_converged_in_the_time_step(slab, workdir):
+    """The 3.7 % deficit at 2000 particles is the spacing's, not the step's: at half the
+    Courant number (0.1) the peak is the same within 0.1 % (measured 0.02 %), and the
+    energy balance's error, the leapfrog's, falls by about the square of the step's ratio
+    (measured 1.8e-5 to 4.1e-6: a first-order scheme would halve it only)."""
+    half = c4_slab_deck(2000, output="slab_half_step.h5", frames=12)
+    half.set("run", "cfl", 0.1)
+    res = pysph_f.run(half, progress=False)
+    assert int(res.attrs["steps"]) > 1.9 * int(slab.attrs["steps"])
+    assert res.diagnostics["max_pressure"].max() == pytest.approx(slab.diagnostics["max_pressure"].max(), rel=1e-3)
+    ratio = slab_summary(slab)["energy_error"] / slab_summary(res)["energy_error"]
+    assert 3.0 < ratio < 6.0, ratio
+
+
 def test_without_kgc_the_front_settles_14_percent_low(workdir):
     """The cubic spline's lattice moment is 1.2 % off at h = 1.5 dx in 1D; the CJ
     point is a tangency, so that small error moves the front state far down the

@@ -281,20 +281,14 @@ def courant_report(rows: list[dict], out: Path) -> None:
         ref = runs[0]
         for r in runs:
             errs = relative_errors(r, exp)
-            dh = largest_relative(ref["height_mm"], r["height_mm"])
-            dw = largest_relative(ref["width_mm"], r["width_mm"])
+            dh = float(np.max(np.abs(np.divide(r["height_mm"], ref["height_mm"]) - 1.0)))
+            dw = float(np.max(np.abs(np.divide(r["width_mm"], ref["width_mm"]) - 1.0)))
             lines.append(f"| {base} | {r.get('cfl', 0.2):g} | {r['steps']} | {r['wall_s']:.0f} | "
                          + ", ".join(f"{h:.1f}" for h in r["height_mm"]) + " | "
                          + ", ".join(f"{w:.1f}" for w in r["width_mm"])
                          + f" | {dh:.2%} | {dw:.2%} | {np.mean(errs):.2%} | {max(errs[0::2]):.2%} | "
                          f"{r['max_energy_error']:.1e} |")
     (out / "courant.md").write_text("\n".join(lines) + "\n")
-
-
-def largest_relative(a: list[float], b: list[float]) -> float:
-    """max |b - a| / |a| over the entries of two equally long rows."""
-    a_, b_ = np.asarray(a, float), np.asarray(b, float)
-    return float(np.max(np.abs(b_ - a_) / np.abs(a_)))
 
 
 #: the paper's times of its velocity and density pictures (Figs. 10, 11 and 13), ms

@@ -36,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pysph_f.landmine import COURANT
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 CASES = ROOT / "cases"
@@ -135,7 +137,7 @@ def landmine_option(r: dict) -> str:
         parts.append(f"sort every {r['sort_every']}")
     if r.get("igs_r", 0.0) > 0.0:
         parts.append(f"intergranular strain R = {r['igs_r']:g}")
-    if abs(r.get("cfl", 0.2) - 0.2) > 1e-12:
+    if r.get("cfl", COURANT) != COURANT:
         parts.append(f"Courant number {r['cfl']:g}")
     return ", ".join(parts) or "default"
 

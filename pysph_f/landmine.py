@@ -46,6 +46,8 @@ SAND_RHO_MIN = 21.0           # kg/m3, Table 2's rho0 / 100
 SAND_LOCKUP_DENSITY = 2650.0  # kg/m3, the sand's solid (quartz grain) density
 SAND_LOCKUP_MODULUS = 37.0e9  # Pa, the bulk modulus of quartz
 H_MAX_FACTOR = 6.0            # the smoothing length cap, in spacings
+#: the Courant number of the landmine runs unless asked otherwise (&run cfl's own default)
+COURANT = 0.2
 # a bound on the hypoplastic stiffness that keeps the sand's CFL wave speed (689.2 p / rho at an
 # isotropic state) near that of its quartz grains, about 6 km/s: 5.7 km/s at 100 MPa isotropic,
 # 8.5 km/s on the law's triaxial limit surface (1503 p / rho; tests/test_soil_point.py)
@@ -57,7 +59,7 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
                   dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR, stress_substeps: bool = True,
                   lockup: bool = False, active_set: bool = False, wake_speed: float = 1.0e-3,
                   interface_repel: bool = False, hypo_p_max: float = 0.0, sort_every: int = 1,
-                  cfl: float = 0.2) -> Deck:
+                  cfl: float = COURANT) -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every

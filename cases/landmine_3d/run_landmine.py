@@ -33,7 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import pysph_f  # noqa: E402
-from pysph_f.landmine import HYPO_P_MAX, SOIL_MODELS, TABLE3_TIMES, at_times, ejecta, landmine_deck, sand_surface  # noqa: E402
+from pysph_f.landmine import COURANT, HYPO_P_MAX, SOIL_MODELS, TABLE3_TIMES, at_times, ejecta, landmine_deck, sand_surface  # noqa: E402
 from pysph_f.results import Results  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -53,7 +53,7 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
              t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
              active_set: bool = False, kgc: bool = True, continuity: str = "auto",
              repulsion: bool = False, p_max_mpa: float = 0.0, sort_every: int = 1, igs_r: float = 0.0,
-             cfl: float = 0.2) -> str:
+             cfl: float = COURANT) -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
     if p_max_mpa > 0:
         tail += f"_pmax{p_max_mpa:g}MPa"
@@ -69,7 +69,7 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
         tail += "_repulsion"
     if sort_every != 1:
         tail += f"_sort{sort_every}"
-    if abs(cfl - 0.2) > 1e-12:
+    if cfl != COURANT:
         tail += f"_cfl{cfl:g}"
     if lockup:
         tail += "_lockup"
@@ -84,7 +84,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
             substeps: bool = True, t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
             frame_ms: float = 0.01, extend_from_ms: float | None = None, active_set: bool = False,
             kgc: bool = True, continuity: str = "auto", repulsion: bool = False, p_max_mpa: float = 0.0,
-            sort_every: int = 1, igs_r: float = 0.0, cfl: float = 0.2) -> dict:
+            sort_every: int = 1, igs_r: float = 0.0, cfl: float = COURANT) -> dict:
     """One run; with extend_from_ms, the finished run to that end time (same flags) is
     continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
     the run made to t_end_ms from the start) under the longer run's name: a Table 3 run
@@ -240,7 +240,7 @@ def report(work: Path, out: Path) -> None:
                        and r.get("momentum_form", "paper") == "paper"
                        and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
                        and not r.get("interface_repel", False) and r.get("hypo_p_max_mpa", 0.0) == p_max
-                       and r.get("sort_every", 1) == 1 and abs(r.get("cfl", 0.2) - 0.2) < 1e-12),
+                       and r.get("sort_every", 1) == 1 and r.get("cfl", COURANT) == COURANT),
                       key=lambda r: (-r["dx_mm"], r.get("active_set", False)))
         # the active set changes none of the figures (results/active_set_4.17mm.md): its run stands in
         # for a spacing that has no run computing everything
@@ -265,7 +265,7 @@ def courant_report(rows: list[dict], out: Path) -> None:
     groups: dict[str, list[dict]] = {}
     for r in rows:
         groups.setdefault(re.sub(r"_cfl[0-9.]+", "", r["name"]), []).append(r)
-    groups = {k: sorted(v, key=lambda r: r.get("cfl", 0.2)) for k, v in groups.items() if len(v) > 1}
+    groups = {k: sorted(v, key=lambda r: r.get("cfl", COURANT)) for k, v in groups.items() if len(v) > 1}
     if not groups:
         return
     lines = ["# The landmine's time step", "",
@@ -283,7 +283,7 @@ def courant_report(rows: list[dict], out: Path) -> None:
             errs = relative_errors(r, exp)
             dh = float(np.max(np.abs(np.divide(r["height_mm"], ref["height_mm"]) - 1.0)))
             dw = float(np.max(np.abs(np.divide(r["width_mm"], ref["width_mm"]) - 1.0)))
-            lines.append(f"| {base} | {r.get('cfl', 0.2):g} | {r['steps']} | {r['wall_s']:.0f} | "
+            lines.append(f"| {base} | {r.get('cfl', COURANT):g} | {r['steps']} | {r['wall_s']:.0f} | "
                          + ", ".join(f"{h:.1f}" for h in r["height_mm"]) + " | "
                          + ", ".join(f"{w:.1f}" for w in r["width_mm"])
                          + f" | {dh:.2%} | {dw:.2%} | {np.mean(errs):.2%} | {max(errs[0::2]):.2%} | "
@@ -611,7 +611,7 @@ def main() -> None:
                          "needs --dt-limit, since the substeps do not integrate it); named *_igs<R>")
     ap.add_argument("--sort-every", type=int, default=1, metavar="N",
                     help="&numerics sort_every: the particle arrays follow the cells every N steps; named *_sort<N>")
-    ap.add_argument("--cfl", type=float, default=0.2, metavar="C",
+    ap.add_argument("--cfl", type=float, default=COURANT, metavar="C",
                     help="&run cfl, the Courant number of the step C h/(c + |v| + 1.2 (alpha c + beta phi)) "
                          "(default 0.2, about 0.09 h/c against the paper's 0.2 h/c); named *_cfl<C>")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")

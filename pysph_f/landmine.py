@@ -59,7 +59,7 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
                   dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR, stress_substeps: bool = True,
                   lockup: bool = False, active_set: bool = False, wake_speed: float = 1.0e-3,
                   interface_repel: bool = False, hypo_p_max: float = 0.0, sort_every: int = 1,
-                  cfl: float = COURANT) -> Deck:
+                  cfl: float = COURANT, aligned: bool = True) -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
@@ -76,7 +76,13 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     arrays follow the cells every this many steps, not every step (&numerics sort_every; the
     sums over neighbours change by round-off). ``cfl``: the Courant number C of the step
     C h/(c + |v| + 1.2 (alpha c + beta phi)) (&run cfl; the deck's default 0.2 is about 0.09 h/c
-    with alpha = 1, against the paper's 0.2 h/c)."""
+    with alpha = 1, against the paper's 0.2 h/c). ``aligned`` (the default): the sand in three layers of regions whose
+    lattices meet the charge's top and bottom faces (beside the charge on its own lattice, so that
+    the cut leaves the charge's points exactly; the cover; the bed): the gap between the products and
+    the cover is then about one spacing at every dx (``cover_gap``). False: one lattice for the whole
+    sand (the scene before), whose layers fall anywhere about the charge's faces, a gap of 0.68 to
+    1.49 spacings over the resolution study. The regions are sand beside the charge, the charge, the
+    cover and the bed (False: the sand and the charge), then the container and the symmetry pools."""
     if model not in SOIL_MODELS:
         raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
     if initiation not in ("top", "centre"):
@@ -135,11 +141,26 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     if lockup:
         groups["material"][0].update(lockup_density=SAND_LOCKUP_DENSITY, lockup_modulus=SAND_LOCKUP_MODULUS)
     deck = Deck.from_dict(groups)
-    # sand, with the charge cut out of it afterwards
-    deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [-SAND_DEPTH],
-             hi=[R, R, 0.0], material="sand", spacing=dx, stress="geostatic")
-    deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=CHARGE_DIAMETER / 2,
-             lo=lo_xy[:2] + [bottom_charge], hi=[R, R, top_charge], material="c4", spacing=dx, cut=True)
+    if aligned:
+        # the sand in three layers whose lattices meet the charge's faces: beside the charge (on
+        # the charge's own lattice, so that the cut leaves no gap), the cover above it and the
+        # bed below. One lattice for the whole sand puts the charge's top face anywhere between
+        # two sand layers: the gap between the products and the cover was 0.68 dx at 4.17 mm and
+        # 1.49 dx at 6.25 mm; here it is half of each side's layer spacing, about one dx
+        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [bottom_charge],
+                 hi=[R, R, top_charge], material="sand", spacing=dx, stress="geostatic", surface=0.0)
+        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=CHARGE_DIAMETER / 2,
+                 lo=lo_xy[:2] + [bottom_charge], hi=[R, R, top_charge], material="c4", spacing=dx, cut=True)
+        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [top_charge],
+                 hi=[R, R, 0.0], material="sand", spacing=dx, stress="geostatic")
+        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [-SAND_DEPTH],
+                 hi=[R, R, bottom_charge], material="sand", spacing=dx, stress="geostatic", surface=0.0)
+    else:
+        # sand, with the charge cut out of it afterwards
+        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [-SAND_DEPTH],
+                 hi=[R, R, 0.0], material="sand", spacing=dx, stress="geostatic")
+        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=CHARGE_DIAMETER / 2,
+                 lo=lo_xy[:2] + [bottom_charge], hi=[R, R, top_charge], material="c4", spacing=dx, cut=True)
     # container: side (an annulus) and bottom, fixed no-slip dummies
     deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R + wall, inner_radius=R,
              lo=lo_wall + [-SAND_DEPTH], hi=[R + wall, R + wall, 2 * dx], material="sand", spacing=dx,
@@ -160,6 +181,26 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
                  spacing=dx, wall="symmetry", wall_normal=[0.0, 1.0, 0.0])
     deck.add("detonation", shape="point", points=[0.0, 0.0, z_init])
     return deck
+
+
+def cover_gap(model: str, dx: float, quarter: bool = True, aligned: bool = True) -> float:
+    """The vertical distance, in spacings, from the charge's top particle layer to the sand
+    particle above it on the column nearest the axis, in the scene ``landmine_deck`` builds at t = 0
+    (a lattice gives a gap of one spacing)."""
+    deck = landmine_deck(model, dx, quarter=quarter, aligned=aligned)
+    scene = deck.scene()
+    x, region = scene["x"], scene["region"]
+    regions = deck.groups("region")
+    charge = [k + 1 for k, r in enumerate(regions) if r["material"] == "c4"]
+    sand = [k + 1 for k, r in enumerate(regions) if r["material"] == "sand" and r.get("wall", "none") == "none"]
+    xc, xs = x[np.isin(region, charge)], x[np.isin(region, sand)]
+    top = xc[:, 2].max()
+    column = xc[xc[:, 2] == top]
+    column = column[np.argmin(np.hypot(column[:, 0], column[:, 1]))]
+    same = (np.abs(xs[:, 0] - column[0]) < 1e-9 * dx) & (np.abs(xs[:, 1] - column[1]) < 1e-9 * dx) & (xs[:, 2] > top)
+    if not same.any():
+        raise ValueError(f"dx = {dx}: no sand above the charge's top layer on the column at {column[:2]}")
+    return float((xs[same, 2].min() - top) / dx)
 
 
 @dataclass

@@ -20,7 +20,8 @@ def quarter_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("landmine") / "landmine_dp_q.h5"
     deck = landmine_deck("drucker_prager", DX, output=str(out), quarter=True, threads=2)
     regions = deck.regions()
-    assert [r["particles"] for r in regions[:2]] == [9472, 8]      # sand, charge (quarter)
+    # sand beside the charge, the charge, the cover and the bed (quarter): 9472 sand particles in all
+    assert [r["particles"] for r in regions[:4]] == [624, 8, 632, 8216]
     return pysph_f.run(deck, threads=2, progress=False)
 
 
@@ -164,6 +165,26 @@ def test_coarse_quarter_dome_rises_and_spreads(quarter_run):
     assert np.all(np.diff(table["height"]) > 0) and np.all(np.diff(table["width"]) > 0)
     # the width is of the paper's order (Table 3: 180 to 200 mm at 0.18 ms; 218 mm here)
     assert 0.1 < table["width"][-1] < 0.4
+
+
+def test_aligned_sand_starts_geostatic_and_runs_clean(tmp_path):
+    """The scene with the sand's layers aligned to the charge (landmine_deck(aligned=True)), the
+    12.5 mm quarter with the active set: every layer starts from the geostatic stress of the one
+    surface z = 0 (sigma_zz = -rho0 g depth, sigma_xx = K0 sigma_zz); the run is clean to 0.18 ms
+    and its dome rises and spreads."""
+    deck = landmine_deck("drucker_prager", DX, output=str(tmp_path / "aligned.h5"), quarter=True, threads=2,
+                         active_set=True, aligned=True)
+    res = pysph_f.run(deck, threads=2, progress=False)
+    _assert_ran_clean(res, 0.18e-3)
+    f0 = res.frame(0)
+    sand = (f0["mat"] == 1) & (f0["wall"] == 0)
+    z, s = f0["x"][sand, 2], f0["sigma"][sand]
+    assert z.min() < -0.3 and (z < -0.047).any() and ((z > -0.047) & (z < -0.028)).any() and (z > -0.028).any()
+    np.testing.assert_allclose(s[:, 2], 2100.0 * 9.81 * z, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(s[:, 0], 0.5 * s[:, 2], rtol=1e-9, atol=1e-6)
+    ej = at_times(ejecta(res, DX, quarter=True), TABLE3_TIMES)
+    assert np.all(np.diff(ej["height"]) > 0) and np.all(np.diff(ej["width"]) > 0)
+    assert 0.05 < ej["height"][-1] < 0.3
 
 
 def test_coarse_quarter_runs_clean_to_the_papers_last_picture(late_run):

@@ -127,9 +127,13 @@ def test_sort_every_changes_sums_by_round_off_only(tmp_path):
     a, b = runs[1], runs[7]
     assert a.attrs["steps"] == b.attrs["steps"] > 20
 
+    # the container's regions (a region's wall code is its index)
+    container = [k + 1 for k, r in enumerate(deck.groups("region")) if r.get("wall") == "no_slip"]
+    assert len(container) == 2
+
     def by_id(f):
         # the real particles and the container's dummies in id order (image slots fill by index)
-        sel = np.flatnonzero((f["wall"] == 0) | (f["wall"] == 3) | (f["wall"] == 4))
+        sel = np.flatnonzero((f["wall"] == 0) | np.isin(f["wall"], container))
         return sel[np.argsort(f["id"][sel])]
 
     f0, fa, fb = a.frame(0), a.frame(-1), b.frame(-1)

@@ -14,7 +14,7 @@ import pytest
 
 import pysph_f
 from pysph_f import Deck, DeckError
-from pysph_f.landmine import CHARGE_DIAMETER, CHARGE_HEIGHT, landmine_deck
+from pysph_f.landmine import CHARGE_DIAMETER, CHARGE_HEIGHT, cover_gap, landmine_deck
 
 RHO = 2.0
 
@@ -179,7 +179,7 @@ def test_landmine_charge_weighs_its_volume(dx, quarter):
 
 @pytest.mark.parametrize("quarter", [True, False], ids=["quarter", "full"])
 def test_landmine_cut_removes_exactly_the_sand_inside_the_charge(quarter):
-    deck = landmine_deck("hypoplastic", 0.0125, quarter=quarter)
+    deck = landmine_deck("hypoplastic", 0.0125, quarter=quarter, aligned=False)   # the sand on one lattice
     sand, charge = deck.groups("region")[:2]
     sc = deck.scene()
     assert deck.check() == len(sc["m"])
@@ -283,3 +283,43 @@ def test_detonation_point_must_lie_in_the_cylinder_not_just_its_box():
     deck.set("detonation", "points", [0.049, 0.049, 0.01])   # in the box, outside the quarter disc
     with pytest.raises(DeckError, match=r"&detonation: points: point 1 lies outside every explosive region"):
         deck.check()
+
+
+# ------------------------------------------------------------------ the landmine's sand aligned to its charge
+
+LANDMINE_SPACINGS = (0.0125, 0.00834, 0.00625, 0.00417)
+
+
+def test_aligned_sand_meets_the_charge_one_spacing_away():
+    """With the sand's layers aligned to the charge's faces the gap from the charge's top layer to the
+    cover is about one spacing at every spacing of the resolution study; on one lattice it was not
+    (0.68 dx at 4.17 mm, 1.49 at 6.25 mm: the charge's top face falls anywhere between two sand layers)."""
+    one = [cover_gap("drucker_prager", dx, aligned=False) for dx in LANDMINE_SPACINGS]
+    aligned = [cover_gap("drucker_prager", dx, aligned=True) for dx in LANDMINE_SPACINGS]
+    assert min(one) < 0.7 and max(one) > 1.4
+    assert all(0.85 < g < 1.15 for g in aligned), aligned
+
+
+@pytest.mark.parametrize("quarter", [True, False], ids=["quarter", "full"])
+def test_aligned_sand_weighs_its_volume_and_the_charge_takes_its_points(quarter):
+    """The three sand layers weigh the container's sand less the charge, exactly; the charge weighs
+    its own volume and stands on the very points cut from the sand beside it (one lattice)."""
+    deck = landmine_deck("drucker_prager", 0.0125, quarter=quarter, aligned=True)
+    regions = deck.groups("region")
+    beside, charge = regions[:2]
+    assert [r["material"] for r in regions[:4]] == ["sand", "c4", "sand", "sand"]
+    sc = deck.scene()
+    pts = lattice(beside)
+    kept = inside(beside, pts)
+    in_charge = kept & inside(charge, pts)
+    assert in_charge.sum() > 0
+    np.testing.assert_array_equal(sc["x"][sc["region"] == 1], pts[kept & ~in_charge])
+    np.testing.assert_array_equal(sc["x"][sc["region"] == 2], pts[in_charge])
+    quarter_of = 4 if quarter else 1
+    v_sand = math.pi * 0.25**2 * 0.375 / quarter_of
+    v_charge = math.pi * (CHARGE_DIAMETER / 2) ** 2 * CHARGE_HEIGHT / quarter_of
+    sand = np.isin(sc["region"], [1, 3, 4])
+    assert sc["m"][sand].sum() == pytest.approx(2100.0 * (v_sand - v_charge), rel=1e-12)
+    assert sc["m"][sc["region"] == 2].sum() == pytest.approx(1601.0 * v_charge, rel=1e-12)
+    # the geostatic stress of every layer is measured from the sand's surface z = 0
+    assert regions[0]["surface"] == 0.0 and regions[3]["surface"] == 0.0

@@ -33,7 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import pysph_f  # noqa: E402
-from pysph_f.landmine import COURANT, HYPO_P_MAX, SOIL_MODELS, TABLE3_TIMES, at_times, ejecta, landmine_deck, sand_surface  # noqa: E402
+from pysph_f.landmine import COURANT, HYPO_P_MAX, SOIL_MODELS, TABLE3_TIMES, at_times, cover_gap, ejecta, landmine_deck, sand_surface  # noqa: E402
 from pysph_f.results import Results  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -53,7 +53,7 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
              t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
              active_set: bool = False, kgc: bool = True, continuity: str = "auto",
              repulsion: bool = False, p_max_mpa: float = 0.0, sort_every: int = 1, igs_r: float = 0.0,
-             cfl: float = COURANT) -> str:
+             cfl: float = COURANT, aligned: bool = True) -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
     if p_max_mpa > 0:
         tail += f"_pmax{p_max_mpa:g}MPa"
@@ -71,6 +71,10 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
         tail += f"_sort{sort_every}"
     if cfl != COURANT:
         tail += f"_cfl{cfl:g}"
+    if aligned:
+        # the default scene since the sand's layers were aligned to the charge; the runs on record
+        # without the tag were made on one lattice (--one-lattice)
+        tail += "_aligned"
     if lockup:
         tail += "_lockup"
     if momentum_form != "paper":
@@ -84,18 +88,18 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
             substeps: bool = True, t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
             frame_ms: float = 0.01, extend_from_ms: float | None = None, active_set: bool = False,
             kgc: bool = True, continuity: str = "auto", repulsion: bool = False, p_max_mpa: float = 0.0,
-            sort_every: int = 1, igs_r: float = 0.0, cfl: float = COURANT) -> dict:
+            sort_every: int = 1, igs_r: float = 0.0, cfl: float = COURANT, aligned: bool = True) -> dict:
     """One run; with extend_from_ms, the finished run to that end time (same flags) is
     continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
     the run made to t_end_ms from the start) under the longer run's name: a Table 3 run
     (to 0.18 ms) is copied and kept, a shorter one renamed."""
     name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set, kgc,
-                    continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl)
+                    continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl, aligned)
     dx = dx_mm * 1e-3
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
                          threads=threads, stress_substeps=substeps, t_end=t_end_ms * 1e-3,
                          frames=max(1, round(t_end_ms / frame_ms)), lockup=lockup,
-                         hypo_p_max=p_max_mpa * 1e6, sort_every=sort_every, cfl=cfl,
+                         hypo_p_max=p_max_mpa * 1e6, sort_every=sort_every, cfl=cfl, aligned=aligned,
                          **({"active_set": True} if active_set else {}))
     deck.set("numerics", "momentum_form", momentum_form)
     deck.set("numerics", "kgc", kgc)
@@ -108,7 +112,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     deck.save(work / f"{name}.nml")
     if extend_from_ms is not None:
         old = run_name(model, dx_mm, quarter, initiation, substeps, extend_from_ms, lockup, momentum_form,
-                       active_set, kgc, continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl)
+                       active_set, kgc, continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl, aligned)
         # the frame times must stay those of the run, to the bit (t_end/frames may round otherwise)
         deck.set("output", "interval", pysph_f.Deck.load(work / f"{old}.nml").get("output", "interval"))
         deck.save(work / f"{name}.nml")
@@ -136,7 +140,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     row = {"name": name, "model": model, "dx_mm": dx_mm, "quarter": quarter, "initiation": initiation,
            "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
            "active_set": active_set, "kgc": kgc, "continuity": continuity, "interface_repel": repulsion,
-           "hypo_p_max_mpa": p_max_mpa, "sort_every": sort_every, "igs_r": igs_r, "cfl": cfl,
+           "hypo_p_max_mpa": p_max_mpa, "sort_every": sort_every, "igs_r": igs_r, "cfl": cfl, "aligned": aligned,
            "asleep_fraction": phase_cost(res)["asleep"], "cost": phase_cost(res),
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
            "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
@@ -240,7 +244,8 @@ def report(work: Path, out: Path) -> None:
                        and r.get("momentum_form", "paper") == "paper"
                        and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
                        and not r.get("interface_repel", False) and r.get("hypo_p_max_mpa", 0.0) == p_max
-                       and r.get("sort_every", 1) == 1 and r.get("cfl", COURANT) == COURANT),
+                       and r.get("sort_every", 1) == 1 and r.get("cfl", COURANT) == COURANT
+                       and not r.get("aligned", False)),
                       key=lambda r: (-r["dx_mm"], r.get("active_set", False)))
         # the active set changes none of the figures (results/active_set_4.17mm.md): its run stands in
         # for a spacing that has no run computing everything
@@ -250,10 +255,60 @@ def report(work: Path, out: Path) -> None:
             plot_resolution(runs, t3, out / f"resolution_{tag}.png")
             lines += ["", f"Resolution study ({model}{f', stiffness bound {p_max:g} MPa' if p_max > 0 else ''}, "
                           f"quarter, top initiation): results/resolution_{tag}.png"]
+    for model in SOIL_MODELS:
+        # the scene with the sand's layers aligned to the charge (the default), made with the active set
+        # and sort_every = 10 (which move the figures by round-off), at the default Courant number
+        runs = sorted((r for r in rows if r["model"] == model and r.get("aligned", False) and r["quarter"]
+                       and r["initiation"] == "top" and r.get("cfl", COURANT) == COURANT),
+                      key=lambda r: -r["dx_mm"])
+        if len(runs) > 1:
+            plot_resolution(runs, t3, out / f"resolution_{model}_aligned.png")
+            lines += ["", f"Resolution study ({model}, quarter, top initiation, the sand's layers aligned to the "
+                          f"charge): results/resolution_{model}_aligned.png"]
     (out / "table3.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     late_report(every, work, out)
     courant_report(rows, out)
+    aligned_report(rows, out)
+
+
+def aligned_report(rows: list[dict], out: Path) -> None:
+    """results/aligned.md: each run on one lattice (``--one-lattice``) beside the same run with the
+    sand's layers aligned to the charge (the default): the gap between the products and the sand at t = 0, the Table 3 row,
+    the errors and the largest change of height and width."""
+    exp = table3()["experiment"]
+    by_name = {r["name"]: r for r in rows}
+    pairs = [(by_name[r["name"].replace("_aligned", "")], r) for r in rows
+             if r.get("aligned", False) and r["name"].replace("_aligned", "") in by_name]
+    if not pairs:
+        return
+    lines = ["# The sand's lattice at the charge", "",
+             "Produced by `python cases/landmine_3d/run_landmine.py` (the default, aligned) beside the same run with "
+             "`--one-lattice`. "
+             "'one lattice': the sand fills the container on one lattice and the charge is cut out of it, so "
+             "the charge's top face falls anywhere between two sand layers; 'aligned': the sand in three "
+             "layers (beside the charge on the charge's own lattice, the cover above, the bed below) whose "
+             "lattices meet the charge's faces. Gap: the vertical distance from the charge's top layer to the "
+             "sand layer above it on the axis column, in dx (`pysph_f.landmine.cover_gap`). H and W in mm at "
+             "0.03, 0.10, 0.14, 0.18 ms; dH, dW: the largest change at 0.10-0.18 ms.", "",
+             "| run | sand lattice | gap (dx) | particles | steps | H | W | mean err | worst H | dH | dW |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for box, al in sorted(pairs, key=lambda p: (p[0]["model"], -p[0]["dx_mm"])):
+        for r, label in ((box, "one lattice"), (al, "aligned")):
+            errs = relative_errors(r, exp)
+            change = ""
+            if r is al:
+                dh = float(np.max(np.abs(np.divide(al["height_mm"][1:], box["height_mm"][1:]) - 1.0)))
+                dw = float(np.max(np.abs(np.divide(al["width_mm"][1:], box["width_mm"][1:]) - 1.0)))
+                change = f"{dh:.1%} | {dw:.1%}"
+            else:
+                change = "- | -"
+            gap = cover_gap(r["model"], r["dx_mm"] * 1e-3, aligned=r is al)
+            lines.append(f"| {box['name']} | {label} | {gap:.2f} | {r['particles']} | {r['steps']} | "
+                         + ", ".join(f"{h:.1f}" for h in r["height_mm"]) + " | "
+                         + ", ".join(f"{w:.1f}" for w in r["width_mm"])
+                         + f" | {np.mean(errs):.1%} | {max(errs[0::2]):.1%} | {change} |")
+    (out / "aligned.md").write_text("\n".join(lines) + "\n")
 
 
 def courant_report(rows: list[dict], out: Path) -> None:
@@ -614,6 +669,9 @@ def main() -> None:
     ap.add_argument("--cfl", type=float, default=COURANT, metavar="C",
                     help="&run cfl, the Courant number of the step C h/(c + |v| + 1.2 (alpha c + beta phi)) "
                          "(default 0.2, about 0.09 h/c against the paper's 0.2 h/c); named *_cfl<C>")
+    ap.add_argument("--one-lattice", action="store_true",
+                    help="the sand on one lattice with the charge cut out of it (the scene before the default's "
+                         "three layers aligned to the charge's faces, named *_aligned)")
     ap.add_argument("--report", action="store_true", help="only write the tables and PNGs from results/")
     ap.add_argument("--measure", metavar="H5", help="print the ejecta height and width of an existing run's "
                     "frames (also one a guard stopped) and at the Table 3 times it reached; needs --dx")
@@ -639,7 +697,7 @@ def main() -> None:
                     active_set=args.active_set, kgc=not args.no_kgc, continuity=args.continuity,
                     repulsion=args.interface_repel, p_max_mpa=args.hypo_p_max if model == "hypoplastic" else 0.0,
                     sort_every=args.sort_every, igs_r=args.igs if model == "hypoplastic" else 0.0,
-                    cfl=args.cfl)
+                    cfl=args.cfl, aligned=not args.one_lattice)
     report(work, out)
 
 

@@ -139,6 +139,9 @@ def landmine_option(r: dict) -> str:
         parts.append(f"intergranular strain R = {r['igs_r']:g}")
     if r.get("cfl", COURANT) != COURANT:
         parts.append(f"Courant number {r['cfl']:g}")
+    if not r.get("aligned", False):
+        # runs without the key were made before the sand's layers were aligned to the charge
+        parts.append("sand on one lattice")
     return ", ".join(parts) or "default"
 
 

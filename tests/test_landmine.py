@@ -1,6 +1,6 @@
 """The 3D landmine (the paper's Sec. 5) at its coarsest: the 12.5 mm quarter with the
 Drucker-Prager sand, to 0.18 ms (about a minute and a half on 2 cores; 9480 real particles,
-208 steps). The case's own figures (both models, resolutions, quarter and full) are in the
+about 210 steps). The case's own figures (both models, resolutions, quarter and full) are in the
 README."""
 from __future__ import annotations
 
@@ -158,12 +158,12 @@ def test_coarse_quarter_runs_clean(quarter_run):
 
 def test_coarse_quarter_dome_rises_and_spreads(quarter_run):
     ej = ejecta(quarter_run, DX, quarter=True)
-    assert 0.05 < ej.height[-1] < 0.3                    # the dome rose (185 mm at 12.5 mm; experiment 115)
+    assert 0.05 < ej.height[-1] < 0.3                    # the dome rose (179 mm at 12.5 mm; experiment 115)
     late = ej.t >= 0.10e-3 - 1e-9
     assert np.all(np.diff(ej.height[late]) > 0) and np.all(np.diff(ej.width[late]) > 0)
     table = at_times(ej, TABLE3_TIMES)
     assert np.all(np.diff(table["height"]) > 0) and np.all(np.diff(table["width"]) > 0)
-    # the width is of the paper's order (Table 3: 180 to 200 mm at 0.18 ms; 218 mm here)
+    # the width is of the paper's order (Table 3: 180 to 200 mm at 0.18 ms; 217 mm here)
     assert 0.1 < table["width"][-1] < 0.4
 
 

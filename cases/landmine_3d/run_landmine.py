@@ -259,12 +259,18 @@ def report(work: Path, out: Path) -> None:
         # the scene with the sand's layers aligned to the charge (the default), made with the active set
         # and sort_every = 10 (which move the figures by round-off), at the default Courant number
         runs = sorted((r for r in rows if r["model"] == model and r.get("aligned", False) and r["quarter"]
-                       and r["initiation"] == "top" and r.get("cfl", COURANT) == COURANT),
-                      key=lambda r: -r["dx_mm"])
+                       and r["initiation"] == "top" and r.get("cfl", COURANT) == COURANT
+                       and r.get("stress_substeps", True) and not r.get("lockup", False)
+                       and r.get("momentum_form", "paper") == "paper" and r.get("kgc", True)
+                       and r.get("continuity", "auto") == "auto" and not r.get("interface_repel", False)),
+                      key=lambda r: (-r["dx_mm"], r["name"]))
+        runs = [r for k, r in enumerate(runs) if k == 0 or r["dx_mm"] != runs[k - 1]["dx_mm"]]   # one a spacing
         if len(runs) > 1:
             plot_resolution(runs, t3, out / f"resolution_{model}_aligned.png")
+            resolution_table(runs, t3, out / f"resolution_{model}_aligned")
             lines += ["", f"Resolution study ({model}, quarter, top initiation, the sand's layers aligned to the "
-                          f"charge): results/resolution_{model}_aligned.png"]
+                          f"charge): results/resolution_{model}_aligned.png, and H and W against dx in "
+                          f"results/resolution_{model}_aligned.md and _dx.png"]
     (out / "table3.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     late_report(every, work, out)
@@ -467,6 +473,40 @@ def draw_pictures(r: dict, t3: dict, work: Path, out: Path, midplane_ms) -> None
         res = Results(h5)
         plot_surfaces(res, r, out / f"surface_{r['name']}.png")
         plot_midplane(res, r, out / f"midplane_{r['name']}.png", midplane_ms)
+
+
+def resolution_table(runs: list[dict], t3: dict, stem: Path) -> None:
+    """<stem>.md: one row per spacing (H, W at the Table 3 times, errors, steps, wall time), and
+    <stem>_dx.png: H and W at 0.10, 0.14 and 0.18 ms against dx beside the experiment's."""
+    exp = t3["experiment"]
+    lines = [f"# Resolution study, {runs[0]['model']} (quarter, top initiation, the sand's layers aligned to the "
+             "charge)", "",
+             "Produced by `python cases/landmine_3d/run_landmine.py --dx D --model M --active-set --sort-every 10 "
+             "--threads 2` for each D, then `--report`. H and W in mm at 0.03, 0.10, 0.14, 0.18 ms; mean error "
+             "over H and W at 0.10-0.18 ms against the experiment; wall time on 2 threads of this machine.", "",
+             "| dx mm | particles | steps | wall s | H | W | mean err | worst H |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in runs:
+        errs = relative_errors(r, exp)
+        lines.append(f"| {r['dx_mm']:g} | {r['particles']} | {r['steps']} | {r['wall_s']:.0f} | "
+                     + ", ".join(f"{h:.1f}" for h in r["height_mm"]) + " | "
+                     + ", ".join(f"{w:.1f}" for w in r["width_mm"])
+                     + f" | {np.mean(errs):.1%} | {max(errs[0::2]):.1%} |")
+    stem.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    dxs = [r["dx_mm"] for r in runs]
+    for ax, key, col in ((axes[0], "height_mm", 0), (axes[1], "width_mm", 1)):
+        for k, t in enumerate((0.10, 0.14, 0.18)):
+            i = [round(x, 2) for x in runs[0]["t_ms"]].index(t)
+            line, = ax.plot(dxs, [r[key][i] for r in runs], "-o", label=f"{t:.2f} ms")
+            ax.axhline(exp[t][col], color=line.get_color(), ls=":", lw=1)
+        ax.set(xlabel="dx (mm)", ylabel=("height" if col == 0 else "width") + " (mm)",
+               title=f"{runs[0]['model']}: dotted, the experiment")
+        ax.invert_xaxis()
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(stem.parent / (stem.name + "_dx.png"), dpi=110)
+    plt.close(fig)
 
 
 def plot_resolution(runs: list[dict], t3: dict, path: Path) -> None:

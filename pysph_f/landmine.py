@@ -183,6 +183,17 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     return deck
 
 
+#: the fewest particle layers across the charge's height from which the resolution study converges
+#: (docs/landmine.md: with three layers, 7.15 to 5.5 mm, the products drive the cover as a plug)
+MIN_CHARGE_LAYERS = 4
+
+
+def charge_layers(dx: float) -> int:
+    """The particle layers across the charge's height at spacing dx (m): its region's lattice,
+    nint(height/dx) cells."""
+    return max(1, int(np.floor(CHARGE_HEIGHT / dx + 0.5)))   # nint, as the region fill takes it
+
+
 def cover_gap(model: str, dx: float, quarter: bool = True, aligned: bool = True) -> float:
     """The vertical distance, in spacings, from the charge's top particle layer to the sand
     particle above it on the column nearest the axis, in the scene ``landmine_deck`` builds at t = 0

@@ -323,3 +323,15 @@ def test_aligned_sand_weighs_its_volume_and_the_charge_takes_its_points(quarter)
     assert sc["m"][sc["region"] == 2].sum() == pytest.approx(1601.0 * v_charge, rel=1e-12)
     # the geostatic stress of every layer is measured from the sand's surface z = 0
     assert regions[0]["surface"] == 0.0 and regions[3]["surface"] == 0.0
+
+
+def test_charge_layers_count_the_charge_lattice():
+    """charge_layers is the charge region's own lattice count at every spacing of the study (the
+    resolution study converges from MIN_CHARGE_LAYERS = 4: docs/landmine.md)."""
+    from pysph_f.landmine import MIN_CHARGE_LAYERS, charge_layers
+    for dx, layers in ((0.0125, 2), (0.00834, 2), (0.00625, 3), (0.0055, 3), (0.0054, 4), (0.00417, 5)):
+        assert charge_layers(dx) == layers
+        charge = landmine_deck("drucker_prager", dx, quarter=True).groups("region")[1]
+        z = lattice(charge)[:, 2]
+        assert len(np.unique(np.round(z, 12))) == layers
+    assert [dx for dx in (0.00715, 0.0055, 0.0054) if charge_layers(dx) >= MIN_CHARGE_LAYERS] == [0.0054]

@@ -33,7 +33,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import pysph_f  # noqa: E402
-from pysph_f.landmine import COURANT, HYPO_P_MAX, SOIL_MODELS, TABLE3_TIMES, at_times, cover_gap, ejecta, landmine_deck, sand_surface  # noqa: E402
+from pysph_f.landmine import (COURANT, HYPO_P_MAX, MIN_CHARGE_LAYERS, SOIL_MODELS, TABLE3_TIMES, at_times,  # noqa: E402
+                              charge_layers, cover_gap, ejecta, landmine_deck, sand_surface)
 from pysph_f.results import Results  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -96,6 +97,9 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set, kgc,
                     continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl, aligned)
     dx = dx_mm * 1e-3
+    if charge_layers(dx) < MIN_CHARGE_LAYERS:
+        print(f"note: at dx = {dx_mm:g} mm the charge is {charge_layers(dx)} particles high; the resolution study "
+              f"converges from {MIN_CHARGE_LAYERS} (dx <= 5.4 mm; docs/landmine.md)")
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
                          threads=threads, stress_substeps=substeps, t_end=t_end_ms * 1e-3,
                          frames=max(1, round(t_end_ms / frame_ms)), lockup=lockup,

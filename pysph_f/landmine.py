@@ -141,26 +141,19 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     if lockup:
         groups["material"][0].update(lockup_density=SAND_LOCKUP_DENSITY, lockup_modulus=SAND_LOCKUP_MODULUS)
     deck = Deck.from_dict(groups)
-    if aligned:
-        # the sand in three layers whose lattices meet the charge's faces: beside the charge (on
-        # the charge's own lattice, so that the cut leaves no gap), the cover above it and the
-        # bed below. One lattice for the whole sand puts the charge's top face anywhere between
-        # two sand layers: the gap between the products and the cover was 0.68 dx at 4.17 mm and
-        # 1.49 dx at 6.25 mm; here it is half of each side's layer spacing, about one dx
-        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [bottom_charge],
-                 hi=[R, R, top_charge], material="sand", spacing=dx, stress="geostatic", surface=0.0)
-        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=CHARGE_DIAMETER / 2,
-                 lo=lo_xy[:2] + [bottom_charge], hi=[R, R, top_charge], material="c4", spacing=dx, cut=True)
-        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [top_charge],
-                 hi=[R, R, 0.0], material="sand", spacing=dx, stress="geostatic")
-        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [-SAND_DEPTH],
-                 hi=[R, R, bottom_charge], material="sand", spacing=dx, stress="geostatic", surface=0.0)
-    else:
-        # sand, with the charge cut out of it afterwards
-        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [-SAND_DEPTH],
-                 hi=[R, R, 0.0], material="sand", spacing=dx, stress="geostatic")
-        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=CHARGE_DIAMETER / 2,
-                 lo=lo_xy[:2] + [bottom_charge], hi=[R, R, top_charge], material="c4", spacing=dx, cut=True)
+    # the sand, with the charge cut out of its first layer. Aligned: three layers whose lattices meet
+    # the charge's faces, beside the charge (on the charge's own lattice, so that the cut leaves no
+    # gap), the cover above it and the bed below; otherwise one lattice for the whole sand, which puts
+    # the charge's top face anywhere between two sand layers (a gap of 0.68 dx to the cover at 4.17 mm,
+    # 1.49 dx at 6.25 mm, against about one dx aligned). Every layer is geostatic from the surface z = 0
+    layers = ([(bottom_charge, top_charge), (top_charge, 0.0), (-SAND_DEPTH, bottom_charge)] if aligned
+              else [(-SAND_DEPTH, 0.0)])
+    for k, (z_lo, z_hi) in enumerate(layers):
+        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [z_lo], hi=[R, R, z_hi],
+                 material="sand", spacing=dx, stress="geostatic", surface=0.0)
+        if k == 0:
+            deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=CHARGE_DIAMETER / 2,
+                     lo=lo_xy[:2] + [bottom_charge], hi=[R, R, top_charge], material="c4", spacing=dx, cut=True)
     # container: side (an annulus) and bottom, fixed no-slip dummies
     deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R + wall, inner_radius=R,
              lo=lo_wall + [-SAND_DEPTH], hi=[R + wall, R + wall, 2 * dx], material="sand", spacing=dx,

@@ -184,6 +184,22 @@ def relative_errors(row: dict, ref: dict[float, tuple[float, float]]) -> list[fl
     return errs
 
 
+def readme_options(r: dict) -> bool:
+    """The run has the README scene's options (quarter, top initiation, substeps, the paper's
+    forms, KGC, auto continuity, the default Courant number), whatever its spacing, sand lattice,
+    stiffness bound, active set or sort interval."""
+    return (r["quarter"] and r["initiation"] == "top" and r.get("stress_substeps", True)
+            and not r.get("lockup", False) and r.get("momentum_form", "paper") == "paper"
+            and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
+            and not r.get("interface_repel", False) and r.get("cfl", COURANT) == COURANT)
+
+
+def ejecta_cells(r: dict) -> str:
+    """H and W of a run at the Table 3 times as two table cells ("h, h, h, h | w, w, w, w")."""
+    return (", ".join(f"{h:.1f}" for h in r["height_mm"]) + " | "
+            + ", ".join(f"{w:.1f}" for w in r["width_mm"]))
+
+
 def report(work: Path, out: Path) -> None:
     every = [json.loads(p.read_text()) for p in sorted(out.glob("*.json"))]
     rows = [r for r in every if not re.search(r"_to[0-9]", r["name"])]   # runs stopped early: compared elsewhere
@@ -243,12 +259,8 @@ def report(work: Path, out: Path) -> None:
     for model, p_max in [(m, 0.0) for m in SOIL_MODELS] + [("hypoplastic", b) for b in bounds if b > 0]:
         # the scene as the README describes it (runs that end early too: a shorter curve), and the
         # hypoplastic sand with each stiffness bound on record as a series of its own
-        runs = sorted((r for r in every if r["model"] == model and r["quarter"] and r["initiation"] == "top"
-                       and r.get("stress_substeps", True) and not r.get("lockup", False)
-                       and r.get("momentum_form", "paper") == "paper"
-                       and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
-                       and not r.get("interface_repel", False) and r.get("hypo_p_max_mpa", 0.0) == p_max
-                       and r.get("sort_every", 1) == 1 and r.get("cfl", COURANT) == COURANT
+        runs = sorted((r for r in every if r["model"] == model and readme_options(r)
+                       and r.get("hypo_p_max_mpa", 0.0) == p_max and r.get("sort_every", 1) == 1
                        and not r.get("aligned", False)),
                       key=lambda r: (-r["dx_mm"], r.get("active_set", False)))
         # the active set changes none of the figures (results/active_set_4.17mm.md): its run stands in
@@ -262,11 +274,7 @@ def report(work: Path, out: Path) -> None:
     for model in SOIL_MODELS:
         # the scene with the sand's layers aligned to the charge (the default), made with the active set
         # and sort_every = 10 (which move the figures by round-off), at the default Courant number
-        runs = sorted((r for r in rows if r["model"] == model and r.get("aligned", False) and r["quarter"]
-                       and r["initiation"] == "top" and r.get("cfl", COURANT) == COURANT
-                       and r.get("stress_substeps", True) and not r.get("lockup", False)
-                       and r.get("momentum_form", "paper") == "paper" and r.get("kgc", True)
-                       and r.get("continuity", "auto") == "auto" and not r.get("interface_repel", False)),
+        runs = sorted((r for r in rows if r["model"] == model and readme_options(r) and r.get("aligned", False)),
                       key=lambda r: (-r["dx_mm"], r["name"]))
         runs = [r for k, r in enumerate(runs) if k == 0 or r["dx_mm"] != runs[k - 1]["dx_mm"]]   # one a spacing
         if len(runs) > 1:
@@ -306,18 +314,14 @@ def aligned_report(rows: list[dict], out: Path) -> None:
     for box, al in sorted(pairs, key=lambda p: (p[0]["model"], -p[0]["dx_mm"])):
         for r, label in ((box, "one lattice"), (al, "aligned")):
             errs = relative_errors(r, exp)
-            change = ""
+            change = "- | -"
             if r is al:
                 dh = float(np.max(np.abs(np.divide(al["height_mm"][1:], box["height_mm"][1:]) - 1.0)))
                 dw = float(np.max(np.abs(np.divide(al["width_mm"][1:], box["width_mm"][1:]) - 1.0)))
                 change = f"{dh:.1%} | {dw:.1%}"
-            else:
-                change = "- | -"
             gap = cover_gap(r["model"], r["dx_mm"] * 1e-3, aligned=r is al)
             lines.append(f"| {box['name']} | {label} | {gap:.2f} | {r['particles']} | {r['steps']} | "
-                         + ", ".join(f"{h:.1f}" for h in r["height_mm"]) + " | "
-                         + ", ".join(f"{w:.1f}" for w in r["width_mm"])
-                         + f" | {np.mean(errs):.1%} | {max(errs[0::2]):.1%} | {change} |")
+                         + ejecta_cells(r) + f" | {np.mean(errs):.1%} | {max(errs[0::2]):.1%} | {change} |")
     (out / "aligned.md").write_text("\n".join(lines) + "\n")
 
 
@@ -349,9 +353,7 @@ def courant_report(rows: list[dict], out: Path) -> None:
             dh = float(np.max(np.abs(np.divide(r["height_mm"], ref["height_mm"]) - 1.0)))
             dw = float(np.max(np.abs(np.divide(r["width_mm"], ref["width_mm"]) - 1.0)))
             lines.append(f"| {base} | {r.get('cfl', COURANT):g} | {r['steps']} | {r['wall_s']:.0f} | "
-                         + ", ".join(f"{h:.1f}" for h in r["height_mm"]) + " | "
-                         + ", ".join(f"{w:.1f}" for w in r["width_mm"])
-                         + f" | {dh:.2%} | {dw:.2%} | {np.mean(errs):.2%} | {max(errs[0::2]):.2%} | "
+                         + ejecta_cells(r) + f" | {dh:.2%} | {dw:.2%} | {np.mean(errs):.2%} | {max(errs[0::2]):.2%} | "
                          f"{r['max_energy_error']:.1e} |")
     (out / "courant.md").write_text("\n".join(lines) + "\n")
 
@@ -493,14 +495,12 @@ def resolution_table(runs: list[dict], t3: dict, stem: Path) -> None:
     for r in runs:
         errs = relative_errors(r, exp)
         lines.append(f"| {r['dx_mm']:g} | {r['particles']} | {r['steps']} | {r['wall_s']:.0f} | "
-                     + ", ".join(f"{h:.1f}" for h in r["height_mm"]) + " | "
-                     + ", ".join(f"{w:.1f}" for w in r["width_mm"])
-                     + f" | {np.mean(errs):.1%} | {max(errs[0::2]):.1%} |")
+                     + ejecta_cells(r) + f" | {np.mean(errs):.1%} | {max(errs[0::2]):.1%} |")
     stem.with_suffix(".md").write_text("\n".join(lines) + "\n")
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     dxs = [r["dx_mm"] for r in runs]
     for ax, key, col in ((axes[0], "height_mm", 0), (axes[1], "width_mm", 1)):
-        for k, t in enumerate((0.10, 0.14, 0.18)):
+        for t in (0.10, 0.14, 0.18):
             i = [round(x, 2) for x in runs[0]["t_ms"]].index(t)
             line, = ax.plot(dxs, [r[key][i] for r in runs], "-o", label=f"{t:.2f} ms")
             ax.axhline(exp[t][col], color=line.get_color(), ls=":", lw=1)

@@ -84,6 +84,7 @@ module sph_deck
     character(len=16) :: initial_density = 'deck'
     character(len=16) :: wall_stress = 'extrapolate'
     character(len=16) :: momentum_form = 'paper'
+    character(len=16) :: energy_form = 'paper'
     ! detonation (programmed burn)
     logical :: has_detonation = .false.
     logical :: det_plane = .false.
@@ -203,6 +204,9 @@ contains
     call k('numerics', 'momentum_form', 'string', '-', "'paper'", "pair stress term: 'paper' "// &
            "((sigma_i + sigma_j)/(rho_i rho_j), eq. 8b) or 'standard' (sigma_i/rho_i^2 + sigma_j/rho_j^2); "// &
            "both conserve momentum and energy")
+    call k('numerics', 'energy_form', 'string', '-', "'paper'", "pair internal-energy term: 'paper' (half of "// &
+           "(sigma_i + sigma_j)'s work, eq. 8c) or 'own_stress' (particle i's own stress's work, sigma_i : "// &
+           "grad v_i / rho_i, and half the viscosity's); both conserve the total energy exactly")
     call k('numerics', 'initial_density', 'string', '-', "'deck'", &
            "'deck': rho as given; 'summation': rho = sum m W at t = 0 (smooths initial jumps; no free surfaces)")
     call k('material', 'name', 'string', '-', 'required', 'unique name that regions refer to')
@@ -944,7 +948,7 @@ contains
     subroutine read_numerics_group()
       real(dp) :: alpha, beta, eps_phi, h_max, h_limit
       integer :: max_neighbours, sort_every
-      character(len=16) :: continuity, initial_density, wall_stress, momentum_form, wall_contact
+      character(len=16) :: continuity, initial_density, wall_stress, momentum_form, wall_contact, energy_form
       real(dp) :: ratio_threshold, kgc_det_min
       logical :: kgc, stress_substeps, active_set, interface_repel
       real(dp) :: wake_speed, grain_separation
@@ -953,7 +957,7 @@ contains
       character(len=80) :: modified_pairs(16)
       namelist /numerics/ alpha, beta, eps_phi, h_max, continuity, ratio_threshold, kgc, kgc_det_min, modified_pairs, &
         initial_density, wall_stress, h_limit, max_neighbours, stress_substeps, momentum_form, &
-        active_set, wake_speed, interface_repel, wall_contact, grain_separation, sort_every
+        energy_form, active_set, wake_speed, interface_repel, wall_contact, grain_separation, sort_every
       sort_every = 1
       h_limit = 0.0_dp
       grain_separation = 0.0_dp
@@ -975,6 +979,7 @@ contains
       wall_stress = 'extrapolate'
       wall_contact = 'friction'
       momentum_form = 'paper'
+      energy_form = 'paper'
       if (count(groups(1:ngroups) == 'numerics') == 1) then
         call group_records(occurrence('numerics', 0), rec)
         read (rec%line, nml=numerics, iostat=ios, iomsg=iom)
@@ -1032,6 +1037,11 @@ contains
       if (deck%momentum_form /= 'paper' .and. deck%momentum_form /= 'standard') then
         call fail("&numerics: momentum_form = '"//trim(momentum_form)//"' is not known; expected 'paper' "// &
                   "or 'standard'")
+      end if
+      deck%energy_form = lower(energy_form)
+      if (deck%energy_form /= 'paper' .and. deck%energy_form /= 'own_stress') then
+        call fail("&numerics: energy_form = '"//trim(energy_form)//"' is not known; expected 'paper' "// &
+                  "or 'own_stress'")
       end if
       deck%alpha = alpha
       deck%beta = beta
@@ -2470,7 +2480,8 @@ contains
     case ('output%path')
       cap = 512
     case ('numerics%continuity', 'numerics%initial_density', 'region%shape', 'detonation%shape', &
-          'numerics%wall_stress', 'numerics%momentum_form', 'numerics%wall_contact', 'material%dilatancy', &
+          'numerics%wall_stress', 'numerics%momentum_form', 'numerics%energy_form', 'numerics%wall_contact', &
+          'material%dilatancy', &
           'region%wall', 'region%stress')
       cap = 16
     case ('numerics%modified_pairs')

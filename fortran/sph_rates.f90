@@ -168,7 +168,7 @@ contains
   subroutine momentum_energy_rate(dim, n, x, v, mass, rho, vol, p, c, h, lper, alpha, beta, eps_phi, start, list, &
                                   kgc, lmat, has_stress, sigma, wall, mat, nmat, keep_mass, mirror, nreg, &
                                   free_slip, image, normal, standard_form, &
-                                  dv, de, phimax, wall_power, nthreads, held)
+                                  dv, de, phimax, wall_power, nthreads, held, own_energy)
     integer, intent(in) :: dim
     logical, parameter :: dim_is_fixed = .false.
     include 'sph_rates_momentum_energy_rate_body.f90'
@@ -179,7 +179,7 @@ contains
       h, lper, alpha, beta, eps_phi, start, list, &
       kgc, lmat, has_stress, sigma, wall, mat, nmat, &
       keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
-      dv, de, phimax, wall_power, nthreads, held)
+      dv, de, phimax, wall_power, nthreads, held, own_energy)
     integer, parameter :: dim = 3
     logical, parameter :: dim_is_fixed = .true.
     include 'sph_rates_momentum_energy_rate_body.f90'
@@ -190,7 +190,7 @@ contains
       h, lper, alpha, beta, eps_phi, start, list, &
       kgc, lmat, has_stress, sigma, wall, mat, nmat, &
       keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
-      dv, de, phimax, wall_power, nthreads, held)
+      dv, de, phimax, wall_power, nthreads, held, own_energy)
     integer, parameter :: dim = 2
     logical, parameter :: dim_is_fixed = .true.
     include 'sph_rates_momentum_energy_rate_body.f90'

@@ -25,6 +25,12 @@
     !> it (Thomas and Couchman 1992), so that they keep repelling at short range; the cubic
     !> spline's fades to zero at q = 0 and lets a dense products particle through the sand
     logical, intent(in), optional :: held
+    !> each particle's internal energy takes its own stress's work, -m_j/(rho_i rho_j) sigma_i :
+    !> (v_ij (x) grad W) (standard form: sigma_i/rho_i^2), and half the viscosity's, instead of half
+    !> of (sigma_i + sigma_j)'s (eq. 8c). Both conserve the total energy exactly; this one is
+    !> sigma_i : (grad v)_i / rho_i, consistent with the continuity equation, where eq. 8c hands a
+    !> light particle half of its dense neighbour's p dV work
+    logical, intent(in), optional :: own_energy
     integer :: i, j, a, b, ax(dim), kk, nrow, maxrow
     integer(i8) :: k
     ! one row's geometry, per thread (as in kinematic_rates)
@@ -35,7 +41,8 @@
     real(dp) :: d(3), vij(3), gradw(3), g(3), lsum(3, 3), acc(3), f(3), r, r2, hij, fac, pi_ij
     real(dp) :: pterm, energy, phim, power, p_j, si(3, 3), sj(3, 3), spair, m_j, rs(3, 3), rr, rr_i
     real(dp) :: refl(3, 3, nreg)
-    logical :: dummy, hold
+    logical :: dummy, hold, own
+    real(dp) :: fo(3), m_own, de_pair
     !> any periodic axis: else the pairs skip min_image's three tests (4 % of a landmine step)
     logical :: periodic
 
@@ -46,14 +53,14 @@
           h, lper, alpha, beta, eps_phi, start, list, &
           kgc, lmat, has_stress, sigma, wall, mat, nmat, &
           keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
-          dv, de, phimax, wall_power, nthreads, held)
+          dv, de, phimax, wall_power, nthreads, held, own_energy)
         return
       else if (dim == 2) then
         call momentum_energy_rate_2d(n, x, v, mass, rho, vol, p, c, &
           h, lper, alpha, beta, eps_phi, start, list, &
           kgc, lmat, has_stress, sigma, wall, mat, nmat, &
           keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
-          dv, de, phimax, wall_power, nthreads, held)
+          dv, de, phimax, wall_power, nthreads, held, own_energy)
         return
       end if
     end if
@@ -63,6 +70,8 @@
     end do
     hold = .false.
     if (present(held)) hold = held
+    own = .false.
+    if (present(own_energy)) own = own_energy
     si = 0.0_dp
     sj = 0.0_dp
     d = 0.0_dp
@@ -77,7 +86,7 @@
     maxrow = longest_row(n, start)
     !$omp parallel num_threads(nthreads) &
     !$omp private(i, j, a, b, k, r, r2, hij, fac, pi_ij, pterm, energy, phim, &
-    !$omp power, p_j, spair, dummy, m_j, rr, rr_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac, &
+    !$omp power, p_j, spair, dummy, fo, m_own, de_pair, m_j, rr, rr_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac, &
     !$omp row_v, row_vdotx, row_rho, row_c, row_phi, row_pi, row_rr, row_dummy) &
     !$omp firstprivate(si, sj, d, vij, gradw, g, lsum, acc, f, rs)
     allocate (row_d(3, maxrow), row_r2(maxrow), row_r(maxrow), row_h(maxrow), row_fac(maxrow))
@@ -204,9 +213,28 @@
           end if
         end if
         acc(1:dim) = acc(1:dim) + f(1:dim)
-        energy = energy - 0.5_dp * sum(vij(1:dim) * f(1:dim))
+        if (own) then
+          ! the pair force with sigma_j replaced by sigma_i: -1/2 v_ij . fo is i's own-stress work
+          if (standard_form) then
+            m_own = m_j * rr_i
+          else
+            m_own = m_j * rr
+          end if
+          fo(1:dim) = -(2.0_dp * m_own * p(i) + m_j * pi_ij) * gradw(1:dim)
+          if (has_stress) then
+            do a = 1, dim
+              do b = 1, dim
+                fo(a) = fo(a) + 2.0_dp * m_own * si(ax(a), ax(b)) * gradw(b)
+              end do
+            end do
+          end if
+          de_pair = -0.5_dp * sum(vij(1:dim) * fo(1:dim))
+        else
+          de_pair = -0.5_dp * sum(vij(1:dim) * f(1:dim))
+        end if
+        energy = energy + de_pair
         ! the total-energy rate of this pair, m_i (v_i . f + de), is work done by the wall
-        if (dummy) power = power + mass(i) * (sum(v(:, i) * f(1:dim)) - 0.5_dp * sum(vij(1:dim) * f(1:dim)))
+        if (dummy) power = power + mass(i) * (sum(v(:, i) * f(1:dim)) + de_pair)
       end do
       dv(:, i) = acc(1:dim)
       de(i) = energy

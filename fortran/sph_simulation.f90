@@ -563,7 +563,8 @@ contains
                                 ps%has_stress, ps%sigma, ps%wall, ps%mat, d%nmat, sim%keep_mass, &
                                 d%wall_stress == 'mirror', sim%nreg, &
                                 sim%free_slip, sim%image, sim%wall_normal, d%momentum_form == 'standard', &
-                                ps%dv, ps%de, ps%phimax, ps%wall_power, nt, held=d%interface_repel)
+                                ps%dv, ps%de, ps%phimax, ps%wall_power, nt, held=d%interface_repel, &
+                                own_energy=d%energy_form == 'own_stress')
       if (d%gravity /= 0.0_dp .or. sim%t < 0.0_dp) call body_forces(ps%dim, ps%n, ps%wall, d%gravity, &
                                                                  settle_damping(sim), ps%v, ps%dv)
       ! the sleeping soil does not move: its rates are 0 (gravity stays balanced by its geostatic stress)

@@ -28,6 +28,21 @@ class JWL:
         """The part of p that does not depend on e."""
         return self.pressure(rho, 0.0)
 
+    def isentrope_constant(self, rho, e):
+        """The constant C of the isentrope through (rho, e), on which rho0 e = A/R1 exp(-R1 V) +
+        B/R2 exp(-R2 V) + C/(w V^w), V = rho0/rho (so that d(rho0 e)/dV = -p). C grows with the
+        entropy: burnt products start at or above the CJ state's, and shocks and viscosity only raise
+        it, so a particle below it has lost entropy that no physical process takes away."""
+        V = self.rho0 / np.asarray(rho, float)
+        return self.w * V**self.w * (self.rho0 * np.asarray(e, float) - self.A / self.R1 * np.exp(-self.R1 * V)
+                                     - self.B / self.R2 * np.exp(-self.R2 * V))
+
+    def isentrope_energy(self, C, rho):
+        """The specific internal energy at density rho on the isentrope of constant C."""
+        V = self.rho0 / np.asarray(rho, float)
+        return (self.A / self.R1 * np.exp(-self.R1 * V) + self.B / self.R2 * np.exp(-self.R2 * V)
+                + C / (self.w * V**self.w)) / self.rho0
+
 
 #: C4, Chen, Peng & Lien (2019) Table 1 (SI units).
 C4 = JWL(rho0=1601.0, A=6.098e11, B=1.3e10, R1=4.5, R2=1.4, w=0.25, E0=5.621e6, D=8193.0)

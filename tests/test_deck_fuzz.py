@@ -295,6 +295,7 @@ BAD_WORDS = {
     ("detonation", "shape"): ["'line'", "''"],
     ("numerics", "wall_stress"): ["'reflect'", "''"],
     ("numerics", "momentum_form"): ["'monaghan'", "''"],
+    ("numerics", "energy_form"): ["'symmetric'", "''"],
     ("region", "wall"): ["'sideways'", "''"],
     ("region", "stress"): ["'lithostatic'", "''"],
 }
@@ -304,7 +305,8 @@ STRING_CAPACITY = {("run", "title"): 128, ("output", "path"): 512, ("numerics", 
                    ("material", "preset"): 32, ("region", "shape"): 16, ("region", "material"): 32,
                    ("detonation", "shape"): 16, ("numerics", "wall_stress"): 16, ("material", "dilatancy"): 16,
                    ("region", "wall"): 16, ("region", "stress"): 16, ("numerics", "modified_pairs"): 80,
-                   ("numerics", "momentum_form"): 16, ("numerics", "wall_contact"): 16}
+                   ("numerics", "momentum_form"): 16, ("numerics", "energy_form"): 16,
+                   ("numerics", "wall_contact"): 16}
 
 
 @dataclass

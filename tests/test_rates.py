@@ -8,10 +8,11 @@ api = _core.core_api
 GAMMA = 1.4
 
 
-def rates(x, v, rho, e, h, m, alpha=1.0, beta=2.0, threads=2, kgc=False, standard=False, mat=None, held=False):
+def rates(x, v, rho, e, h, m, alpha=1.0, beta=2.0, threads=2, kgc=False, standard=False, mat=None, held=False,
+          own=False):
     mat = np.ones(len(rho), np.int32) if mat is None else np.asarray(mat, np.int32)
     drho, dv, de, dh, p, status = api.gas_rates(x.T, v.T, rho, e, h, m, GAMMA, alpha, beta, 0.1, int(kgc), threads,
-                                                int(standard), mat, int(held))
+                                                int(standard), mat, int(held), int(own))
     assert status == 0
     return drho, dv.T, de, dh, p
 
@@ -61,6 +62,33 @@ def test_standard_momentum_form_pair_force():
         np.testing.assert_allclose(m[0] * dv[0], -m[1] * dv[1], rtol=1e-14, atol=1e-14)
 
 
+@pytest.mark.parametrize("standard", [False, True])
+def test_own_stress_energy_takes_only_the_particles_own_pressure(standard):
+    """energy_form = 'own_stress': a separating pair (no viscosity) gives particle i
+    de_i = m_j p_i/(rho_i rho_j) v_ij . grad W (standard form: p_i/rho_i^2), whatever p_j; eq. 8c
+    gives it half of (p_i + p_j)'s. At a 1000:1 pressure ratio eq. 8c hands the light, low-pressure
+    particle a rate some 500 times its own p dV; the momentum is the same in both."""
+    x = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0]])
+    v = np.array([[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])     # separating: Pi = 0
+    rho = np.array([0.01, 10.0])
+    h = np.full(2, 0.25)
+    m = np.array([0.001, 1.0])
+    dwdr = api.kernel_values(3, [0.3], 0.25)[1][0]
+    vij_gradw = (v[0, 0] - v[1, 0]) * dwdr * (-1.0)          # grad_i W = x_ij/r dW/dr, x_ij = -0.3 e_x
+    rr = (1.0 / rho[0] ** 2) if standard else 1.0 / (rho[0] * rho[1])
+    rr_j = (1.0 / rho[1] ** 2) if standard else 1.0 / (rho[0] * rho[1])
+    for e1 in (1.0, 1000.0):
+        e = np.array([1.0, e1])
+        p = (GAMMA - 1.0) * rho * e
+        own = rates(x, v, rho, e, h, m, standard=standard, own=True)
+        paper = rates(x, v, rho, e, h, m, standard=standard, own=False)
+        np.testing.assert_allclose(own[2][0], m[1] * p[0] * rr * vij_gradw, rtol=1e-13)
+        np.testing.assert_allclose(paper[2][0], 0.5 * m[1] * (p[0] * rr + p[1] * rr_j) * vij_gradw, rtol=1e-13)
+        np.testing.assert_array_equal(own[1], paper[1])
+    if not standard:
+        assert abs(paper[2][0]) > 400 * abs(own[2][0])      # at e1 = 1000
+
+
 @pytest.mark.parametrize("q", [0.1, 0.4, 0.9, 1.5])
 def test_interface_repel_holds_the_gradient_between_materials(q):
     """interface_repel: a pair of different materials closer than q = 2/3 takes the
@@ -94,13 +122,14 @@ def test_interface_repel_conserves_momentum_and_energy():
     assert abs(power) < 1e-13 * (np.sum(np.abs(m[:, None] * v * dv)) + np.sum(np.abs(m * de)))
 
 
+@pytest.mark.parametrize("own", [False, True])
 @pytest.mark.parametrize("standard", [False, True])
 @pytest.mark.parametrize("dim", [1, 2, 3])
-def test_momentum_and_energy_conserved_to_round_off(dim, standard):
+def test_momentum_and_energy_conserved_to_round_off(dim, standard, own):
     """sum m dv = 0 and d/dt sum m (v^2/2 + e) = 0 for any particle set (no walls, no gravity),
-    in both momentum forms."""
+    in both momentum forms and both energy forms."""
     x, v, rho, e, h, m = cloud(dim, 600, dim)
-    drho, dv, de, dh, p = rates(x, v, rho, e, h, m, standard=standard)
+    drho, dv, de, dh, p = rates(x, v, rho, e, h, m, standard=standard, own=own)
     force = m[:, None] * dv
     assert np.max(np.abs(force.sum(axis=0))) < 1e-13 * np.abs(force).sum()
     power = np.sum(m[:, None] * v * dv) + np.sum(m * de)

@@ -395,12 +395,13 @@ contains
   !> standard /= 0: the momentum pair term p_i/rho_i^2 + p_j/rho_j^2 (else the paper's).
   !> mat: a material index per particle (one EOS for all; it tells pairs of different
   !> materials apart); held /= 0: those pairs take the kernel gradient held below q = 2/3.
+  !> own_energy /= 0: &numerics energy_form = 'own_stress' (else the paper's eq. 8c).
   subroutine gas_rates(dim, n, x, v, rho, e, h, m, gamma, alpha, beta, eps_phi, kgc, threads, standard, &
-                       mat, held, drho, dv, de, dh, p, status)
+                       mat, held, own_energy, drho, dv, de, dh, p, status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
     use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate, particle_volumes
     use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed
-    integer(c_int), intent(in) :: dim, n, threads, kgc, standard, held
+    integer(c_int), intent(in) :: dim, n, threads, kgc, standard, held, own_energy
     integer(c_int), intent(in) :: mat(n)
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), e(n), h(n), m(n)
     real(c_double), intent(in) :: gamma, alpha, beta, eps_phi
@@ -454,7 +455,8 @@ contains
                               nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, mats, &
                               int(maxval([1, mats])), [(.false., i = 1, maxval([1, mats]))], &
                               .true., 1, [.false.], [.false.], &
-                              no_normal, standard /= 0, dvs, des, phim, power, int(threads), held=held /= 0)
+                              no_normal, standard /= 0, dvs, des, phim, power, int(threads), held=held /= 0, &
+                              own_energy=own_energy /= 0)
     do i = 1, n
       k = nl%perm(i)
       drho(k) = drs(i)

@@ -59,7 +59,8 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
                   dt: float = 0.0, h_max_factor: float = H_MAX_FACTOR, stress_substeps: bool = True,
                   lockup: bool = False, active_set: bool = False, wake_speed: float = 1.0e-3,
                   interface_repel: bool = False, hypo_p_max: float = 0.0, sort_every: int = 1,
-                  cfl: float = COURANT, aligned: bool = True) -> Deck:
+                  cfl: float = COURANT, aligned: bool = True, charge_layers: int = 0,
+                  energy_form: str = "paper") -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
@@ -82,11 +83,19 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     the cover is then about one spacing at every dx (``cover_gap``). False: one lattice for the whole
     sand (the scene before), whose layers fall anywhere about the charge's faces, a gap of 0.68 to
     1.49 spacings over the resolution study. The regions are sand beside the charge, the charge, the
-    cover and the bed (False: the sand and the charge), then the container and the symmetry pools."""
+    cover and the bed (False: the sand and the charge), then the container and the symmetry pools.
+    ``charge_layers`` (aligned only; 0: the lattice's own, nint(height/dx)): the charge and the sand beside
+    it as that many stacked regions one particle layer thick each (each pair a sand region and the charge
+    cut from it), so that the charge's height takes that many layers at any dx whose layer thickness
+    height/charge_layers is 0.5 to 1.5 dx. ``energy_form``: &numerics energy_form ('paper', eq. 8c, or
+    'own_stress')."""
     if model not in SOIL_MODELS:
         raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
     if initiation not in ("top", "centre"):
         raise ValueError(f"initiation = {initiation!r}: expected 'top' or 'centre'")
+    if charge_layers and (not aligned or not 0.5 <= CHARGE_HEIGHT / charge_layers / dx < 1.5):
+        raise ValueError(f"charge_layers = {charge_layers}: expected 0, or (with aligned) a count whose layer "
+                         f"thickness {CHARGE_HEIGHT * 1e3:g} mm/charge_layers is 0.5 to 1.5 dx at dx = {dx}")
     if not 0 < dx <= CHARGE_HEIGHT / 1.5:
         raise ValueError(f"dx = {dx}: expected 0 < dx <= {CHARGE_HEIGHT / 1.5:.4f} m (a charge of at least "
                          "1.5 particles in height)")
@@ -115,7 +124,7 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         # would change many times over in a CFL step (stiffness follows stress); the particles
         # concerned integrate their law in substeps instead of cutting everyone's step tenfold
         "numerics": {"alpha": 1.0, "beta": 10.0, "continuity": "auto", "kgc": True, "wall_stress": "mirror",
-                     "stress_substeps": stress_substeps,
+                     "stress_substeps": stress_substeps, "energy_form": energy_form,
                      "active_set": active_set, "wake_speed": wake_speed, "sort_every": int(sort_every),
                      "interface_repel": interface_repel,
                      "h_max": h_max_factor * dx,
@@ -146,14 +155,19 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     # gap), the cover above it and the bed below; otherwise one lattice for the whole sand, which puts
     # the charge's top face anywhere between two sand layers (a gap of 0.68 dx to the cover at 4.17 mm,
     # 1.49 dx at 6.25 mm, against about one dx aligned). Every layer is geostatic from the surface z = 0
-    layers = ([(bottom_charge, top_charge), (top_charge, 0.0), (-SAND_DEPTH, bottom_charge)] if aligned
-              else [(-SAND_DEPTH, 0.0)])
+    beside = ([(bottom_charge, top_charge)] if not charge_layers else
+              list(zip(np.linspace(bottom_charge, top_charge, charge_layers + 1)[:-1],
+                       np.linspace(bottom_charge, top_charge, charge_layers + 1)[1:])))
+    layers = (beside + [(top_charge, 0.0), (-SAND_DEPTH, bottom_charge)] if aligned else [(-SAND_DEPTH, 0.0)])
     for k, (z_lo, z_hi) in enumerate(layers):
+        z_lo, z_hi = float(z_lo), float(z_hi)
         deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [z_lo], hi=[R, R, z_hi],
                  material="sand", spacing=dx, stress="geostatic", surface=0.0)
-        if k == 0:
+        if aligned and k < len(beside) or not aligned:
+            # the charge cut from the sand region just made (aligned: from each slab beside it)
+            c_lo, c_hi = (z_lo, z_hi) if aligned else (bottom_charge, top_charge)
             deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=CHARGE_DIAMETER / 2,
-                     lo=lo_xy[:2] + [bottom_charge], hi=[R, R, top_charge], material="c4", spacing=dx, cut=True)
+                     lo=lo_xy[:2] + [c_lo], hi=[R, R, c_hi], material="c4", spacing=dx, cut=True)
     # container: side (an annulus) and bottom, fixed no-slip dummies
     deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R + wall, inner_radius=R,
              lo=lo_wall + [-SAND_DEPTH], hi=[R + wall, R + wall, 2 * dx], material="sand", spacing=dx,

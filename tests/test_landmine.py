@@ -329,3 +329,31 @@ def test_a_longer_courant_step_changes_the_ejecta_little(model, tmp_path):
         np.testing.assert_allclose(b[key], a[key], rtol=0.01, err_msg=key)
     assert a["height"][-1] > 0.1                       # a dome, not an empty comparison
     assert n3 < 0.75 * n2, (n3, n2)
+
+
+def test_own_stress_energy_keeps_the_products_off_negative_entropy(tmp_path):
+    """A charge three particles high (12.5 mm, charge_layers = 3; docs/landmine.md): its middle layer
+    stays put while the outer two drive the sand away, and expands a thousandfold. With eq. 8c it takes
+    half its dense neighbours' p dV work and its internal energy goes far below zero (measured -7.3 MJ/kg),
+    below the products' CJ isentrope (isentrope constant C/C_CJ = -15.9 by 0.09 ms), an entropy no process
+    takes away; with energy_form = 'own_stress' (each particle its own pressure's work) every products
+    particle stays near that isentrope (measured 0.76) with e > 0 (1.06 MJ/kg). Both conserve the total
+    energy (measured 1.0e-3 of the released)."""
+    from pysph_f.jwl import C4, cj_state
+    cj = cj_state(C4)
+    c_cj = C4.isentrope_constant(cj.rho, cj.e)
+    lowest, lowest_e = {}, {}
+    for form in ("paper", "own_stress"):
+        deck = landmine_deck("drucker_prager", DX, output=str(tmp_path / f"{form}.h5"), quarter=True, threads=2,
+                             active_set=True, sort_every=10, t_end=0.09e-3, frames=9, charge_layers=3,
+                             energy_form=form)
+        res = pysph_f.run(deck, threads=2, progress=False)
+        frames = [res.frame(k) for k in range(1, res.nframes)]
+        prod = [(f["mat"] == 2) & (f["wall"] == 0) for f in frames]
+        lowest[form] = min(C4.isentrope_constant(f["rho"][p], f["e"][p]).min() / c_cj for f, p in zip(frames, prod))
+        lowest_e[form] = min(f["e"][p].min() for f, p in zip(frames, prod))
+        d = res.diagnostics
+        assert np.abs(d["energy_error"]).max() < 0.02, form
+        assert d["wall_crossed"].max() == 0
+    assert lowest["paper"] < 0.0 and lowest_e["paper"] < 0.0
+    assert lowest["own_stress"] > 0.5 and lowest_e["own_stress"] > 0.0

@@ -335,3 +335,27 @@ def test_charge_layers_count_the_charge_lattice():
         z = lattice(charge)[:, 2]
         assert len(np.unique(np.round(z, 12))) == layers
     assert [dx for dx in (0.00715, 0.0055, 0.0054) if charge_layers(dx) >= MIN_CHARGE_LAYERS] == [0.0054]
+
+
+@pytest.mark.parametrize("dx, layers", [(0.00625, 4), (0.0054, 3), (0.0125, 3)])
+def test_forced_charge_layers_stack_the_charge_at_any_spacing(dx, layers):
+    """landmine_deck(charge_layers=N) builds the charge, and the sand beside it, as N stacked regions one
+    particle layer thick: the charge stands on N levels whatever nint(19 mm/dx) is, weighs its volume, and
+    the sand beside it keeps its points on the charge's levels (one lattice with the charge)."""
+    from pysph_f.landmine import charge_layers
+    deck = landmine_deck("drucker_prager", dx, quarter=True, charge_layers=layers)
+    assert charge_layers(dx) != layers
+    regions = deck.groups("region")
+    assert [r["material"] for r in regions[:2 * layers]] == ["sand", "c4"] * layers
+    sc = deck.scene()
+    charge_ids = [k + 1 for k, r in enumerate(regions) if r["material"] == "c4"]
+    beside_ids = [k + 1 for k in range(0, 2 * layers, 2)]
+    zc = np.unique(np.round(sc["x"][np.isin(sc["region"], charge_ids), 2], 12))
+    zb = np.unique(np.round(sc["x"][np.isin(sc["region"], beside_ids), 2], 12))
+    assert len(zc) == layers
+    np.testing.assert_array_equal(zb, zc)
+    np.testing.assert_allclose(np.diff(zc), CHARGE_HEIGHT / layers, rtol=1e-9)
+    v_charge = math.pi * (CHARGE_DIAMETER / 2) ** 2 * CHARGE_HEIGHT / 4
+    assert sc["m"][np.isin(sc["region"], charge_ids)].sum() == pytest.approx(1601.0 * v_charge, rel=1e-12)
+    with pytest.raises(ValueError, match="charge_layers = 9"):
+        landmine_deck("drucker_prager", dx, charge_layers=9)

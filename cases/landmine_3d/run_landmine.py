@@ -34,7 +34,7 @@ import numpy as np  # noqa: E402
 
 import pysph_f  # noqa: E402
 from pysph_f.landmine import (COURANT, HYPO_P_MAX, MIN_CHARGE_LAYERS, SOIL_MODELS, TABLE3_TIMES, at_times,  # noqa: E402
-                              charge_layers, cover_gap, ejecta, landmine_deck, sand_surface)
+                              charge_layers as charge_layers_at, cover_gap, ejecta, landmine_deck, sand_surface)
 from pysph_f.results import Results  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -54,7 +54,7 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
              t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
              active_set: bool = False, kgc: bool = True, continuity: str = "auto",
              repulsion: bool = False, p_max_mpa: float = 0.0, sort_every: int = 1, igs_r: float = 0.0,
-             cfl: float = COURANT, aligned: bool = True, energy_form: str = "paper") -> str:
+             cfl: float = COURANT, aligned: bool = True, energy_form: str = "paper", charge_layers: int = 0) -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
     if p_max_mpa > 0:
         tail += f"_pmax{p_max_mpa:g}MPa"
@@ -82,6 +82,8 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
         tail += f"_{momentum_form}"
     if energy_form != "paper":
         tail += f"_{energy_form}_energy"
+    if charge_layers:
+        tail += f"_charge{charge_layers}layers"
     if abs(t_end_ms - 0.18) > 1e-9:
         tail += f"_to{t_end_ms:g}ms"
     return f"{model}_{dx_mm:g}mm_{'quarter' if quarter else 'full'}_{initiation}{tail}"
@@ -92,24 +94,25 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
             frame_ms: float = 0.01, extend_from_ms: float | None = None, active_set: bool = False,
             kgc: bool = True, continuity: str = "auto", repulsion: bool = False, p_max_mpa: float = 0.0,
             sort_every: int = 1, igs_r: float = 0.0, cfl: float = COURANT, aligned: bool = True,
-            energy_form: str = "paper") -> dict:
+            energy_form: str = "paper", charge_layers: int = 0) -> dict:
     """One run; with extend_from_ms, the finished run to that end time (same flags) is
     continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
     the run made to t_end_ms from the start) under the longer run's name: a Table 3 run
     (to 0.18 ms) is copied and kept, a shorter one renamed."""
     name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set, kgc,
-                    continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl, aligned, energy_form)
+                    continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl, aligned, energy_form, charge_layers)
     dx = dx_mm * 1e-3
-    if charge_layers(dx) < MIN_CHARGE_LAYERS:
-        print(f"note: at dx = {dx_mm:g} mm the charge is {charge_layers(dx)} particles high; the resolution study "
-              f"converges from {MIN_CHARGE_LAYERS} (dx <= 5.4 mm; docs/landmine.md)")
+    layers = charge_layers or charge_layers_at(dx)
+    if layers < MIN_CHARGE_LAYERS:
+        print(f"note: at dx = {dx_mm:g} mm the charge is {layers} particles high; the resolution study "
+              f"converges from {MIN_CHARGE_LAYERS} (dx <= 5.4 mm, or --charge-layers; docs/landmine.md)")
     deck = landmine_deck(model, dx, output=str(work / f"{name}.h5"), quarter=quarter, initiation=initiation,
                          threads=threads, stress_substeps=substeps, t_end=t_end_ms * 1e-3,
                          frames=max(1, round(t_end_ms / frame_ms)), lockup=lockup,
                          hypo_p_max=p_max_mpa * 1e6, sort_every=sort_every, cfl=cfl, aligned=aligned,
+                         charge_layers=charge_layers, energy_form=energy_form,
                          **({"active_set": True} if active_set else {}))
     deck.set("numerics", "momentum_form", momentum_form)
-    deck.set("numerics", "energy_form", energy_form)
     deck.set("numerics", "kgc", kgc)
     deck.set("numerics", "continuity", continuity)
     if repulsion:
@@ -121,7 +124,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     if extend_from_ms is not None:
         old = run_name(model, dx_mm, quarter, initiation, substeps, extend_from_ms, lockup, momentum_form,
                        active_set, kgc, continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl, aligned,
-                       energy_form)
+                       energy_form, charge_layers)
         # the frame times must stay those of the run, to the bit (t_end/frames may round otherwise)
         deck.set("output", "interval", pysph_f.Deck.load(work / f"{old}.nml").get("output", "interval"))
         deck.save(work / f"{name}.nml")
@@ -150,7 +153,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
            "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
            "active_set": active_set, "kgc": kgc, "continuity": continuity, "interface_repel": repulsion,
            "hypo_p_max_mpa": p_max_mpa, "sort_every": sort_every, "igs_r": igs_r, "cfl": cfl, "aligned": aligned,
-           "energy_form": energy_form,
+           "energy_form": energy_form, "charge_layers": charge_layers,
            "asleep_fraction": phase_cost(res)["asleep"], "cost": phase_cost(res),
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
            "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
@@ -196,7 +199,7 @@ def readme_options(r: dict) -> bool:
     stiffness bound, active set or sort interval."""
     return (r["quarter"] and r["initiation"] == "top" and r.get("stress_substeps", True)
             and not r.get("lockup", False) and r.get("momentum_form", "paper") == "paper"
-            and r.get("energy_form", "paper") == "paper"
+            and r.get("energy_form", "paper") == "paper" and not r.get("charge_layers", 0)
             and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
             and not r.get("interface_repel", False) and r.get("cfl", COURANT) == COURANT)
 
@@ -698,6 +701,9 @@ def main() -> None:
                     help="&numerics momentum_form; 'standard' runs are named *_standard")
     ap.add_argument("--energy-form", choices=("paper", "own_stress"), default="paper",
                     help="&numerics energy_form; 'own_stress' runs are named *_own_stress_energy")
+    ap.add_argument("--charge-layers", type=int, default=0, metavar="N",
+                    help="the charge (and the sand beside it) in N particle layers, whatever dx gives (landmine_deck "
+                         "charge_layers; 19 mm/N must be 0.5 to 1.5 dx); named *_charge<N>layers")
     ap.add_argument("--frame-every", type=float, default=0.01, help="frame interval in ms (default 0.01)")
     ap.add_argument("--extend-from", type=float, metavar="T_MS", help="continue the finished run made with the "
                     "same flags and --t-end T_MS to this --t-end (from its checkpoint) under the longer run's name; a "
@@ -750,7 +756,8 @@ def main() -> None:
                     active_set=args.active_set, kgc=not args.no_kgc, continuity=args.continuity,
                     repulsion=args.interface_repel, p_max_mpa=args.hypo_p_max if model == "hypoplastic" else 0.0,
                     sort_every=args.sort_every, igs_r=args.igs if model == "hypoplastic" else 0.0,
-                    cfl=args.cfl, aligned=not args.one_lattice, energy_form=args.energy_form)
+                    cfl=args.cfl, aligned=not args.one_lattice, energy_form=args.energy_form,
+                    charge_layers=args.charge_layers)
     report(work, out)
 
 

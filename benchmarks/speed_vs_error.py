@@ -127,6 +127,10 @@ def landmine_option(r: dict) -> str:
         parts.append("lock-up")
     if r.get("momentum_form", "paper") != "paper":
         parts.append(f"{r['momentum_form']} momentum form")
+    if r.get("energy_form", "paper") != "paper":
+        parts.append(f"{r['energy_form'].replace('_', ' ')} energy form")
+    if r.get("charge_layers", 0):
+        parts.append(f"charge in {r['charge_layers']} layers")
     if r.get("interface_repel"):
         parts.append("interface repulsion")
     if not r.get("stress_substeps", True):

@@ -56,6 +56,24 @@ def test_cj_state_of_table_1():
     assert speeds.min() >= cj.D * (1 - 1e-9)
 
 
+def test_isentrope_constant_labels_the_isentropes():
+    """JWL.isentrope_constant C(rho, e): along e = isentrope_energy(C, rho), d(rho0 e)/dV = -p (V =
+    rho0/rho), by central differences over the range a run visits; C grows with e at fixed rho; the
+    Hugoniot's constant-volume point (rho0, E0) lies above the CJ state's isentrope (the Hugoniot's
+    least entropy), 1.25 times its C for Table 1."""
+    cj = cj_state(C4)
+    c_cj = C4.isentrope_constant(cj.rho, cj.e)
+    for rho in C4.rho0 * np.array([0.002, 0.05, 0.4, 1.0, 1.35]):
+        for e in (0.5e6, 3.0e6, 8.0e6):
+            C = C4.isentrope_constant(rho, e)
+            assert C4.isentrope_energy(C, rho) == pytest.approx(e, rel=1e-12)
+            V, dV = C4.rho0 / rho, 1e-4 * C4.rho0 / rho
+            dE = C4.rho0 * (C4.isentrope_energy(C, C4.rho0 / (V + dV)) - C4.isentrope_energy(C, C4.rho0 / (V - dV)))
+            assert -dE / (2 * dV) == pytest.approx(C4.pressure(rho, e), rel=1e-6)
+            assert C4.isentrope_constant(rho, 1.01 * e) > C
+    assert C4.isentrope_constant(C4.rho0, C4.E0) / c_cj == pytest.approx(1.25, abs=0.005)
+
+
 def test_c4_preset_and_overrides(workdir):
     text = """&run dim = 1, t_end = 1e-6 /
 &material name = 'C4', model = 'jwl', d = 8000 /

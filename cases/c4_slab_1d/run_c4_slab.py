@@ -42,6 +42,9 @@ def main() -> None:
     ap.add_argument("--ramp", type=float, default=None,
                     help="only the default variant (beta burn on) with a burn-fraction ramp over this many "
                          "smoothing lengths as well; writes results/c4_slab_ramp<R>.md")
+    ap.add_argument("--energy-form", choices=("paper", "own_stress"), default=None,
+                    help="only the default variant with this &numerics energy_form (eq. 8c, 'paper', otherwise); "
+                         "writes results/c4_slab_<FORM>_energy.md")
     ap.add_argument("--viscosity", action="append", default=[], metavar="ALPHA:BETA",
                     help="only the default variant at 2000, 4000 and 8000 particles with this artificial "
                          "viscosity (repeatable); writes results/c4_slab_viscosity.md")
@@ -66,13 +69,18 @@ def main() -> None:
         variants = variants[:1]
     if args.ramp is not None:
         variants = [(args.ramp, True, True)]
-    single = args.alpha is not None or args.ramp is not None
+    if args.energy_form is not None:
+        variants = variants[:1]
+    single = args.alpha is not None or args.ramp is not None or args.energy_form is not None
     for ramp, kgc, beta in variants:
         for n in resolutions:
-            name = f"slab_{n}_ramp{ramp:g}_kgc{int(kgc)}_beta{int(beta)}" + ("" if args.alpha is None else
-                                                                               f"_alpha{alpha:g}")
+            name = (f"slab_{n}_ramp{ramp:g}_kgc{int(kgc)}_beta{int(beta)}"
+                    + ("" if args.alpha is None else f"_alpha{alpha:g}")
+                    + ("" if args.energy_form is None else f"_{args.energy_form}_energy"))
             deck = c4_slab_deck(n, output=str(work / f"{name}.h5"), threads=args.threads, ramp=ramp, frames=12,
                                 kgc=kgc, beta_burn=beta, alpha=alpha)
+            if args.energy_form is not None:
+                deck.set("numerics", "energy_form", args.energy_form)
             deck.save(work / f"{name}.nml")
             t0 = time.perf_counter()
             res = pysph_f.run(deck, progress=False)
@@ -89,16 +97,20 @@ def main() -> None:
             print(f"{n:5d} particles, ramp {ramp:g} h, kgc {kgc}, beta burn {beta}: peak {r['peak_GPa']:.2f} GPa ({100 * r['peak_error_vs_cj']:+.1f} % "
                   f"vs CJ), front {r['front_speed']:.0f} m/s, energy error {r['energy_error']:.1e}, {wall:.1f} s")
     if single:
-        write_variant_table(rows, alpha, args.ramp, out)
+        write_variant_table(rows, alpha, args.ramp, out, args.energy_form)
         return
     write_tables(rows, cj, out)
     plot(rows, cj, out)
 
 
-def write_variant_table(rows, alpha: float, ramp: float | None, out: Path) -> None:
-    """The default variant with another alpha (results/c4_slab_alpha<A>.md) or with a burn
-    ramp beside the beta burn (results/c4_slab_ramp<R>.md)."""
-    if ramp is None:
+def write_variant_table(rows, alpha: float, ramp: float | None, out: Path, energy_form: str | None = None) -> None:
+    """The default variant with another alpha (results/c4_slab_alpha<A>.md), with a burn
+    ramp beside the beta burn (results/c4_slab_ramp<R>.md) or with another energy equation
+    (results/c4_slab_<FORM>_energy.md)."""
+    if energy_form is not None:
+        title = f"&numerics energy_form = '{energy_form}' (alpha {alpha:g}, beta 10, KGC, beta burn)"
+        option, path = f"--energy-form {energy_form}", f"{energy_form}_energy"
+    elif ramp is None:
         title, option, path = f"alpha = {alpha:g} (beta 10, KGC, beta burn)", f"--alpha {alpha:g}", f"alpha{alpha:g}"
     else:
         title = f"a burn ramp over {ramp:g} h beside the beta burn (alpha {alpha:g}, beta 10, KGC)"

@@ -27,9 +27,9 @@
     logical, intent(in), optional :: held
     !> each particle's internal energy takes its own stress's work, -m_j/(rho_i rho_j) sigma_i :
     !> (v_ij (x) grad W) (standard form: sigma_i/rho_i^2), and half the viscosity's, instead of half
-    !> of (sigma_i + sigma_j)'s (eq. 8c). Both conserve the total energy exactly; this one is
-    !> sigma_i : (grad v)_i / rho_i, consistent with the continuity equation, where eq. 8c hands a
-    !> light particle half of its dense neighbour's p dV work
+    !> of (sigma_i + sigma_j)'s (eq. 8c). Both conserve the total energy exactly; this one sums to
+    !> sigma_i : (grad v)_i / rho_i, the particle's own work, where eq. 8c hands a light particle
+    !> half of its dense neighbour's p dV
     logical, intent(in), optional :: own_energy
     integer :: i, j, a, b, ax(dim), kk, nrow, maxrow
     integer(i8) :: k

@@ -155,17 +155,15 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     # gap), the cover above it and the bed below; otherwise one lattice for the whole sand, which puts
     # the charge's top face anywhere between two sand layers (a gap of 0.68 dx to the cover at 4.17 mm,
     # 1.49 dx at 6.25 mm, against about one dx aligned). Every layer is geostatic from the surface z = 0
-    beside = ([(bottom_charge, top_charge)] if not charge_layers else
-              list(zip(np.linspace(bottom_charge, top_charge, charge_layers + 1)[:-1],
-                       np.linspace(bottom_charge, top_charge, charge_layers + 1)[1:])))
-    layers = (beside + [(top_charge, 0.0), (-SAND_DEPTH, bottom_charge)] if aligned else [(-SAND_DEPTH, 0.0)])
+    # the charge's slabs (one unless charge_layers asks for more): each is cut from the sand region before it
+    edges = np.linspace(bottom_charge, top_charge, max(charge_layers, 1) + 1)
+    slabs = [(float(a), float(b)) for a, b in zip(edges[:-1], edges[1:])]
+    layers = (slabs + [(top_charge, 0.0), (-SAND_DEPTH, bottom_charge)] if aligned else [(-SAND_DEPTH, 0.0)])
     for k, (z_lo, z_hi) in enumerate(layers):
-        z_lo, z_hi = float(z_lo), float(z_hi)
         deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [z_lo], hi=[R, R, z_hi],
                  material="sand", spacing=dx, stress="geostatic", surface=0.0)
-        if aligned and k < len(beside) or not aligned:
-            # the charge cut from the sand region just made (aligned: from each slab beside it)
-            c_lo, c_hi = (z_lo, z_hi) if aligned else (bottom_charge, top_charge)
+        if k < len(slabs):
+            c_lo, c_hi = slabs[k]
             deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=CHARGE_DIAMETER / 2,
                      lo=lo_xy[:2] + [c_lo], hi=[R, R, c_hi], material="c4", spacing=dx, cut=True)
     # container: side (an annulus) and bottom, fixed no-slip dummies

@@ -135,7 +135,8 @@ def test_slab_front_moves_at_d_and_energy_balances(slab):
     released = d["chemical"][-1]
     last = slab.frame(-1)
     assert released == pytest.approx(np.sum(last["m"][last["lit"] == 1]) * C4.E0, rel=1e-12)
-    assert np.max(np.abs(d["kinetic"] + d["internal"] - d["chemical"])) < 0.01 * released
+    # the issue asks for 1 %; the leapfrog's error at this step is 1.8e-5 (the test below)
+    assert np.max(np.abs(d["kinetic"] + d["internal"] - d["chemical"])) < 1e-4 * released
     assert np.all(d["pressure_floor"] == 0) and np.all(d["sound_floor"] == 0)
     assert np.all(d["kgc_fallback"] == 0)
     for k in range(slab.nframes):

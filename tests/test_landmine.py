@@ -52,15 +52,16 @@ def test_active_set_changes_nothing_it_should_not(quarter_run, active_run):
     """The active set (issue 6): the sand the blast has not reached is not computed.
     Ejecta height and width at the four Table 3 times, and the kinetic, internal and
     released energies at every diagnostics row, agree with the run that computes
-    everything within 0.5 % (measured: to 1e-8); the sleeping sand is a large part of
+    everything within 1e-6 (the issue asks for 0.5 %; measured: to 1e-8, so a sleeper that
+    should have woken would show); the sleeping sand is a large part of
     the particle-steps, and what wakes never sleeps again."""
     a, b = (at_times(ejecta(r, DX, quarter=True), TABLE3_TIMES) for r in (quarter_run, active_run))
     for key in ("height", "width"):
-        np.testing.assert_allclose(b[key], a[key], rtol=0.005, err_msg=key)
+        np.testing.assert_allclose(b[key], a[key], rtol=1e-6, err_msg=key)
     da, db = quarter_run.diagnostics, active_run.diagnostics
     assert len(da["t"]) == len(db["t"])
     for key in ("kinetic", "internal", "chemical"):
-        np.testing.assert_allclose(db[key], da[key], rtol=0.005, atol=0.005 * da[key].max(), err_msg=key)
+        np.testing.assert_allclose(db[key], da[key], rtol=1e-6, atol=1e-6 * da[key].max(), err_msg=key)
     asleep = db["asleep"]
     assert np.all(np.diff(asleep) <= 0)                       # woken for good
     # the sleeping part of the particle-steps, every particle held counting (measured 0.44)

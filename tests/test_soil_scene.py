@@ -79,6 +79,25 @@ def test_settled_confined_column_is_geostatic(model, workdir):
     assert res.diagnostics["wall_crossed"].max() == 0
 
 
+@pytest.mark.parametrize("model, settle", [("drucker_prager", 0.03), ("hypoplastic", 0.1)])
+def test_settle_brings_an_overloaded_column_to_geostatic(model, settle, workdir):
+    """The test above starts from the geostatic state, which a solver that froze the stress
+    would keep too. Here the column starts overloaded, its geostatic stress taken from a surface
+    25 mm above its top (3 times rho g depth in the row below the top two): the settle must
+    unload it to rho g depth (within 5 %, the acceptance's bound; vertical equilibrium holds
+    whatever the model). Unloading sand does not return to K0, so K0 is not asserted here.
+    The hypoplastic sand, soft where its stress is small, takes longer to settle."""
+    deck = sand_collapse_deck(model, 0.005, t_end=0.004, settle_time=settle, remove_plates=False, threads=1)
+    for k, region in enumerate(deck.groups("region")):
+        if region.get("stress") == "geostatic":
+            deck.set("region", "surface", 0.125, index=k)   # the column's top is at 0.1 m
+    res = pysph_f.run(deck, progress=False)
+    assert settled_stress(res, t=-settle)["sigma_zz_row_error"] > 1.0     # the start is far from it
+    st = settled_stress(res, t=0.0)
+    assert st["sigma_zz_row_error"] < 0.05, st
+    assert res.diagnostics["wall_crossed"].max() == 0
+
+
 def test_momentum_conserved_with_stress(workdir):
     """Two soil blocks of unequal size collide, no gravity, no walls: stress and
     viscous forces are pairwise antisymmetric, so momentum is conserved to round-off."""
@@ -128,7 +147,11 @@ def _bounded(res: Results) -> None:
 @pytest.mark.parametrize("model, igs_r", HARD, ids=HARD_IDS)
 def test_hard_case_tall_column_collapses_to_rest(model, igs_r, workdir):
     """A column of aspect ratio 2 (0.05 m wide, 0.1 m high) released at once:
-    it falls over and spreads, with no NaN, no wall crossing, energy booked."""
+    it falls over and spreads symmetrically, with no NaN, no wall crossing, energy booked,
+    and by 0.5 s it is at rest (kinetic energy below 1e-4 of its peak; measured 6.1e-5 for
+    Drucker-Prager, 4.5e-6 with the intergranular strain). The paper's hypoplastic law creeps
+    on its slopes (docs/validation_sand_collapse.md: its strength ratchets away under small
+    strain cycles) and is only below 1e-3 (measured 1.5e-4)."""
     deck = _with_igs(sand_collapse_deck(model, 0.005, output="tall.h5", t_end=0.5, settle_time=0.02, width=0.05,
                                         height=0.1, threads=1), igs_r)
     res = pysph_f.run(deck, progress=False)
@@ -136,14 +159,20 @@ def test_hard_case_tall_column_collapses_to_rest(model, igs_r, workdir):
     c = collapse_measures(res, -1, half_width=0.025)
     assert c.central_height < 0.09                      # the column did collapse
     assert c.runout_left > 0.02 and c.runout_right > 0.02
-    assert abs(c.runout_left - c.runout_right) < 0.1 * max(c.runout_left, c.runout_right)
+    # the scene is mirror-symmetric and so is the scheme: the sides agree to round-off
+    assert c.runout_left == pytest.approx(c.runout_right, rel=1e-6)
+    creeps = model == "hypoplastic" and igs_r == 0.0
+    assert kinetic_energy_ratio(res) < (1e-3 if creeps else 1e-4)
 
 
 @pytest.mark.parametrize("igs_r", [0.0, 1e-4], ids=["law", "igs"])
 def test_hard_case_hypoplastic_sand_thrown_and_landing(igs_r, workdir):
     """Stress-free hypoplastic sand thrown up at 1.5 m/s: in flight it sits at
-    the isotropic floor (finite, no NaN); after landing it carries its weight again.
-    The same with the intergranular strain."""
+    the isotropic floor (finite, no NaN); after landing it has stopped (under 0.1 m/s, from
+    1.5; measured 0.03) and has re-stiffened: its lowest grains carry a vertical stress
+    hundreds of times the 1 Pa floor, at least 0.3 of rho g times the block's 3 cm (measured
+    0.36: the heap spreads to about a particle or two thick, and its lowest grains lie at
+    its toes as well as under its middle). The same with the intergranular strain."""
     deck = _with_igs(_floor_deck("hypoplastic", 0.01, 0.8, lo=[-0.05, 0.05], hi=[0.05, 0.1], floor_half=0.3,
                                  output="thrown.h5", v=[0.0, 1.5]), igs_r)
     res = pysph_f.run(deck, progress=False)
@@ -156,6 +185,7 @@ def test_hard_case_hypoplastic_sand_thrown_and_landing(igs_r, workdir):
     sand = fr["wall"] == 0
     z = fr["x"][sand, 1]
     assert z.min() < 0.01                               # landed
+    assert np.abs(fr["v"][sand]).max() < 0.1            # and stopped
     bottom = z < z.min() + 0.005
     # the bottom row holds (most of) the weight above it: about rho g (height of the heap)
     weight = RHO_SAND * G * 0.03

@@ -20,8 +20,29 @@ def close(a, b, rule):
     return np.all(np.abs(a - b) <= rule["atol"] + rule["rtol"] * np.abs(b))
 
 
-@pytest.mark.parametrize("name", ["sod1d_small"])
+CASES = ["sod1d_small", "c4_slab_small", "collapse_drucker_prager_small", "collapse_hypoplastic_small",
+         "blast3d_small"]
+
+
+def rules(name: str, table: str) -> dict:
+    """The tolerance rules of one table ('frames', 'diagnostics') for a case: the common ones
+    and the case's own additions."""
+    return {**TOL[table], **TOL.get("cases", {}).get(name, {}).get(table, {})}
+
+
+def test_every_reference_is_tested():
+    """regenerate.py, the tolerance table and this test name the same cases, each with its deck."""
+    source = (REF / "regenerate.py").read_text()
+    assert all(f'"{name}"' in source for name in CASES)
+    assert set(TOL.get("cases", {})) <= set(CASES)
+    assert all((REF / f"{name}.nml").is_file() and (REF / f"{name}.h5").is_file() for name in CASES)
+
+
+@pytest.mark.parametrize("name", CASES)
 def test_against_reference(name, workdir):
+    """The gas (Sod), the explosive (the slab), both soils with walls and gravity (the
+    collapse) and the 3D blast in sand (JWL beside soil, modified continuity, KGC), each a
+    short run, against its stored output."""
     shutil.copy(REF / f"{name}.nml", workdir)
     proc = pysph_f.run_sphf(f"{name}.nml", threads=2, cwd=workdir)
     assert proc.returncode == 0, proc.stderr
@@ -31,10 +52,10 @@ def test_against_reference(name, workdir):
             for attr, rule in TOL["frame_attrs"].items():
                 assert close(new["frames"][frame].attrs[attr], ref["frames"][frame].attrs[attr], rule), \
                     f"frame {frame} attribute {attr}"
-            for field, rule in TOL["frames"].items():
+            for field, rule in rules(name, "frames").items():
                 a, b = new["frames"][frame][field][()], ref["frames"][frame][field][()]
                 assert a.shape == b.shape and close(a, b, rule), \
                     f"frame {frame} field {field}: max difference {np.max(np.abs(a - b)):.3g}"
-        for column, rule in TOL["diagnostics"].items():
+        for column, rule in rules(name, "diagnostics").items():
             a, b = new["diagnostics"][column][()], ref["diagnostics"][column][()]
             assert a.shape == b.shape and close(a, b, rule), f"diagnostics {column}"

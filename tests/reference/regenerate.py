@@ -12,7 +12,8 @@ from pathlib import Path
 import pysph_f
 
 HERE = Path(__file__).resolve().parent
-CASES = ["sod1d_small"]
+CASES = ["sod1d_small", "c4_slab_small", "collapse_drucker_prager_small", "collapse_hypoplastic_small",
+         "blast3d_small"]
 
 for name in CASES:
     with tempfile.TemporaryDirectory() as tmp:

@@ -60,7 +60,7 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
                   lockup: bool = False, active_set: bool = False, wake_speed: float = 1.0e-3,
                   interface_repel: bool = False, hypo_p_max: float = 0.0, sort_every: int = 1,
                   cfl: float = COURANT, aligned: bool = True, charge_layers: int = 0,
-                  energy_form: str = "paper") -> Deck:
+                  energy_form: str = "paper", cover: float = CHARGE_COVER) -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
@@ -88,7 +88,9 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     it as that many stacked regions one particle layer thick each (each pair a sand region and the charge
     cut from it), so that the charge's height takes that many layers at any dx whose layer thickness
     height/charge_layers is 0.5 to 1.5 dx. ``energy_form``: &numerics energy_form ('paper', eq. 8c, or
-    'own_stress')."""
+    'own_stress'). ``cover`` (m): the depth of burial, from the sand surface to the charge's top face
+    (the experiment's 28 mm by default; at least one spacing, and the charge at least three spacings above
+    the container's bottom)."""
     if model not in SOIL_MODELS:
         raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
     if initiation not in ("top", "centre"):
@@ -99,6 +101,10 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     if not 0 < dx <= CHARGE_HEIGHT / 1.5:
         raise ValueError(f"dx = {dx}: expected 0 < dx <= {CHARGE_HEIGHT / 1.5:.4f} m (a charge of at least "
                          "1.5 particles in height)")
+    if not dx <= cover <= SAND_DEPTH - CHARGE_HEIGHT - 3 * dx:
+        raise ValueError(f"cover = {cover}: expected a depth of burial from one spacing ({dx} m) to "
+                         f"{SAND_DEPTH - CHARGE_HEIGHT - 3 * dx:.4f} m (the charge three spacings above the "
+                         "container's bottom)")
     R, wall = CONTAINER_RADIUS, WALL_LAYERS * dx
     # the reach of a mirror image across a symmetry plane (sph_symmetry): h_s + max h, + 10 %
     reach = (int(np.ceil(1.1 * (h_max_factor + 1.5))) + 1) * dx
@@ -107,7 +113,7 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     # the full domain, so that its lattice is the quarter's mirrored into every quadrant
     lo_xy = [0.0, 0.0] if quarter else [-R, -R]
     lo_wall = [-reach, -reach] if quarter else [-R - wall, -R - wall]
-    top_charge = -CHARGE_COVER
+    top_charge = -cover
     bottom_charge = top_charge - CHARGE_HEIGHT
     z_init = top_charge if initiation == "top" else 0.5 * (top_charge + bottom_charge)
     groups = {

@@ -359,3 +359,36 @@ def test_forced_charge_layers_stack_the_charge_at_any_spacing(dx, layers):
     assert sc["m"][np.isin(sc["region"], charge_ids)].sum() == pytest.approx(1601.0 * v_charge, rel=1e-12)
     with pytest.raises(ValueError, match="charge_layers = 9"):
         landmine_deck("drucker_prager", dx, charge_layers=9)
+
+
+@pytest.mark.parametrize("cover", [0.020, 0.032])
+def test_depth_of_burial_moves_the_charge_and_only_the_charge(cover):
+    """landmine_deck(cover=C): the charge's top face C below the sand surface. Its layers sit
+    between -C - 19 mm and -C, it weighs its volume, the sand above it still reaches the surface
+    z = 0 (its top layer half a cover layer below), the sand weighs its volume, and the default (28 mm) is the deck built without the argument. A cover
+    under one spacing, or one that puts the charge on the container's bottom, is refused."""
+    from pysph_f.landmine import CHARGE_COVER, SAND_DEPTH
+    dx = 0.00834
+    base, moved = (landmine_deck("drucker_prager", dx, quarter=True, **kw) for kw in ({}, {"cover": cover}))
+    assert landmine_deck("drucker_prager", dx, quarter=True, cover=CHARGE_COVER).nml == base.nml
+    scenes = [d.scene() for d in (base, moved)]
+    for deck, sc, c in zip((base, moved), scenes, (CHARGE_COVER, cover)):
+        regions = deck.groups("region")
+        charge = np.isin(sc["region"], [k + 1 for k, r in enumerate(regions) if r["material"] == "c4"])
+        z = sc["x"][charge, 2]
+        assert -c - CHARGE_HEIGHT < z.min() and z.max() < -c
+        # a lattice point within half a layer of each face: the charge fills its height
+        layer = CHARGE_HEIGHT / np.unique(np.round(z, 12)).size
+        assert z.max() == pytest.approx(-c - layer / 2, abs=1e-9)
+        v_charge = math.pi * (CHARGE_DIAMETER / 2) ** 2 * CHARGE_HEIGHT / 4
+        assert sc["m"][charge].sum() == pytest.approx(1601.0 * v_charge, rel=1e-12)
+        sand = np.isin(sc["region"], [k + 1 for k, r in enumerate(regions)
+                                      if r["material"] == "sand" and r.get("wall", "none") == "none"])
+        # the cover is its own region, nint(C/dx) layers to the surface z = 0
+        cover_layer = c / round(c / dx)
+        assert sc["x"][sand, 2].max() == pytest.approx(-cover_layer / 2, abs=1e-12)
+        sand_volume = math.pi * 0.25 ** 2 * SAND_DEPTH / 4 - v_charge
+        assert sc["m"][sand].sum() == pytest.approx(2100.0 * sand_volume, rel=1e-9)
+    for bad in (0.5 * dx, SAND_DEPTH - CHARGE_HEIGHT - 2 * dx):
+        with pytest.raises(ValueError, match="cover = "):
+            landmine_deck("drucker_prager", dx, cover=bad)

@@ -33,9 +33,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import pysph_f  # noqa: E402
-from pysph_f.landmine import (COURANT, HYPO_P_MAX, MIN_CHARGE_LAYERS, SOIL_MODELS, TABLE3_TIMES, at_times,  # noqa: E402
-                              charge_layers as charge_layers_at, cover_gap, ejecta, landmine_deck, sand_surface)
+from pysph_f.landmine import (CHARGE_COVER, COURANT, HYPO_P_MAX, MIN_CHARGE_LAYERS, SOIL_MODELS,  # noqa: E402
+                              TABLE3_TIMES, at_times, charge_layers as charge_layers_at, cover_gap, ejecta,
+                              landmine_deck, sand_surface)
 from pysph_f.results import Results  # noqa: E402
+
+#: the experiment's depth of burial (sand surface to the charge's top face), mm
+DEFAULT_COVER_MM = round(CHARGE_COVER * 1e3, 6)
 
 HERE = Path(__file__).resolve().parent
 PAPER_COLUMN = {"drucker_prager": "paper_elastoplastic", "hypoplastic": "paper_hypoplastic"}
@@ -54,7 +58,8 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
              t_end_ms: float = 0.18, lockup: bool = False, momentum_form: str = "paper",
              active_set: bool = False, kgc: bool = True, continuity: str = "auto",
              repulsion: bool = False, p_max_mpa: float = 0.0, sort_every: int = 1, igs_r: float = 0.0,
-             cfl: float = COURANT, aligned: bool = True, energy_form: str = "paper", charge_layers: int = 0) -> str:
+             cfl: float = COURANT, aligned: bool = True, energy_form: str = "paper", charge_layers: int = 0,
+             cover_mm: float = DEFAULT_COVER_MM) -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
     if p_max_mpa > 0:
         tail += f"_pmax{p_max_mpa:g}MPa"
@@ -84,6 +89,8 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
         tail += f"_{energy_form}_energy"
     if charge_layers:
         tail += f"_charge{charge_layers}layers"
+    if cover_mm != DEFAULT_COVER_MM:
+        tail += f"_cover{cover_mm:g}mm"
     if abs(t_end_ms - 0.18) > 1e-9:
         tail += f"_to{t_end_ms:g}ms"
     return f"{model}_{dx_mm:g}mm_{'quarter' if quarter else 'full'}_{initiation}{tail}"
@@ -94,13 +101,14 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
             frame_ms: float = 0.01, extend_from_ms: float | None = None, active_set: bool = False,
             kgc: bool = True, continuity: str = "auto", repulsion: bool = False, p_max_mpa: float = 0.0,
             sort_every: int = 1, igs_r: float = 0.0, cfl: float = COURANT, aligned: bool = True,
-            energy_form: str = "paper", charge_layers: int = 0) -> dict:
+            energy_form: str = "paper", charge_layers: int = 0, cover_mm: float = DEFAULT_COVER_MM) -> dict:
     """One run; with extend_from_ms, the finished run to that end time (same flags) is
     continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
     the run made to t_end_ms from the start) under the longer run's name: a Table 3 run
     (to 0.18 ms) is copied and kept, a shorter one renamed."""
     name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set, kgc,
-                    continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl, aligned, energy_form, charge_layers)
+                    continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl, aligned, energy_form, charge_layers,
+                    cover_mm)
     dx = dx_mm * 1e-3
     layers = charge_layers or charge_layers_at(dx)
     if layers < MIN_CHARGE_LAYERS:
@@ -110,7 +118,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
                          threads=threads, stress_substeps=substeps, t_end=t_end_ms * 1e-3,
                          frames=max(1, round(t_end_ms / frame_ms)), lockup=lockup,
                          hypo_p_max=p_max_mpa * 1e6, sort_every=sort_every, cfl=cfl, aligned=aligned,
-                         charge_layers=charge_layers, energy_form=energy_form,
+                         charge_layers=charge_layers, energy_form=energy_form, cover=cover_mm * 1e-3,
                          **({"active_set": True} if active_set else {}))
     deck.set("numerics", "momentum_form", momentum_form)
     deck.set("numerics", "kgc", kgc)
@@ -124,7 +132,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     if extend_from_ms is not None:
         old = run_name(model, dx_mm, quarter, initiation, substeps, extend_from_ms, lockup, momentum_form,
                        active_set, kgc, continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl, aligned,
-                       energy_form, charge_layers)
+                       energy_form, charge_layers, cover_mm)
         # the frame times must stay those of the run, to the bit (t_end/frames may round otherwise)
         deck.set("output", "interval", pysph_f.Deck.load(work / f"{old}.nml").get("output", "interval"))
         deck.save(work / f"{name}.nml")
@@ -153,7 +161,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
            "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
            "active_set": active_set, "kgc": kgc, "continuity": continuity, "interface_repel": repulsion,
            "hypo_p_max_mpa": p_max_mpa, "sort_every": sort_every, "igs_r": igs_r, "cfl": cfl, "aligned": aligned,
-           "energy_form": energy_form, "charge_layers": charge_layers,
+           "energy_form": energy_form, "charge_layers": charge_layers, "cover_mm": cover_mm,
            "asleep_fraction": phase_cost(res)["asleep"], "cost": phase_cost(res),
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
            "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
@@ -200,6 +208,7 @@ def readme_options(r: dict) -> bool:
     return (r["quarter"] and r["initiation"] == "top" and r.get("stress_substeps", True)
             and not r.get("lockup", False) and r.get("momentum_form", "paper") == "paper"
             and r.get("energy_form", "paper") == "paper" and not r.get("charge_layers", 0)
+            and r.get("cover_mm", DEFAULT_COVER_MM) == DEFAULT_COVER_MM
             and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
             and not r.get("interface_repel", False) and r.get("cfl", COURANT) == COURANT)
 
@@ -298,6 +307,7 @@ def report(work: Path, out: Path) -> None:
     late_report(every, work, out)
     courant_report(rows, out)
     aligned_report(rows, out)
+    cover_report(rows, out)
 
 
 def aligned_report(rows: list[dict], out: Path) -> None:
@@ -333,6 +343,47 @@ def aligned_report(rows: list[dict], out: Path) -> None:
             lines.append(f"| {box['name']} | {label} | {gap:.2f} | {r['particles']} | {r['steps']} | "
                          + ejecta_cells(r) + f" | {np.mean(errs):.1%} | {max(errs[0::2]):.1%} | {change} |")
     (out / "aligned.md").write_text("\n".join(lines) + "\n")
+
+
+def cover_report(rows: list[dict], out: Path) -> None:
+    """results/cover.md: the runs that differ only in their depth of burial (``--cover``), beside
+    the same run at the experiment's 28 mm: the Table 3 row of each, and at each Table 3 time from
+    0.10 ms the sensitivity of H and W to the depth, the slope of a straight line fitted to them
+    against it (mm per mm of cover, and in % of the 28 mm run's value per mm)."""
+    exp = table3()["experiment"]
+    groups: dict[str, list[dict]] = {}
+    for r in rows:
+        groups.setdefault(re.sub(r"_cover[0-9.]+mm", "", r["name"]), []).append(r)
+    groups = {k: sorted(v, key=lambda r: r.get("cover_mm", DEFAULT_COVER_MM)) for k, v in groups.items()
+              if len(v) > 1 and any(r.get("cover_mm", DEFAULT_COVER_MM) == DEFAULT_COVER_MM for r in v)}
+    if not groups:
+        return
+    lines = ["# The depth of burial", "",
+             "Produced by `python cases/landmine_3d/run_landmine.py ... --cover C` (the same run with the "
+             "charge's top face C mm below the sand surface; the experiment's, and the default, is 28 mm). H and W "
+             "in mm at 0.03, 0.10, 0.14, 0.18 ms; mean error and worst height against the experiment as in "
+             "table3.md.", ""]
+    for base, runs in sorted(groups.items()):
+        ref = next(r for r in runs if r.get("cover_mm", DEFAULT_COVER_MM) == DEFAULT_COVER_MM)
+        covers = np.array([r.get("cover_mm", DEFAULT_COVER_MM) for r in runs])
+        lines += [f"## {base}", "", "| cover mm | particles | steps | wall s | H | W | mean err | worst H |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for r, c in zip(runs, covers):
+            errs = relative_errors(r, exp)
+            lines.append(f"| {c:g} | {r['particles']} | {r['steps']} | {r['wall_s']:.0f} | " + ejecta_cells(r)
+                         + f" | {np.mean(errs):.1%} | {max(errs[0::2]):.1%} |")
+        lines += ["", f"Slope against the cover over {covers.min():g}-{covers.max():g} mm (least squares), "
+                      "and in % of the 28 mm run's value per mm:", "",
+                  "| t ms | dH/dcover | dH/dcover / H(28) | dW/dcover | dW/dcover / W(28) |", "|---|---|---|---|---|"]
+        for k, t in enumerate(ref["t_ms"]):
+            if round(t, 2) < 0.10:
+                continue
+            sh = float(np.polyfit(covers, [r["height_mm"][k] for r in runs], 1)[0])
+            sw = float(np.polyfit(covers, [r["width_mm"][k] for r in runs], 1)[0])
+            lines.append(f"| {t:.2f} | {sh:+.2f} | {sh / ref['height_mm'][k]:+.1%} | {sw:+.2f} | "
+                         f"{sw / ref['width_mm'][k]:+.1%} |")
+        lines.append("")
+    (out / "cover.md").write_text("\n".join(lines))
 
 
 def courant_report(rows: list[dict], out: Path) -> None:
@@ -704,6 +755,9 @@ def main() -> None:
     ap.add_argument("--charge-layers", type=int, default=0, metavar="N",
                     help="the charge (and the sand beside it) in N particle layers, whatever dx gives (landmine_deck "
                          "charge_layers; 19 mm/N must be 0.5 to 1.5 dx); named *_charge<N>layers")
+    ap.add_argument("--cover", type=float, default=DEFAULT_COVER_MM, metavar="MM",
+                    help=f"the depth of burial, sand surface to the charge's top face, in mm (default "
+                         f"{DEFAULT_COVER_MM:g}, the experiment's; landmine_deck cover); named *_cover<MM>mm")
     ap.add_argument("--frame-every", type=float, default=0.01, help="frame interval in ms (default 0.01)")
     ap.add_argument("--extend-from", type=float, metavar="T_MS", help="continue the finished run made with the "
                     "same flags and --t-end T_MS to this --t-end (from its checkpoint) under the longer run's name; a "
@@ -757,7 +811,7 @@ def main() -> None:
                     repulsion=args.interface_repel, p_max_mpa=args.hypo_p_max if model == "hypoplastic" else 0.0,
                     sort_every=args.sort_every, igs_r=args.igs if model == "hypoplastic" else 0.0,
                     cfl=args.cfl, aligned=not args.one_lattice, energy_form=args.energy_form,
-                    charge_layers=args.charge_layers)
+                    charge_layers=args.charge_layers, cover_mm=args.cover)
     report(work, out)
 
 

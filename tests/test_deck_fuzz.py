@@ -864,9 +864,11 @@ def test_run_in_process_refuses_with_deck_error(text, workdir):
     assert not (workdir / "fuzz.h5").exists()
 
 
-def test_fuzz_statistics(capsys):
-    """Not a check: prints what the fuzzing above did (pytest -s to see it)."""
-    with capsys.disabled():
-        if STATS:
+@pytest.fixture(scope="module", autouse=True)
+def fuzz_statistics(request):
+    """Not a test: after the module, prints what the fuzzing did (pytest -s to see it)."""
+    yield
+    if STATS:
+        with request.config.pluginmanager.getplugin("capturemanager").global_and_fixture_disabled():
             print("\nfuzz:", ", ".join(f"{k} {v:.0f}" if isinstance(v, int) else f"{k} {v:.1f}"
                                         for k, v in STATS.items()))

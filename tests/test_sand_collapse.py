@@ -123,6 +123,11 @@ def test_column_comes_to_rest_coarse(model, igs_r, tmp_path):
     assert all(np.isfinite(fr[k]).all() for k in ("x", "v", "sigma"))
     c = collapse_measures(res, -1)
     assert c.runout_left > 0.1 and c.runout_left == pytest.approx(c.runout_right, rel=1e-6)
+    # frictional sand: the middle of the pile keeps its height (8 mm: 0.100 m Drucker-Prager,
+    # 0.096 hypoplastic) and the toe stops within the study's run-outs (0.12-0.31 m at 8-2 mm),
+    # where a frictionless column would spread to the floor's ends, 0.5 m beyond its edges
+    assert c.central_height > 0.09
+    assert c.runout_left < 0.35
 
 
 @pytest.mark.validation

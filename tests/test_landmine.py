@@ -157,15 +157,23 @@ def test_coarse_quarter_runs_clean(quarter_run):
     assert d["lit"].max() == 8                           # the whole (quarter) charge burnt
 
 
+#: the recorded 12.5 mm quarter (results/table3.md, drucker_prager_12.5mm_quarter_top_active_sort10_aligned:
+#: the active set and the sort interval move it by round-off only), H and W at 0.10, 0.14, 0.18 ms, m
+RECORDED_12P5MM = {"height": (0.0708, 0.1093, 0.1792), "width": (0.1760, 0.1980, 0.2172)}
+
+
 def test_coarse_quarter_dome_rises_and_spreads(quarter_run):
+    """The dome rises and spreads monotonically from 0.10 ms on (at 12.5 mm the 0.03 ms dome is
+    below one particle), and H and W at 0.10-0.18 ms are the recorded run's within 3 % (a
+    regression check of the whole chain, the measurement included; experiment at 0.18 ms: 115
+    and 180 mm, the coarse dome is 56 % too high)."""
     ej = ejecta(quarter_run, DX, quarter=True)
-    assert 0.05 < ej.height[-1] < 0.3                    # the dome rose (179 mm at 12.5 mm; experiment 115)
     late = ej.t >= 0.10e-3 - 1e-9
     assert np.all(np.diff(ej.height[late]) > 0) and np.all(np.diff(ej.width[late]) > 0)
     table = at_times(ej, TABLE3_TIMES)
     assert np.all(np.diff(table["height"]) > 0) and np.all(np.diff(table["width"]) > 0)
-    # the width is of the paper's order (Table 3: 180 to 200 mm at 0.18 ms; 217 mm here)
-    assert 0.1 < table["width"][-1] < 0.4
+    for key, recorded in RECORDED_12P5MM.items():
+        np.testing.assert_allclose(table[key][1:], recorded, rtol=0.03, err_msg=key)
 
 
 def test_aligned_sand_starts_geostatic_and_runs_clean(tmp_path):

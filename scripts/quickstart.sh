@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # First command of the README: install what is missing, build, and run the
 # flagship case, the paper's 3D landmine, at its coarsest (12.5 mm, quarter
-# container, Drucker-Prager sand; 40 s on 2 cores once built) with a progress bar.
+# container, Drucker-Prager sand; 11 s on 2 cores once built) with a progress bar.
 # Writes landmine.h5 (+ .xmf for ParaView), landmine.png (ejecta height and width
 # against the experiment, Table 3) and landmine_midplane.png here.
 # The previous flagship, the 1D C4 slab (10 s): pass --slab.

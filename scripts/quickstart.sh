@@ -4,7 +4,7 @@
 # container, Drucker-Prager sand; 11 s on 2 cores once built) with a progress bar.
 # Writes landmine.h5 (+ .xmf for ParaView), landmine.png (ejecta height and width
 # against the experiment, Table 3) and landmine_midplane.png here.
-# The previous flagship, the 1D C4 slab (10 s): pass --slab.
+# The previous flagship, the 1D C4 slab (about 15 s): pass --slab.
 set -euo pipefail
 source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/install.sh"
 if [[ "${1:-}" == "--slab" ]]; then

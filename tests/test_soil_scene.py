@@ -92,8 +92,11 @@ def test_settle_brings_an_overloaded_column_to_geostatic(model, settle, workdir)
         if region.get("stress") == "geostatic":
             deck.set("region", "surface", 0.125, index=k)   # the column's top is at 0.1 m
     res = pysph_f.run(deck, progress=False)
-    assert settled_stress(res, t=-settle)["sigma_zz_row_error"] > 1.0     # the start is far from it
+    start = settled_stress(res, t=-settle)
     st = settled_stress(res, t=0.0)
+    print(f"{model}: sigma_zz row error {start['sigma_zz_row_error']:.1%} at the start, "
+          f"{st['sigma_zz_row_error']:.1%} after {settle:g} s of settling")
+    assert start["sigma_zz_row_error"] > 1.0                # the start is far from it
     assert st["sigma_zz_row_error"] < 0.05, st
     assert res.diagnostics["wall_crossed"].max() == 0
 
@@ -162,6 +165,8 @@ def test_hard_case_tall_column_collapses_to_rest(model, igs_r, workdir):
     # the scene is mirror-symmetric and so is the scheme: the sides agree to round-off
     assert c.runout_left == pytest.approx(c.runout_right, rel=1e-6)
     creeps = model == "hypoplastic" and igs_r == 0.0
+    print(f"{model}, igs_r {igs_r:g}: kinetic energy / peak {kinetic_energy_ratio(res):.2e}, run-outs "
+          f"{c.runout_left:.4f} / {c.runout_right:.4f} m, central height {c.central_height:.4f} m")
     assert kinetic_energy_ratio(res) < (1e-3 if creeps else 1e-4)
 
 
@@ -189,6 +194,9 @@ def test_hard_case_hypoplastic_sand_thrown_and_landing(igs_r, workdir):
     bottom = z < z.min() + 0.005
     # the bottom row holds (most of) the weight above it: about rho g (height of the heap)
     weight = RHO_SAND * G * 0.03
+    print(f"igs_r {igs_r:g}: largest speed {np.abs(fr['v'][sand]).max():.3f} m/s, lowest grains' "
+          f"-sigma_zz {-fr['sigma'][sand][bottom, 2].mean():.0f} Pa = "
+          f"{-fr['sigma'][sand][bottom, 2].mean() / weight:.2f} rho g 3 cm")
     assert -fr["sigma"][sand][bottom, 2].mean() > 0.3 * weight
 
 

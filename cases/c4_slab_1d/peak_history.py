@@ -7,9 +7,9 @@ largest), with the largest density, and the profile around the last frame's peak
     python cases/c4_slab_1d/peak_history.py --particles 8000 --no-beta-burn
     python cases/c4_slab_1d/peak_history.py --particles 2000 --frames 1200 --last 1
 
-With --last T: frames every 12 us/N (--frames N), and instead of the table, the peak's
-range over the frames of the last T us and over the first such window: how much the
-frames' sampling of the front (it crosses a particle every dx/D) moves the peak.
+With --frames N the 12 us are sampled by N frames; with --last T, instead of the table, the
+peak's range over the frames of three windows of T us (from 4 us, from 8 us, and the last):
+how much the frames' sampling of the front (it crosses a particle every dx/D) moves the peak.
 """
 from __future__ import annotations
 

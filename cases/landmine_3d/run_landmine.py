@@ -345,17 +345,24 @@ def aligned_report(rows: list[dict], out: Path) -> None:
     (out / "aligned.md").write_text("\n".join(lines) + "\n")
 
 
+def variants(rows: list[dict], tag: str, key: str, default: float) -> dict[str, list[dict]]:
+    """The runs that differ only in one option: grouped by their name without its tag (a regular
+    expression, absent from the default's name), each group of two or more sorted by the option's
+    value (the JSON's ``key``, ``default`` where a run predates it)."""
+    groups: dict[str, list[dict]] = {}
+    for r in rows:
+        groups.setdefault(re.sub(tag, "", r["name"]), []).append(r)
+    return {k: sorted(v, key=lambda r: r.get(key, default)) for k, v in groups.items() if len(v) > 1}
+
+
 def cover_report(rows: list[dict], out: Path) -> None:
     """results/cover.md: the runs that differ only in their depth of burial (``--cover``), beside
     the same run at the experiment's 28 mm: the Table 3 row of each, and at each Table 3 time from
     0.10 ms the sensitivity of H and W to the depth, the slope of a straight line fitted to them
     against it (mm per mm of cover, and in % of the 28 mm run's value per mm)."""
     exp = table3()["experiment"]
-    groups: dict[str, list[dict]] = {}
-    for r in rows:
-        groups.setdefault(re.sub(r"_cover[0-9.]+mm", "", r["name"]), []).append(r)
-    groups = {k: sorted(v, key=lambda r: r.get("cover_mm", DEFAULT_COVER_MM)) for k, v in groups.items()
-              if len(v) > 1 and any(r.get("cover_mm", DEFAULT_COVER_MM) == DEFAULT_COVER_MM for r in v)}
+    groups = {k: v for k, v in variants(rows, r"_cover[0-9.]+mm", "cover_mm", DEFAULT_COVER_MM).items()
+              if any(r.get("cover_mm", DEFAULT_COVER_MM) == DEFAULT_COVER_MM for r in v)}
     if not groups:
         return
     lines = ["# The depth of burial", "",
@@ -392,10 +399,7 @@ def courant_report(rows: list[dict], out: Path) -> None:
     change of height and width against the run of the smallest number (the time-step
     error the longer step costs)."""
     exp = table3()["experiment"]
-    groups: dict[str, list[dict]] = {}
-    for r in rows:
-        groups.setdefault(re.sub(r"_cfl[0-9.]+", "", r["name"]), []).append(r)
-    groups = {k: sorted(v, key=lambda r: r.get("cfl", COURANT)) for k, v in groups.items() if len(v) > 1}
+    groups = variants(rows, r"_cfl[0-9.]+", "cfl", COURANT)
     if not groups:
         return
     lines = ["# The landmine's time step", "",

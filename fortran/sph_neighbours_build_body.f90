@@ -153,9 +153,8 @@
       integer(ip), allocatable, intent(inout) :: buf(:)
       integer(i8), intent(inout) :: used
       real(dp), allocatable, intent(inout) :: keep(:)
-      integer(ip), allocatable :: grown(:)
-      integer :: idx(3), first(3), ncand(3), m1, m2, m3, cell, j, a, rem, reach_cells, kc, base2, base3, k0, k1
-      real(dp) :: d(3), r2, rad, reach, reach2, g3, g23, xi(3), h_i
+      integer :: idx(3), first(3), ncand(3), m1, m2, m3, cell, a, rem, reach_cells, base2, base3, run0, run1
+      real(dp) :: rad, reach, reach2, g3, g23, xi(3), h_i
 
       xi = 0.0_dp
       xi(1:dim) = x(:, i)
@@ -202,48 +201,83 @@
             g23 = g3 + gap_axis(m2, 2)
             if (g23 >= reach2) cycle
             base2 = base3 + nl%ncell(1) * cell_axis(m2, 2)
+            ! consecutive cells of a row that pass the test are one run of the
+            ! cell-ordered arrays: each run is tested and appended at once
+            run0 = -1
             do m1 = 0, ncand(1) - 1
               cell = base2 + cell_axis(m1, 1)
               rad = grow * (h_i + nl%cell_hmax(cell))
-              if (g23 + gap_axis(m1, 1) >= rad * rad) cycle
-              k0 = nl%cell_start(cell)
-              k1 = nl%cell_start(cell + 1) - 1
-              ! room for the whole cell first, so that the rows need no branch: each
-              ! candidate is written, and kept by advancing `used` only for a pair
-              if (used + (k1 - k0 + 1) > size(buf, kind=i8)) then
-                allocate (grown(size(buf) + size(buf) / 2 + 1024 + (k1 - k0 + 1)))
-                grown(1:size(buf)) = buf
-                call move_alloc(grown, buf)
-              end if
-              if (k1 - k0 + 1 > size(keep)) then
-                deallocate (keep)
-                allocate (keep(2 * (k1 - k0 + 1)))
-              end if
-              if (periodic_any) then
-                do kc = k0, k1
-                  d(1:dim) = xi(1:dim) - nl%xs(kc, 1:dim)
-                  call min_image(dim, nl%lper, d(1:dim))
-                  r2 = 0.0_dp
-                  do a = 1, dim
-                    r2 = r2 + d(a) * d(a)
-                  end do
-                  rad = grow * (h_i + nl%hs(kc))
-                  keep(kc - k0 + 1) = merge(1.0_dp, 0.0_dp, r2 < rad * rad)
-                end do
+              if (g23 + gap_axis(m1, 1) >= rad * rad) then
+                if (run0 > 0) call append_run(i, xi, h_i, run0, run1, buf, used, keep)
+                run0 = -1
+              else if (run0 > 0 .and. cell == run1 + 1) then
+                run1 = cell
               else
-                call cell_pair_mask(k1 - k0 + 1, xi, h_i, grow, nl%xs(k0:k1, 1), nl%xs(k0:k1, 2), nl%xs(k0:k1, 3), &
-                                    nl%hs(k0:k1), keep)
+                if (run0 > 0) call append_run(i, xi, h_i, run0, run1, buf, used, keep)
+                run0 = cell
+                run1 = cell
               end if
-              do kc = k0, k1
-                j = nl%member(kc)
-                buf(used + 1) = j
-                used = used + merge(1, 0, keep(kc - k0 + 1) > 0.0_dp .and. j /= i)
-              end do
             end do
+            if (run0 > 0) call append_run(i, xi, h_i, run0, run1, buf, used, keep)
           end do
         end do
       end block
     end subroutine scan_particle
+
+    !> Test the candidates of cells c0 to c1 (consecutive, so one run of the cell-ordered
+    !> arrays) against particle i at xi of smoothing length h_i and append its pairs to buf.
+    subroutine append_run(i, xi, h_i, c0, c1, buf, used, keep)
+      integer, intent(in) :: i, c0, c1
+      real(dp), intent(in) :: xi(3), h_i
+      integer(ip), allocatable, intent(inout) :: buf(:)
+      integer(i8), intent(inout) :: used
+      real(dp), allocatable, intent(inout) :: keep(:)
+      integer(ip), allocatable :: grown(:)
+      integer :: kc, k0, k1, j, a
+      real(dp) :: d(3), r2, rad
+      k0 = nl%cell_start(c0)
+      k1 = nl%cell_start(c1 + 1) - 1
+      if (k1 < k0) return
+      ! room for the whole run first, so that the rows need no branch: each
+      ! candidate is written, and kept by advancing `used` only for a pair
+      if (used + (k1 - k0 + 1) > size(buf, kind=i8)) then
+        allocate (grown(size(buf) + size(buf) / 2 + 1024 + (k1 - k0 + 1)))
+        grown(1:size(buf)) = buf
+        call move_alloc(grown, buf)
+      end if
+      if (k1 - k0 + 1 > size(keep)) then
+        deallocate (keep)
+        allocate (keep(2 * (k1 - k0 + 1)))
+      end if
+      if (periodic_any) then
+        do kc = k0, k1
+          d(1:dim) = xi(1:dim) - nl%xs(kc, 1:dim)
+          call min_image(dim, nl%lper, d(1:dim))
+          r2 = 0.0_dp
+          do a = 1, dim
+            r2 = r2 + d(a) * d(a)
+          end do
+          rad = grow * (h_i + nl%hs(kc))
+          keep(kc - k0 + 1) = merge(1.0_dp, 0.0_dp, r2 < rad * rad)
+        end do
+      else
+        call cell_pair_mask(k1 - k0 + 1, xi, h_i, grow, nl%xs(k0:k1, 1), nl%xs(k0:k1, 2), nl%xs(k0:k1, 3), &
+                            nl%hs(k0:k1), keep)
+      end if
+      if (nl%pcell(i) >= c0 .and. nl%pcell(i) <= c1) then
+        ! the run holds the particle's own cell: it is not its own neighbour
+        do kc = k0, k1
+          j = nl%member(kc)
+          buf(used + 1) = j
+          used = used + merge(1, 0, keep(kc - k0 + 1) > 0.0_dp .and. j /= i)
+        end do
+      else
+        do kc = k0, k1
+          buf(used + 1) = nl%member(kc)
+          used = used + int(keep(kc - k0 + 1))
+        end do
+      end if
+    end subroutine append_run
 
     !> Cell index along axis a of candidate m around particle i (wrapped on
     !> periodic axes) and the squared gap between the particle and that slab

@@ -10,9 +10,12 @@ longer the regular pattern of a lattice at rest); a benchmark from t = 0 is not 
 Not a test: nothing here asserts a time.
 
     python benchmarks/ab_restart.py RUN.h5 DECK.nml OLD_SPHF NEW_SPHF [--steps 30] [--repeat 3] [--threads 1]
+    python benchmarks/ab_restart.py --from-start DECK.nml OLD_SPHF NEW_SPHF [...]
 
 DECK is the run's deck (cases/landmine_3d/work/<name>.nml); its t_end is lifted and its
 output path redirected to the scratch copy, so the run's own file is never written.
+With --from-start there is no run: each build runs DECK from t = 0 for --steps steps (the
+scene of benchmarks/bench_landmine.py, made by pysph_f.landmine.landmine_deck).
 """
 from __future__ import annotations
 
@@ -52,14 +55,20 @@ def last_frame(path: Path) -> dict[str, np.ndarray]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("run", type=Path, help="a run's HDF5 output with a checkpoint")
-    ap.add_argument("deck", type=Path, help="the run's deck")
-    ap.add_argument("builds", type=Path, nargs="+", help="sphf executables; the first is the reference")
+    ap.add_argument("paths", type=Path, nargs="+",
+                    help="RUN.h5 (a run's output with a checkpoint; not with --from-start), DECK.nml, "
+                         "then the sphf executables, the first the reference")
+    ap.add_argument("--from-start", action="store_true", help="run the deck from t = 0, not from a checkpoint")
     ap.add_argument("--steps", type=int, default=30)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args()
-    start, at_checkpoint = newest_checkpoint(args.run)
+    args.run = None if args.from_start else args.paths.pop(0)
+    if len(args.paths) < 3:
+        ap.error("expected a deck and at least two sphf builds after it"
+                 + ("" if args.from_start else " (after the run's HDF5 output)"))
+    args.deck, args.builds = args.paths[0], args.paths[1:]
+    start, at_checkpoint = (0, {}) if args.run is None else newest_checkpoint(args.run)
     env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE", HDF5_USE_FILE_LOCKING="FALSE")
     times: dict[Path, list[dict[str, float]]] = {b: [] for b in args.builds}
     frames: dict[Path, dict[str, np.ndarray]] = {}
@@ -72,15 +81,20 @@ def main() -> None:
         deck.save(tmp / "deck.nml")
         for _ in range(args.repeat):
             for build in args.builds:
-                shutil.copy(args.run, tmp / "run.h5")
-                subprocess.run([str(build), "--restart", str(tmp / "run.h5"), str(tmp / "deck.nml"),
-                                "--threads", str(args.threads), "--quiet"], check=True, env=env,
+                if args.run is None:
+                    (tmp / "run.h5").unlink(missing_ok=True)
+                    command = [str(build), str(tmp / "deck.nml")]
+                else:
+                    shutil.copy(args.run, tmp / "run.h5")
+                    command = [str(build), "--restart", str(tmp / "run.h5"), str(tmp / "deck.nml")]
+                subprocess.run(command + ["--threads", str(args.threads), "--quiet"], check=True, env=env,
                                stdout=subprocess.DEVNULL)
                 with h5py.File(tmp / "run.h5", "r") as f:
                     times[build].append({k[len("seconds_"):]: float(v) - at_checkpoint.get(k[len("seconds_"):], 0.0)
                                          for k, v in f.attrs.items() if k.startswith("seconds_")})
                 frames[build] = last_frame(tmp / "run.h5")
-    print(f"{args.run.name}: {args.steps} steps from step {start}, {args.threads} thread(s), "
+    source = args.deck.name + " from t = 0" if args.run is None else args.run.name + f" from step {start}"
+    print(f"{source}: {args.steps} steps, {args.threads} thread(s), "
           f"least of {args.repeat} runs, seconds of each phase")
     reference = args.builds[0]
     for build in args.builds:

@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pysph_f.landmine import COURANT
+from pysph_f.landmine import CHARGE_COVER, COURANT
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -131,6 +131,8 @@ def landmine_option(r: dict) -> str:
         parts.append(f"{r['energy_form'].replace('_', ' ')} energy form")
     if r.get("charge_layers", 0):
         parts.append(f"charge in {r['charge_layers']} layers")
+    if r.get("cover_mm", CHARGE_COVER * 1e3) != round(CHARGE_COVER * 1e3, 6):
+        parts.append(f"cover {r['cover_mm']:g} mm")
     if r.get("interface_repel"):
         parts.append("interface repulsion")
     if not r.get("stress_substeps", True):

@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pysph_f.landmine import CHARGE_COVER, COURANT
+from pysph_f.landmine import COURANT
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -110,8 +110,9 @@ def collapse_points(folder: Path = CASES / "sand_collapse" / "results") -> list[
     return out
 
 
-def landmine_option(r: dict) -> str:
-    """What a landmine run varies against the README's scene (quarter, top initiation, ...)."""
+def landmine_option(r: dict, default_cover_mm: float) -> str:
+    """What a landmine run varies against the README's scene (quarter, top initiation, the
+    charge's cover of run_landmine.DEFAULT_COVER_MM, ...)."""
     parts = []
     if not r["quarter"]:
         parts.append("full container")
@@ -131,7 +132,7 @@ def landmine_option(r: dict) -> str:
         parts.append(f"{r['energy_form'].replace('_', ' ')} energy form")
     if r.get("charge_layers", 0):
         parts.append(f"charge in {r['charge_layers']} layers")
-    if r.get("cover_mm", CHARGE_COVER * 1e3) != round(CHARGE_COVER * 1e3, 6):
+    if r.get("cover_mm", default_cover_mm) != default_cover_mm:
         parts.append(f"cover {r['cover_mm']:g} mm")
     if r.get("interface_repel"):
         parts.append("interface repulsion")
@@ -163,7 +164,7 @@ def landmine_points(folder: Path = CASES / "landmine_3d" / "results") -> list[Po
         if re.search(r"_to[0-9]", r["name"]) or len(r["t_ms"]) < 4:
             continue
         err = float(np.mean(lm.relative_errors(r, exp)))
-        out.append(Point(f"landmine ({r['model']})", landmine_option(r), f"{r['dx_mm']:g} mm",
+        out.append(Point(f"landmine ({r['model']})", landmine_option(r, lm.DEFAULT_COVER_MM), f"{r['dx_mm']:g} mm",
                          int(r["particles"]), int(r["threads"]), float(r["wall_s"]), err,
                          "Table 3 mean error"))
     return out

@@ -25,6 +25,9 @@ module sph_neighbours
     integer(ip), allocatable :: cell_of(:)    !< cell of each (sorted) particle, 1-based
     integer(ip), allocatable :: cell_start(:) !< first particle of each cell, ncells+1
     real(dp), allocatable :: cell_hmax(:)     !< largest h in each cell (for pruning)
+    !> cell_hnear(c, k): the largest h in the cells within k cells of c along every axis
+    !> (k = 1 to size(cell_hnear, 2)); a particle's scan reaches only as far as these allow
+    real(dp), allocatable :: cell_hnear(:, :)
     integer(ip), allocatable :: perm(:)       !< sorted index -> previous index
     !> the particles of the cells and each particle's cell, in the particles' own order:
     !> after neighbours_sort the caller reorders its arrays by perm, and member is the identity
@@ -46,6 +49,9 @@ module sph_neighbours
 
   !> the list is allocated with room for an eighth more pairs than it was sized for
   integer, parameter :: list_slack = 8
+  !> the most levels of cell_hnear a build makes (a scan reaching farther keeps the global
+  !> reach): with cells of at least h_max/2 a reach of 2 h_max spans 4 cells
+  integer, parameter :: max_near_levels = 4
 
 contains
 
@@ -293,13 +299,13 @@ contains
   !> (keep in step with neighbours_sort and neighbours_build): the list with its
   !> eighth of slack (the build writes the rows into it directly; its buffers hold
   !> one round of chunks, not a particle's worth each); cell_of, perm, member, pcell,
-  !> the sort's old_cell and live; start; per cell cell_start, cell_hmax and the
-  !> sort's counts.
+  !> the sort's old_cell and live; start; per cell cell_start, cell_hmax, the sort's
+  !> counts, and at most max_near_levels levels of cell_hnear with their scratch.
   pure real(dp) function neighbours_bytes(neighbours, per_cell) result(bytes)
     real(dp), intent(in) :: neighbours, per_cell
     integer, parameter :: ib = storage_size(1_ip) / 8, lb = storage_size(1_i8) / 8, rb = storage_size(1.0_dp) / 8
     bytes = (1.0_dp + 1.0_dp / list_slack) * ib * neighbours + real(6 * ib + lb + 4 * rb, dp) &
-            + real(2 * ib + rb, dp) / max(per_cell, 1.0_dp)
+            + real(2 * ib + (2 + max_near_levels) * rb, dp) / max(per_cell, 1.0_dp)
   end function neighbours_bytes
 
   subroutine neighbours_free(nl)
@@ -307,6 +313,7 @@ contains
     if (allocated(nl%cell_of)) deallocate (nl%cell_of)
     if (allocated(nl%cell_start)) deallocate (nl%cell_start)
     if (allocated(nl%cell_hmax)) deallocate (nl%cell_hmax)
+    if (allocated(nl%cell_hnear)) deallocate (nl%cell_hnear)
     if (allocated(nl%perm)) deallocate (nl%perm)
     if (allocated(nl%member)) deallocate (nl%member)
     if (allocated(nl%pcell)) deallocate (nl%pcell)

@@ -19,6 +19,11 @@
     logical :: overflow
     real(dp) :: hmax
     logical :: periodic_any   !< any periodic axis: else the candidates skip min_image's tests
+    !> each scan reaches grow (h_i + the largest h of the cells near it), not grow (h_i + h_max):
+    !> cell_hnear made, and no periodic axis (whose full-span scans visit the cells in another order)
+    logical :: local_reach
+    integer :: near_levels    !< levels of cell_hnear made
+    real(dp) :: cmin          !< the smallest cell side
     real(dp), allocatable :: keep(:)        !< 1 for a cell's candidates that make a pair with the particle, else 0
 
     ! the generic instance hands dim = 2 and 3 to the ones compiled for them
@@ -50,6 +55,7 @@
     !$omp end parallel do
     hmax = maxval(h)
     periodic_any = any(nl%lper > 0.0_dp)
+    call near_hmax()
     ! the particles the rate passes compute: those with a row (in the grid, not rowless)
     if (present(rowless)) then
       nl%nrows = count(nl%pcell(1:n) <= nl%ncells .and. .not. rowless)
@@ -154,6 +160,7 @@
       integer(i8), intent(inout) :: used
       real(dp), allocatable, intent(inout) :: keep(:)
       integer :: idx(3), first(3), ncand(3), m1, m2, m3, cell, a, rem, reach_cells, base2, base3, run0, run1
+      integer :: k_near, k_next
       real(dp) :: rad, reach, reach2, g3, g23, xi(3), h_i
 
       xi = 0.0_dp
@@ -165,6 +172,19 @@
       idx(2) = mod(rem, nl%ncell(2))
       idx(3) = rem / nl%ncell(2)
       reach = grow * (h_i + hmax)
+      if (local_reach) then
+        ! Every cell a pair can come from lies within k = ceil(reach / cmin) cells along each
+        ! axis, and the largest h there is cell_hnear(., k): the reach that h allows is enough,
+        ! and it may allow a smaller k again. The cells it leaves out are cells the test below
+        ! would reject, so the row is the same, candidate for candidate.
+        k_near = ceiling(reach / cmin)
+        do while (k_near >= 1 .and. k_near <= near_levels)
+          reach = grow * (h_i + nl%cell_hnear(nl%pcell(i), k_near))
+          k_next = ceiling(reach / cmin)
+          if (k_next >= k_near) exit
+          k_near = k_next
+        end do
+      end if
       first = 0
       ncand = 1
       do a = 1, dim
@@ -278,6 +298,58 @@
         end do
       end if
     end subroutine append_run
+
+    !> cell_hnear(:, 1:near_levels) from cell_hmax: level k is level k - 1 (cell_hmax for
+    !> k = 1) with each cell given the largest value of the 3^dim cells around it, one axis
+    !> at a time (the grid's edges clip; a max is exact, so any thread order gives the same).
+    !> Levels up to the farthest reach any particle needs, grow 2 h_max; none, and the global
+    !> reach, if that is more than max_near_levels or an axis is periodic.
+    subroutine near_hmax()
+      real(dp), allocatable :: work(:)
+      integer :: lev, a, ia, ib_, ic, nx(3), stride(3), c0, step_a, i_a, at(3)
+      cmin = minval(nl%csize(1:dim))
+      near_levels = ceiling(2.0_dp * grow * hmax / cmin)
+      local_reach = .not. periodic_any .and. near_levels <= max_near_levels .and. near_levels >= 1
+      if (.not. local_reach) then
+        near_levels = 0
+        return
+      end if
+      if (allocated(nl%cell_hnear)) then
+        if (size(nl%cell_hnear, 1) /= nl%ncells .or. size(nl%cell_hnear, 2) < near_levels) &
+          deallocate (nl%cell_hnear)
+      end if
+      if (.not. allocated(nl%cell_hnear)) allocate (nl%cell_hnear(nl%ncells, near_levels))
+      allocate (work(nl%ncells))
+      nx = nl%ncell
+      stride = [1, nx(1), nx(1) * nx(2)]
+      do lev = 1, near_levels
+        if (lev == 1) then
+          work = nl%cell_hmax(1:nl%ncells)
+        else
+          work = nl%cell_hnear(:, lev - 1)
+        end if
+        do a = 1, dim
+          ! along axis a: cell_hnear(:, lev) from work, then back into work for the next axis
+          step_a = stride(a)
+          !$omp parallel do num_threads(nthreads) schedule(static) private(ia, ib_, c0, i_a, at)
+          do ic = 0, nx(3) - 1
+            do ib_ = 0, nx(2) - 1
+              do ia = 0, nx(1) - 1
+                c0 = 1 + ia + nx(1) * (ib_ + nx(2) * ic)
+                at = [ia, ib_, ic]
+                i_a = at(a)
+                nl%cell_hnear(c0, lev) = work(c0)
+                if (i_a > 0) nl%cell_hnear(c0, lev) = max(nl%cell_hnear(c0, lev), work(c0 - step_a))
+                if (i_a < nx(a) - 1) nl%cell_hnear(c0, lev) = max(nl%cell_hnear(c0, lev), work(c0 + step_a))
+              end do
+            end do
+          end do
+          !$omp end parallel do
+          if (a < dim) work = nl%cell_hnear(:, lev)
+        end do
+      end do
+      deallocate (work)
+    end subroutine near_hmax
 
     !> Cell index along axis a of candidate m around particle i (wrapped on
     !> periodic axes) and the squared gap between the particle and that slab

@@ -75,6 +75,35 @@ def test_clustered_and_far_flung_particles():
     assert all(set(rows[i]) == ref[i] for i in range(len(x)))
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_cluster_of_large_h_among_small_h(dim):
+    """The landmine's late state: a few particles of large h (the products) in a lattice of
+    small h (the sand). Each scan reaches only as far as the largest h of the cells near it
+    allows (sph_neighbours cell_hnear), so a sand particle far from the cluster searches 3
+    cells a side and one beside it the cluster's reach. A level of cell_hnear made wrongly
+    (an axis not swept, a cell off the edge, a level too few) loses the pairs of the large-h
+    particles with sand several cells away, along the diagonals first."""
+    rng = np.random.default_rng(20 + dim)
+    m = {2: 40, 3: 14}[dim]
+    g = (np.indices((m,) * dim).reshape(dim, -1).T + 0.5) / m
+    x = g + rng.uniform(-0.2, 0.2, size=g.shape) / m
+    h = np.full(len(x), 1.3 / m)
+    # the cluster: the particles within 0.12 of a point off the centre carry 4.5 times the h
+    centre = np.full(dim, 0.37)
+    big = np.sum((x - centre) ** 2, axis=1) < 0.12 ** 2
+    h[big] *= 4.5
+    assert 5 < big.sum() < len(x) // 10
+    per = [False] * dim
+    lo, hi = np.zeros(dim), np.ones(dim)
+    ref = brute_force(x, h, per, lo, hi)
+    rows = cell_list(x, h, per, lo, hi)
+    far = [i for i in range(len(x)) if any(big[j - 1] for j in ref[i]) and not big[i]
+           and np.sqrt(np.sum((x[i] - centre) ** 2)) > 0.12 + 3.0 / m]
+    assert far, "no sand particle pairs with the cluster from more than three spacings out"
+    for i in range(len(x)):
+        assert set(rows[i]) == ref[i], f"particle {i}"
+
+
 def test_rows_do_not_depend_on_thread_count():
     rng = np.random.default_rng(5)
     x = rng.uniform(0, 1, size=(2000, 3))

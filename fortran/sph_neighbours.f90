@@ -3,8 +3,10 @@
 !>
 !> Pairs are those with r < grow * (h_i + h_j) = grow * 2 h_ij, symmetric in i, j.
 !> Each particle searches as many cells as its own reach grow (h_i + h_max)
-!> needs and skips the cells whose largest h cannot make a pair, so the search is
-!> exact for any variation of h and the cell size is only a speed choice.
+!> needs, shortened to grow (h_i + the largest h of the cells within that reach)
+!> while that needs fewer cells (cell_hnear), and skips the cells whose largest h
+!> cannot make a pair, so the search is exact for any variation of h and the cell
+!> size is only a speed choice.
 !> Periodic axes use the minimum-image convention, which needs the support to be
 !> shorter than half the box.
 module sph_neighbours

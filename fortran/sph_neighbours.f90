@@ -28,7 +28,8 @@ module sph_neighbours
     integer(ip), allocatable :: cell_start(:) !< first particle of each cell, ncells+1
     real(dp), allocatable :: cell_hmax(:)     !< largest h in each cell (for pruning)
     !> cell_hnear(c, k): the largest h in the cells within k cells of c along every axis
-    !> (k = 1 to size(cell_hnear, 2)); a particle's scan reaches only as far as these allow
+    !> (k = 1 to the levels the last build made; k = 0 is the scratch of the filter that
+    !> makes them); a particle's scan reaches only as far as these allow
     real(dp), allocatable :: cell_hnear(:, :)
     integer(ip), allocatable :: perm(:)       !< sorted index -> previous index
     !> the particles of the cells and each particle's cell, in the particles' own order:

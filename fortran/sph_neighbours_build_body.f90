@@ -305,7 +305,6 @@
     !> Levels up to the farthest reach any particle needs, grow 2 h_max; none, and the global
     !> reach, if that is more than max_near_levels or an axis is periodic.
     subroutine near_hmax()
-      real(dp), allocatable :: work(:)
       integer :: lev, a, ia, ib_, ic, nx(3), stride(3), c0, step_a, i_a, at(3)
       cmin = minval(nl%csize(1:dim))
       near_levels = ceiling(2.0_dp * grow * hmax / cmin)
@@ -314,22 +313,22 @@
         near_levels = 0
         return
       end if
+      ! column 0 is the filter's scratch
       if (allocated(nl%cell_hnear)) then
-        if (size(nl%cell_hnear, 1) /= nl%ncells .or. size(nl%cell_hnear, 2) < near_levels) &
+        if (size(nl%cell_hnear, 1) /= nl%ncells .or. ubound(nl%cell_hnear, 2) < near_levels) &
           deallocate (nl%cell_hnear)
       end if
-      if (.not. allocated(nl%cell_hnear)) allocate (nl%cell_hnear(nl%ncells, near_levels))
-      allocate (work(nl%ncells))
+      if (.not. allocated(nl%cell_hnear)) allocate (nl%cell_hnear(nl%ncells, 0:near_levels))
       nx = nl%ncell
       stride = [1, nx(1), nx(1) * nx(2)]
       do lev = 1, near_levels
         if (lev == 1) then
-          work = nl%cell_hmax(1:nl%ncells)
+          nl%cell_hnear(:, 0) = nl%cell_hmax(1:nl%ncells)
         else
-          work = nl%cell_hnear(:, lev - 1)
+          nl%cell_hnear(:, 0) = nl%cell_hnear(:, lev - 1)
         end if
         do a = 1, dim
-          ! along axis a: cell_hnear(:, lev) from work, then back into work for the next axis
+          ! along axis a: level lev from the scratch, then back into the scratch for the next axis
           step_a = stride(a)
           !$omp parallel do num_threads(nthreads) schedule(static) private(ia, ib_, c0, i_a, at)
           do ic = 0, nx(3) - 1
@@ -338,17 +337,17 @@
                 c0 = 1 + ia + nx(1) * (ib_ + nx(2) * ic)
                 at = [ia, ib_, ic]
                 i_a = at(a)
-                nl%cell_hnear(c0, lev) = work(c0)
-                if (i_a > 0) nl%cell_hnear(c0, lev) = max(nl%cell_hnear(c0, lev), work(c0 - step_a))
-                if (i_a < nx(a) - 1) nl%cell_hnear(c0, lev) = max(nl%cell_hnear(c0, lev), work(c0 + step_a))
+                nl%cell_hnear(c0, lev) = nl%cell_hnear(c0, 0)
+                if (i_a > 0) nl%cell_hnear(c0, lev) = max(nl%cell_hnear(c0, lev), nl%cell_hnear(c0 - step_a, 0))
+                if (i_a < nx(a) - 1) &
+                  nl%cell_hnear(c0, lev) = max(nl%cell_hnear(c0, lev), nl%cell_hnear(c0 + step_a, 0))
               end do
             end do
           end do
           !$omp end parallel do
-          if (a < dim) work = nl%cell_hnear(:, lev)
+          if (a < dim) nl%cell_hnear(:, 0) = nl%cell_hnear(:, lev)
         end do
       end do
-      deallocate (work)
     end subroutine near_hmax
 
     !> Cell index along axis a of candidate m around particle i (wrapped on

@@ -81,8 +81,9 @@ def test_a_cluster_of_large_h_among_small_h(dim):
     small h (the sand). Each scan reaches only as far as the largest h of the cells near it
     allows (sph_neighbours cell_hnear), so a sand particle far from the cluster searches 3
     cells a side and one beside it the cluster's reach. A level of cell_hnear made wrongly
-    (an axis not swept, a cell off the edge, a level too few) loses the pairs of the large-h
-    particles with sand several cells away, along the diagonals first."""
+    (an axis not swept, a neighbour across a cell face missed) or read for too small a reach
+    loses the pairs of the large-h particles with sand several cells away, along the
+    diagonals first (made along one axis only, it fails)."""
     rng = np.random.default_rng(20 + dim)
     m = {2: 40, 3: 14}[dim]
     g = (np.indices((m,) * dim).reshape(dim, -1).T + 0.5) / m

@@ -11,6 +11,10 @@ Not a test: nothing here asserts a time.
 
     python benchmarks/ab_restart.py RUN.h5 DECK.nml OLD_SPHF NEW_SPHF [--steps 30] [--repeat 3] [--threads 1]
     python benchmarks/ab_restart.py --from-start DECK.nml OLD_SPHF NEW_SPHF [...]
+    python benchmarks/ab_restart.py RUN.h5 DECK.nml SPHF --threads 1 2   # one build's speed-up
+
+With several --threads each build runs at each count in turn; one build is then enough, and
+each row adds its speed-up against the build's first count.
 
 DECK is the run's deck (cases/landmine_3d/work/<name>.nml); its t_end is lifted and its
 output path redirected to the scratch copy, so the run's own file is never written.
@@ -61,17 +65,19 @@ def main() -> None:
     ap.add_argument("--from-start", action="store_true", help="run the deck from t = 0, not from a checkpoint")
     ap.add_argument("--steps", type=int, default=30)
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--threads", type=int, nargs="+", default=[1], help="thread counts, each run in turn")
     args = ap.parse_args()
     args.run = None if args.from_start else args.paths.pop(0)
-    if len(args.paths) < 3:
-        ap.error("expected a deck and at least two sphf builds after it"
+    needed = 2 if len(args.threads) > 1 else 3
+    if len(args.paths) < needed:
+        ap.error(f"expected a deck and at least {needed - 1} sphf build(s) after it"
                  + ("" if args.from_start else " (after the run's HDF5 output)"))
     args.deck, args.builds = args.paths[0], args.paths[1:]
+    cases = [(b, t) for b in args.builds for t in args.threads]
     start, at_checkpoint = (0, {}) if args.run is None else newest_checkpoint(args.run)
     env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE", HDF5_USE_FILE_LOCKING="FALSE")
-    times: dict[Path, list[dict[str, float]]] = {b: [] for b in args.builds}
-    frames: dict[Path, dict[str, np.ndarray]] = {}
+    times: dict[tuple[Path, int], list[dict[str, float]]] = {c: [] for c in cases}
+    frames: dict[tuple[Path, int], dict[str, np.ndarray]] = {}
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
         deck = pysph_f.Deck.load(args.deck)
@@ -80,30 +86,31 @@ def main() -> None:
         deck.set("output", "path", str(tmp / "run.h5"))
         deck.save(tmp / "deck.nml")
         for _ in range(args.repeat):
-            for build in args.builds:
+            for build, threads in cases:
                 if args.run is None:
                     (tmp / "run.h5").unlink(missing_ok=True)
                     command = [str(build), str(tmp / "deck.nml")]
                 else:
                     shutil.copy(args.run, tmp / "run.h5")
                     command = [str(build), "--restart", str(tmp / "run.h5"), str(tmp / "deck.nml")]
-                subprocess.run(command + ["--threads", str(args.threads), "--quiet"], check=True, env=env,
+                subprocess.run(command + ["--threads", str(threads), "--quiet"], check=True, env=env,
                                stdout=subprocess.DEVNULL)
                 with h5py.File(tmp / "run.h5", "r") as f:
-                    times[build].append({k[len("seconds_"):]: float(v) - at_checkpoint.get(k[len("seconds_"):], 0.0)
+                    times[build, threads].append({k[len("seconds_"):]: float(v) - at_checkpoint.get(k[len("seconds_"):], 0.0)
                                          for k, v in f.attrs.items() if k.startswith("seconds_")})
-                frames[build] = last_frame(tmp / "run.h5")
+                frames[build, threads] = last_frame(tmp / "run.h5")
     source = args.deck.name + " from t = 0" if args.run is None else args.run.name + f" from step {start}"
-    print(f"{source}: {args.steps} steps, {args.threads} thread(s), "
-          f"least of {args.repeat} runs, seconds of each phase")
-    reference = args.builds[0]
-    for build in args.builds:
-        phases = {k: min(t[k] for t in times[build]) for k in times[build][0]}
-        total = min(sum(t.values()) for t in times[build])
-        same = all(np.array_equal(frames[reference][k], frames[build][k], equal_nan=True)
+    print(f"{source}: {args.steps} steps, least of {args.repeat} runs, seconds of each phase")
+    reference = cases[0]
+    totals = {c: min(sum(t.values()) for t in times[c]) for c in cases}
+    for build, threads in cases:
+        phases = {k: min(t[k] for t in times[build, threads]) for k in times[build, threads][0]}
+        same = all(np.array_equal(frames[reference][k], frames[build, threads][k], equal_nan=True)
                    for k in frames[reference])
         shown = " ".join(f"{k} {v:.2f}" for k, v in phases.items() if v >= 0.01)
-        print(f"  {build}: {shown}, total {total:.2f}; last frame "
+        speedup = ("" if threads == args.threads[0] else
+                   f", {totals[build, args.threads[0]] / totals[build, threads]:.2f}x on {threads} threads")
+        print(f"  {build}, {threads} thread(s): {shown}, total {totals[build, threads]:.2f}{speedup}; last frame "
               f"{'bitwise the reference' if same else 'differs from the reference'}")
 
 

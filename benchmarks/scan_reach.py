@@ -16,8 +16,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import h5py
 import numpy as np
+
+from pysph_f import Results
 
 
 def box_max(a: np.ndarray, fill: float) -> np.ndarray:
@@ -33,12 +34,9 @@ def box_max(a: np.ndarray, fill: float) -> np.ndarray:
 
 
 def scan_reach(path: Path) -> dict:
-    with h5py.File(path, "r") as f:
-        frames = f["frames"]
-        last = frames[sorted(frames, key=int)[-1]]
-        x, h, wall = last["x"][()], last["h"][()], last["wall"][()]
-        wake = last["wake"][()] if "wake" in last else np.ones(len(h), dtype=int)
-        t = float(last.attrs.get("t", np.nan))
+    last = Results(path).frame(-1)
+    x, h, wall, t = last["x"], last["h"], last["wall"], last["t"]
+    wake = last.get("wake", np.ones(len(h), dtype=int))
     if x.shape[0] == 3 and x.shape[1] != 3:
         x = x.T
     live = wall >= 0

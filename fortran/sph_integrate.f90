@@ -12,6 +12,7 @@ module sph_integrate
   implicit none
   private
   public :: density_time_step, density_floor, leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step, igs_advance
+  public :: leapfrog_predict_listed, leapfrog_correct_listed, leapfrog_drift_listed
 
 contains
 
@@ -44,6 +45,77 @@ contains
     end do
     !$omp end parallel do
   end subroutine leapfrog_correct
+
+  !> leapfrog_predict, leapfrog_correct and leapfrog_drift for the particles of a list
+  !> only, q holding ncomp components a particle: the same arithmetic on each, so the same
+  !> bits. For the particles left out the sweeps would change nothing (the active set's
+  !> frozen sleepers: their rates are 0 and q_half = q already), and in a landmine's first
+  !> microseconds they are most of the particles, whose arrays the whole sweeps stream
+  !> through memory on both threads for nothing. A list of all n particles (nlist = n, list
+  !> then unread) takes the whole-array sweeps.
+  subroutine leapfrog_predict_listed(ncomp, n, q, q_half, dq, dt_prev, nlist, list, nthreads)
+    integer, intent(in) :: ncomp, n, nlist, nthreads
+    real(dp), intent(inout) :: q(ncomp, n), q_half(ncomp, n)
+    real(dp), intent(in) :: dq(ncomp, n), dt_prev
+    integer(ip), intent(in) :: list(nlist)
+    integer :: k, i, a
+    if (nlist >= n) then
+      call leapfrog_predict(ncomp * n, q, q_half, dq, dt_prev, nthreads)
+      return
+    end if
+    !$omp parallel do num_threads(nthreads) schedule(static) private(i, a)
+    do k = 1, nlist
+      i = list(k)
+      do a = 1, ncomp
+        q_half(a, i) = q(a, i)
+        q(a, i) = q(a, i) + 0.5_dp * dt_prev * dq(a, i)
+      end do
+    end do
+    !$omp end parallel do
+  end subroutine leapfrog_predict_listed
+
+  subroutine leapfrog_correct_listed(ncomp, n, q, q_half, dq, dt_prev, dt, nlist, list, nthreads)
+    integer, intent(in) :: ncomp, n, nlist, nthreads
+    real(dp), intent(inout) :: q(ncomp, n)
+    real(dp), intent(in) :: q_half(ncomp, n), dq(ncomp, n), dt_prev, dt
+    integer(ip), intent(in) :: list(nlist)
+    integer :: k, i, a
+    real(dp) :: w
+    if (nlist >= n) then
+      call leapfrog_correct(ncomp * n, q, q_half, dq, dt_prev, dt, nthreads)
+      return
+    end if
+    w = 0.5_dp * (dt_prev + dt)
+    !$omp parallel do num_threads(nthreads) schedule(static) private(i, a)
+    do k = 1, nlist
+      i = list(k)
+      do a = 1, ncomp
+        q(a, i) = q_half(a, i) + w * dq(a, i)
+      end do
+    end do
+    !$omp end parallel do
+  end subroutine leapfrog_correct_listed
+
+  subroutine leapfrog_drift_listed(dim, n, x, v, dt, lo, lper, nlist, list, nthreads)
+    integer, intent(in) :: dim, n, nlist, nthreads
+    real(dp), intent(inout) :: x(dim, n)
+    real(dp), intent(in) :: v(dim, n), dt, lo(3), lper(3)
+    integer(ip), intent(in) :: list(nlist)
+    integer :: k, i, a
+    if (nlist >= n) then
+      call leapfrog_drift(dim, n, x, v, dt, lo, lper, nthreads)
+      return
+    end if
+    !$omp parallel do num_threads(nthreads) schedule(static) private(i, a)
+    do k = 1, nlist
+      i = list(k)
+      do a = 1, dim
+        x(a, i) = x(a, i) + dt * v(a, i)
+        if (lper(a) > 0.0_dp) x(a, i) = lo(a) + modulo(x(a, i) - lo(a), lper(a))
+      end do
+    end do
+    !$omp end parallel do
+  end subroutine leapfrog_drift_listed
 
   !> q_{n+1} = q_n + dt dq_n: a state variable kept at whole steps (the hypoplastic
   !> intergranular strain), first order, which is all a strain memory needs.

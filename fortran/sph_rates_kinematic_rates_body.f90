@@ -77,6 +77,20 @@
         if (test) separated(i) = .false.
       end if
       drho(i) = 0.0_dp
+      nrow = int(start(i + 1) - start(i))
+      if (nrow == 0) then
+        ! no row (asleep, a mirror image, parked): what the sums below give it, without them
+        ! (in a landmine's first microseconds nearly every particle is such): a sleeper keeps
+        ! its matrix, the others take the identity, not a fallback; the empty sums are 0
+        if (kgc .and. .not. keep(i)) then
+          lmat(:, :, i) = 0.0_dp
+          do a = 1, dim
+            lmat(a, a, i) = 1.0_dp
+          end do
+        end if
+        if (grad_i .and. test) separated(i) = 0.0_dp < separation * mass(i) / rho(i) * kernel_w(dim, 0.0_dp, h(i))
+        cycle
+      end if
       mom = 0.0_dp
       t_rho = 0.0_dp
       g_v = 0.0_dp
@@ -85,7 +99,6 @@
       ! the row's geometry first: the gathers of x and h, then the kernel for the whole
       ! row in one loop without branches, which the compiler vectorises, and then the
       ! sums; the same values as computing each pair in turn
-      nrow = int(start(i + 1) - start(i))
       do kk = 1, nrow
         j = list(start(i) + kk - 1)
         d(1:dim) = x(:, i) - x(:, j)
@@ -164,13 +177,6 @@
         if (keep(i)) then
           ! the active set: a sleeper keeps its matrix (its awake neighbours use it)
           lin(1:dim, 1:dim) = lmat(:, :, i)
-        else if (start(i + 1) == start(i)) then
-          ! no row (parked, or a mirror image that takes its source's): the identity, not a fallback
-          lin = 0.0_dp
-          do a = 1, dim
-            lin(a, a) = 1.0_dp
-          end do
-          lmat(:, :, i) = lin(1:dim, 1:dim)
         else
           call invert_small(dim, mom(1:dim, 1:dim), lin(1:dim, 1:dim), det)
           if (.not. (det >= det_min)) then

@@ -105,6 +105,16 @@
         wall_power(i) = 0.0_dp
         cycle
       end if
+      nrow = int(start(i + 1) - start(i))
+      if (nrow == 0) then
+        ! no row (asleep, a mirror image, parked): what the sums below give it, without them;
+        ! in a landmine's first microseconds nearly every particle is such
+        dv(:, i) = 0.0_dp
+        de(i) = 0.0_dp
+        phimax(i) = 0.0_dp
+        wall_power(i) = 0.0_dp
+        cycle
+      end if
       if (has_stress) call deviator33(sigma(:, i), si)
       rr_i = 1.0_dp / rho(i)**2
       ! the row in three sweeps: the gathers (geometry, and the relative velocity,
@@ -112,7 +122,6 @@
       ! viscosity and the density factor for the whole row in loops without branches,
       ! which the compiler vectorises (see kinematic_rates); then the forces. The same
       ! values as computing each pair in turn.
-      nrow = int(start(i + 1) - start(i))
       do kk = 1, nrow
         j = list(start(i) + kk - 1)
         d(1:dim) = x(:, i) - x(:, j)

@@ -16,7 +16,8 @@ module sph_simulation
   use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror, walls_contact, &
     contact_none, contact_frictionless, contact_friction
   use sph_guards, only: guard_state, guard_name, guard_none, guard_time_step
-  use sph_integrate, only: leapfrog_predict, leapfrog_correct, leapfrog_drift, cfl_time_step, density_time_step, &
+  use sph_integrate, only: leapfrog_predict_listed, leapfrog_correct_listed, leapfrog_drift_listed, cfl_time_step, &
+                           density_time_step, &
                            density_floor, igs_advance
   use sph_scene, only: scene_fill, scene_count
   use sph_burn, only: burn_lighting_times, burn_update
@@ -119,6 +120,9 @@ module sph_simulation
     logical :: asleep_ready = .false.      !< the soil at rest has been put to sleep (first step with t >= 0)
     integer :: asleep_steps = 0            !< steps completed since (from 2 on a sleeper's state is frozen)
     logical :: any_frozen = .false.        !< ps%frozen may hold a .true.
+    !> the particles the leapfrog advances, in order: all but the frozen sleepers (mark_frozen)
+    integer(ip), allocatable :: moving(:)
+    integer :: n_moving = 0
     integer :: n_asleep = 0                !< particles not computed this step (counted for the diagnostics)
   end type simulation
 
@@ -474,13 +478,17 @@ contains
       call timer_stop(sim%timers, ph_neighbours)
 
       ! predict v, rho, e, h (and the soil stress, kept admissible) to time n
-      call leapfrog_predict(ps%dim * ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, nt)
-      call leapfrog_predict(ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, nt)
-      if (sim%has_density_floor) call clamp_density(sim)
-      call leapfrog_predict(ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, nt)
-      call leapfrog_predict(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, nt)
+      ! (the frozen sleepers left out: it would change none of their bits)
+      associate (nm => sim%n_moving, moving => sim%moving)
+        call leapfrog_predict_listed(ps%dim, ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, nm, moving, nt)
+        call leapfrog_predict_listed(1, ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, nm, moving, nt)
+        if (sim%has_density_floor) call clamp_density(sim)
+        call leapfrog_predict_listed(1, ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, nm, moving, nt)
+        call leapfrog_predict_listed(1, ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, nm, moving, nt)
+        if (ps%has_stress) call leapfrog_predict_listed(6, ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, &
+                                                        nm, moving, nt)
+      end associate
       if (ps%has_stress) then
-        call leapfrog_predict(6 * ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, nt)
         call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt, &
                              skip=ps%frozen)
       end if
@@ -631,19 +639,23 @@ contains
       call book_external_work(sim)
 
       ! leapfrog update to n+1/2 (v, rho, e, h, sigma) and n+1 (x)
-      call leapfrog_correct(ps%dim * ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, sim%dt, nt)
-      call leapfrog_correct(ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, sim%dt, nt)
-      if (sim%has_density_floor) call clamp_density(sim)
-      call leapfrog_correct(ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, sim%dt, nt)
-      call leapfrog_correct(ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, sim%dt, nt)
-      if (ps%has_stress) then
-        if (d%stress_substeps) then
-          call soil_stress_advance(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%sigma_half, &
-                                   ps%dsigma, 0.5_dp * (sim%dt_prev + sim%dt), d%cfl, sim%n_substepped, &
-                                   sim%max_substeps, nt)
-        else
-          call leapfrog_correct(6 * ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, sim%dt, nt)
+      associate (nm => sim%n_moving, moving => sim%moving)
+        call leapfrog_correct_listed(ps%dim, ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, sim%dt, nm, moving, nt)
+        call leapfrog_correct_listed(1, ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, sim%dt, nm, moving, nt)
+        if (sim%has_density_floor) call clamp_density(sim)
+        call leapfrog_correct_listed(1, ps%n, ps%e, ps%e_half, ps%de, sim%dt_prev, sim%dt, nm, moving, nt)
+        call leapfrog_correct_listed(1, ps%n, ps%h, ps%h_half, ps%dh, sim%dt_prev, sim%dt, nm, moving, nt)
+        if (ps%has_stress) then
+          if (d%stress_substeps) then
+            call soil_stress_advance(ps%n, ps%mat, ps%wall, d%nmat, d%materials, sim%lgrad, ps%sigma, ps%sigma_half, &
+                                     ps%dsigma, 0.5_dp * (sim%dt_prev + sim%dt), d%cfl, sim%n_substepped, &
+                                     sim%max_substeps, nt, nm, moving)
+          else
+            call leapfrog_correct_listed(6, ps%n, ps%sigma, ps%sigma_half, ps%dsigma, sim%dt_prev, sim%dt, nm, moving, nt)
+          end if
         end if
+      end associate
+      if (ps%has_stress) then
         ! the intergranular strain, a state variable at time n: forward over the step
         if (ps%has_igs) call igs_advance(6 * ps%n, ps%igs, ps%digs, sim%dt, nt)
         call soil_admissible(ps%n, ps%mat, ps%wall, d%nmat, d%materials, ps%sigma, sim%n_mapped, sim%n_floored, nt, &
@@ -652,7 +664,7 @@ contains
                                                                   ps%sigma, sim%n_separated, nt)
       end if
       if (d%h_max > 0.0_dp) call cap_smoothing_length(sim)
-      call leapfrog_drift(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, nt)
+      call leapfrog_drift_listed(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, sim%n_moving, sim%moving, nt)
       ! walls: what reached the first dummy layer is put back there (grains without stress, which the dummies cannot push)
       if (d%has_walls .and. allocated(sim%separated)) then
         ! and a grain separated from the continuum is held half a spacing off the face, with friction
@@ -1054,12 +1066,28 @@ contains
   !>   asleep still predicts with the rates of the step before.)
   !> - A symmetry image: it takes its source's state, p and c (symmetry_sync). (Not
   !>   a parked slot of the pool: out of the computation, but its p is in the frames.)
+  !> sim%moving(1:n_moving): the particles the leapfrog advances, all but the frozen
+  !> sleepers (whose every bit it would leave as it is). Not the images: frozen for the EOS,
+  !> they take their source's state, but their half-step values come from the leapfrog.
   subroutine mark_frozen(sim)
     type(simulation), intent(inout) :: sim
-    integer :: i
+    integer :: i, k
     logical :: sleepers, slot
     associate (ps => sim%ps)
+      if (allocated(sim%moving)) then
+        if (size(sim%moving) /= ps%n) deallocate (sim%moving)
+      end if
+      if (.not. allocated(sim%moving)) allocate (sim%moving(ps%n))
       sleepers = sim%asleep_ready .and. sim%asleep_steps >= 2
+      if (.not. sleepers) then
+        ! every particle (the leapfrog then takes the whole arrays)
+        !$omp parallel do num_threads(sim%nthreads) schedule(static)
+        do i = 1, ps%n
+          sim%moving(i) = int(i, ip)
+        end do
+        !$omp end parallel do
+        sim%n_moving = ps%n
+      end if
       if (.not. sleepers .and. sim%sym%nplane == 0) then
         if (sim%any_frozen) ps%frozen = .false.
         sim%any_frozen = .false.
@@ -1073,6 +1101,16 @@ contains
       end do
       !$omp end parallel do
       sim%any_frozen = .true.
+      if (.not. sleepers) return
+      k = 0
+      do i = 1, ps%n
+        slot = .false.
+        if (ps%wall(i) > 0) slot = sim%image(ps%wall(i))
+        if (ps%wake(i) == 0_ip .and. .not. slot) cycle
+        k = k + 1
+        sim%moving(k) = int(i, ip)
+      end do
+      sim%n_moving = k
     end associate
   end subroutine mark_frozen
 

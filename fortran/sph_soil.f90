@@ -88,23 +88,28 @@ contains
   !> (the CFL from the tangent stiffness still bounds the waves).
   !> n_sub: particles substepped; m_max: the most substeps any took (capped at
   !> max_substeps, beyond which the step is taken in max_substeps).
+  !> list(1:nlist): only these particles (the others' stress stays as it is: the active set's
+  !> frozen sleepers, whose rate is 0 and whose sigma_half, a scratch of the step, is not theirs).
   subroutine soil_stress_advance(n, mat, wall, nmat, mats, lgrad, sigma, sigma_half, dsigma, w, courant, &
-                                 n_sub, m_max, nthreads)
+                                 n_sub, m_max, nthreads, nlist, list)
     integer, intent(in) :: n, nmat, nthreads
     integer(ip), intent(in) :: mat(n), wall(n)
     type(material_t), intent(in) :: mats(nmat)
     real(dp), intent(in) :: lgrad(3, 3, n), sigma_half(6, n), w, courant
     real(dp), intent(inout) :: sigma(6, n), dsigma(6, n)
     integer, intent(out) :: n_sub, m_max
+    integer, intent(in) :: nlist
+    integer(ip), intent(in) :: list(nlist)
     integer, parameter :: max_substeps = 10000
-    integer :: i, k, m
+    integer :: i, k, m, kk
     real(dp) :: r, tau, s(6), s_mid(6), rate(6)
     logical :: floored
     n_sub = 0
     m_max = 0
-    !$omp parallel do num_threads(nthreads) schedule(dynamic, 256) private(k, m, r, tau, s, s_mid, rate, floored) &
+    !$omp parallel do num_threads(nthreads) schedule(dynamic, 256) private(i, k, m, r, tau, s, s_mid, rate, floored) &
     !$omp reduction(+:n_sub) reduction(max:m_max)
-    do i = 1, n
+    do kk = 1, nlist
+      i = list(kk)
       m = 1
       if (wall(i) == 0 .and. mats(mat(i))%model == model_hypoplastic) then
         r = voigt_norm(dsigma(:, i)) / max(voigt_norm(sigma(:, i)), tiny(1.0_dp))

@@ -51,7 +51,7 @@ contains
       call point_rate(sigma_now(:, i), lgrad(:, :, i), c1, c2, c3, c4, p_max, rate(:, 1))
       s(:, 1) = sigma_now(:, i)
       call soil_stress_advance(1, mat, wall, 1, mats, lgrad(:, :, i:i), s, sigma_half(:, i:i), rate, w, courant, &
-                               n_sub, m_max, 1)
+                               n_sub, m_max, 1, 1, [1_ip])
       sigma_out(:, i) = s(:, 1)
       substeps(i) = max(m_max, 1)
     end do

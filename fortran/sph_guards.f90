@@ -42,11 +42,14 @@ contains
   !> values, density, smoothing length, domain box, neighbour count. Real
   !> particles only (wall = 0), except for finiteness. The first guard that
   !> trips wins; code = guard_none when all pass. With nthreads, one parallel
-  !> sweep first tells whether any particle trips any guard; only then do the
-  !> serial sweeps below find which guard and which particle came first.
+  !> sweep over the particles of list(1:nlist) first tells whether any of them trips
+  !> any guard; only then do the serial sweeps below find which guard and which
+  !> particle came first. The list may leave out particles whose state has not
+  !> changed since they last passed (the active set's frozen sleepers).
   subroutine guard_state(dim, n, x, v, rho, e, h, dv, sigma, has_stress, wall, start, h_limit, check_box, &
-                         box_lo, box_hi, max_neighbours, code, first, count_bad, value, nthreads)
-    integer, intent(in) :: dim, n, max_neighbours
+                         box_lo, box_hi, max_neighbours, nlist, list, code, first, count_bad, value, nthreads)
+    integer, intent(in) :: dim, n, max_neighbours, nlist
+    integer(ip), intent(in) :: list(nlist)
     integer, intent(in), optional :: nthreads
     real(dp), intent(in) :: x(dim, n), v(dim, n), rho(n), e(n), h(n), dv(dim, n), sigma(6, n)
     logical, intent(in) :: has_stress, check_box(3)
@@ -55,7 +58,7 @@ contains
     real(dp), intent(in) :: h_limit, box_lo(3), box_hi(3)
     integer, intent(out) :: code, first, count_bad
     real(dp), intent(out) :: value
-    integer :: i, a
+    integer :: i, a, k
     logical :: bad
     code = guard_none
     first = 0
@@ -63,8 +66,9 @@ contains
     value = 0.0_dp
     if (present(nthreads)) then
       bad = .false.
-      !$omp parallel do num_threads(nthreads) schedule(static) private(a) reduction(.or.:bad)
-      do i = 1, n
+      !$omp parallel do num_threads(nthreads) schedule(static) private(i, a) reduction(.or.:bad)
+      do k = 1, nlist
+        i = list(k)
         if (.not. (all(ieee_is_finite(x(:, i))) .and. all(ieee_is_finite(v(:, i))) .and. ieee_is_finite(rho(i)) &
                    .and. ieee_is_finite(e(i)) .and. ieee_is_finite(h(i)) .and. all(ieee_is_finite(dv(:, i))))) bad = .true.
         if (has_stress) then

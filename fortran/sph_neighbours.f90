@@ -115,7 +115,7 @@ contains
     integer, intent(in) :: nthreads
     integer, intent(out) :: status
     logical, intent(in), optional :: park(n)
-    real(dp) :: csize, hmin, hmax, xmin(3), span(3), ncell_total
+    real(dp) :: csize, hmin, hmax, xmin(3), span(3), ncell_total, lo3(3), hi3(3)
     integer :: a, i, c, idx(3)
     integer(ip), allocatable :: counts(:)
     integer(ip), allocatable :: old_cell(:)
@@ -128,9 +128,25 @@ contains
     live = .true.
     if (present(park)) live = .not. park
     if (.not. any(live)) live = .true.
-    hmax = maxval(h, mask=live)
-    hmin = minval(h, mask=live)
-    if (.not. (hmin > 0.0_dp) .or. .not. (hmax < huge(1.0_dp))) then
+    ! the extremes of h and of the positions in one parallel sweep (as maxval and minval
+    ! would give them: a NaN is passed over; a min or a max is the same on any threads)
+    hmax = -huge(1.0_dp)
+    hmin = huge(1.0_dp)
+    lo3 = huge(1.0_dp)
+    hi3 = -huge(1.0_dp)
+    !$omp parallel do num_threads(nthreads) schedule(static) private(a) &
+    !$omp reduction(max:hmax, hi3) reduction(min:hmin, lo3)
+    do i = 1, n
+      if (.not. live(i)) cycle
+      if (h(i) > hmax) hmax = h(i)
+      if (h(i) < hmin) hmin = h(i)
+      do a = 1, dim
+        if (x(a, i) < lo3(a)) lo3(a) = x(a, i)
+        if (x(a, i) > hi3(a)) hi3(a) = x(a, i)
+      end do
+    end do
+    !$omp end parallel do
+    if (.not. (hmin > 0.0_dp) .or. .not. (hmax < huge(1.0_dp)) .or. hmax < hmin) then
       status = 2
       return
     end if
@@ -147,8 +163,8 @@ contains
         end if
         nl%lper(a) = span(a)
       else
-        xmin(a) = minval(x(a, :), mask=live)
-        span(a) = maxval(x(a, :), mask=live) - xmin(a)
+        xmin(a) = lo3(a)
+        span(a) = hi3(a) - xmin(a)
         if (.not. (span(a) >= 0.0_dp .and. span(a) < huge(1.0_dp))) then
           status = 2
           return

@@ -342,25 +342,38 @@ contains
 
   !> Gravity on the last axis and, in the settle phase, velocity damping, on
   !> the real particles (dummies are not integrated).
-  subroutine body_forces(dim, n, wall, g, damping, v, dv)
+  subroutine body_forces(dim, n, wall, g, damping, v, dv, nthreads)
     integer, intent(in) :: dim, n
     integer(ip), intent(in) :: wall(n)
     real(dp), intent(in) :: g, damping, v(dim, n)
     real(dp), intent(inout) :: dv(dim, n)
-    integer :: i
+    integer, intent(in), optional :: nthreads   !< (1 if absent)
+    integer :: i, nt
+    nt = 1
+    if (present(nthreads)) nt = nthreads
+    !$omp parallel do num_threads(nt) schedule(static)
     do i = 1, n
       if (wall(i) /= 0) cycle
       dv(dim, i) = dv(dim, i) - g
       dv(:, i) = dv(:, i) - damping * v(:, i)
     end do
+    !$omp end parallel do
   end subroutine body_forces
 
   !> Eq. 4: dh_i/dt = -(1/dim) (h_i / rho_i) drho_i/dt.
-  subroutine smoothing_length_rate(dim, n, h, rho, drho, dh)
+  subroutine smoothing_length_rate(dim, n, h, rho, drho, dh, nthreads)
     integer, intent(in) :: dim, n
     real(dp), intent(in) :: h(n), rho(n), drho(n)
     real(dp), intent(out) :: dh(n)
-    dh = -(h / (dim * rho)) * drho
+    integer, intent(in), optional :: nthreads   !< (1 if absent)
+    integer :: i, nt
+    nt = 1
+    if (present(nthreads)) nt = nthreads
+    !$omp parallel do num_threads(nt) schedule(static)
+    do i = 1, n
+      dh(i) = -(h(i) / (dim * rho(i))) * drho(i)
+    end do
+    !$omp end parallel do
   end subroutine smoothing_length_rate
 
 end module sph_rates

@@ -460,7 +460,7 @@ contains
       call symmetry_place(sim%sym, ps, nt, status, message)
       if (status /= 0) return
       ! walls: dummies take their wall's velocity; removed walls leave the computation
-      if (d%has_walls) call walls_update(d, sim%t, ps%dim, ps%n, ps%wall, ps%v)
+      if (d%has_walls) call walls_update(d, sim%t, ps%dim, ps%n, ps%wall, ps%v, nt)
 
       ! search neighbours (particles reordered by cell); the sleeping soil gets no rows
       sleeping = d%active_set .and. sim%asleep_ready
@@ -543,7 +543,7 @@ contains
       ! a density at its material's floor may not fall further
       if (sim%has_density_floor) call density_floor(ps%n, ps%mat, ps%wall, d%nmat, sim%rho_min, ps%rho, ps%drho, &
                                                     sim%n_density_floored)
-      call smoothing_length_rate(ps%dim, ps%n, ps%h, ps%rho, ps%drho, ps%dh)
+      call smoothing_length_rate(ps%dim, ps%n, ps%h, ps%rho, ps%drho, ps%dh, nt)
       call timer_stop(sim%timers, ph_continuity)
 
       ! soil: the constitutive stress rate with its Jaumann terms
@@ -574,7 +574,7 @@ contains
                                 ps%dv, ps%de, ps%phimax, ps%wall_power, nt, held=d%interface_repel, &
                                 own_energy=d%energy_form == 'own_stress')
       if (d%gravity /= 0.0_dp .or. sim%t < 0.0_dp) call body_forces(ps%dim, ps%n, ps%wall, d%gravity, &
-                                                                 settle_damping(sim), ps%v, ps%dv)
+                                                                 settle_damping(sim), ps%v, ps%dv, nt)
       ! the sleeping soil does not move: its rates are 0 (gravity stays balanced by its geostatic stress)
       if (sim%asleep_ready) call sleeping_rates_zero(sim)
       call timer_stop(sim%timers, ph_momentum)
@@ -746,8 +746,8 @@ contains
         end do
       end if
       call guard_state(ps%dim, ps%n, ps%x, ps%v, ps%rho, ps%e, ps%h, ps%dv, ps%sigma, ps%has_stress, ps%wall, &
-                       sim%nl%start, d%h_limit, check_box, d%domain_lo, d%domain_hi, d%max_neighbours, code, first, &
-                       nbad, value, nthreads=sim%nthreads)
+                       sim%nl%start, d%h_limit, check_box, d%domain_lo, d%domain_hi, d%max_neighbours, &
+                       sim%n_moving, sim%moving, code, first, nbad, value, nthreads=sim%nthreads)
       if (code /= guard_none) call stop_by_guard(sim, code, first, nbad, value, status, message)
     end associate
   end subroutine check_guards
@@ -805,7 +805,7 @@ contains
           call guard_state(ps%dim, 1, ps%x(:, i:i), ps%v(:, i:i), ps%rho(i:i), ps%e(i:i), ps%h(i:i), &
                            ps%dv(:, i:i), ps%sigma(:, i:i), ps%has_stress, ps%wall(i:i), &
                            [0_i8, sim%nl%start(i + 1) - sim%nl%start(i)], d%h_limit, guard_box(), d%domain_lo, &
-                           d%domain_hi, d%max_neighbours, c2, f2, nb2, v2)
+                           d%domain_hi, d%max_neighbours, 1, [1_ip], c2, f2, nb2, v2)
           if (c2 == c) then
             k = k + 1
             ids(k) = ps%id(i)
@@ -902,10 +902,12 @@ contains
     type(simulation), intent(inout) :: sim
     integer :: i
     associate (ps => sim%ps)
+      !$omp parallel do num_threads(sim%nthreads) schedule(static)
       do i = 1, ps%n
         if (ps%wall(i) /= 0 .or. sim%rho_min(ps%mat(i)) <= 0.0_dp) cycle
         ps%rho(i) = max(ps%rho(i), sim%rho_min(ps%mat(i)))
       end do
+      !$omp end parallel do
     end associate
   end subroutine clamp_density
 
@@ -947,10 +949,19 @@ contains
     logical, intent(in) :: sleeping        !< the active set: sleeping particles get no rows
     integer, intent(out) :: status
     character(len=max_message), intent(out) :: message
-    real(dp) :: grow
+    real(dp) :: grow, g
+    integer :: i
     associate (ps => sim%ps)
-      ! the cell size must cover the predicted h, which may have grown
-      grow = max(1.0_dp, maxval(1.0_dp + 0.5_dp * sim%dt_prev * ps%dh / ps%h)) * (1.0_dp + 1.0e-9_dp)
+      ! the cell size must cover the predicted h, which may have grown (a max: the same on any
+      ! number of threads)
+      grow = 1.0_dp
+      !$omp parallel do num_threads(sim%nthreads) schedule(static) private(g) reduction(max:grow)
+      do i = 1, ps%n
+        g = 1.0_dp + 0.5_dp * sim%dt_prev * ps%dh(i) / ps%h(i)
+        if (g > grow) grow = g      ! (as maxval: a NaN is passed over)
+      end do
+      !$omp end parallel do
+      grow = grow * (1.0_dp + 1.0e-9_dp)
       if (sim%deck%has_walls) then
         call neighbours_sort(sim%nl, ps%dim, ps%n, ps%x, ps%h, sim%deck%periodic, sim%deck%domain_lo, &
                              sim%deck%domain_hi, grow, sim%nthreads, status, park=ps%wall < 0)
@@ -974,7 +985,11 @@ contains
         call neighbours_keep_order(sim%nl, ps%n, sim%nthreads)
       end if
       ! list for the predicted h (exact criterion r < h_i + h_j)
-      ps%h_half = ps%h + 0.5_dp * sim%dt_prev * ps%dh
+      !$omp parallel do num_threads(sim%nthreads) schedule(static)
+      do i = 1, ps%n
+        ps%h_half(i) = ps%h(i) + 0.5_dp * sim%dt_prev * ps%dh(i)
+      end do
+      !$omp end parallel do
       if (sim%sym%nplane > 0 .or. sleeping) then
         ! mirror images are neighbours, but need no rows: nothing is computed for them; nor for sleepers
         call neighbours_build(sim%nl, ps%dim, ps%n, ps%x, ps%h_half, 1.0_dp, sim%nthreads, &

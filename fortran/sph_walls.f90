@@ -24,13 +24,14 @@ module sph_walls
 contains
 
   !> Set each dummy's velocity for time t and remove the walls whose time has come.
-  subroutine walls_update(deck, t, dim, n, wall, v)
+  subroutine walls_update(deck, t, dim, n, wall, v, nthreads)
     type(deck_t), intent(in) :: deck
     real(dp), intent(in) :: t
-    integer, intent(in) :: dim, n
+    integer, intent(in) :: dim, n, nthreads
     integer(ip), intent(inout) :: wall(n)
     real(dp), intent(inout) :: v(dim, n)
     integer :: i
+    !$omp parallel do num_threads(nthreads) schedule(static)
     do i = 1, n
       if (wall(i) == 0) cycle
       if (wall(i) > 0) then
@@ -42,6 +43,7 @@ contains
         v(:, i) = 0.0_dp
       end if
     end do
+    !$omp end parallel do
   end subroutine walls_update
 
   !> Flag (for good) every real particle that has crossed into a standing wall:

@@ -98,17 +98,10 @@
       energy = 0.0_dp
       phim = 0.0_dp
       power = 0.0_dp
-      if (wall(i) /= 0) then
-        dv(:, i) = 0.0_dp
-        de(i) = 0.0_dp
-        phimax(i) = 0.0_dp
-        wall_power(i) = 0.0_dp
-        cycle
-      end if
       nrow = int(start(i + 1) - start(i))
-      if (nrow == 0) then
-        ! no row (asleep, a mirror image, parked): what the sums below give it, without them;
-        ! in a landmine's first microseconds nearly every particle is such
+      if (wall(i) /= 0 .or. nrow == 0) then
+        ! a dummy has no rates; nor has, from the sums below, a particle without a row (asleep,
+        ! a mirror image, parked), which in a landmine's first microseconds is nearly every one
         dv(:, i) = 0.0_dp
         de(i) = 0.0_dp
         phimax(i) = 0.0_dp

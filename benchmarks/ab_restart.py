@@ -51,10 +51,39 @@ def newest_checkpoint(path: Path) -> tuple[int, dict[str, float]]:
 
 
 def last_frame(path: Path) -> dict[str, np.ndarray]:
+    """The last frame's fields, and the diagnostics of every step (less the wall time) as
+    'diagnostics/<column>'."""
     with h5py.File(path, "r") as f:
         frames = f["frames"]
         last = frames[sorted(frames, key=int)[-1]]
-        return {k: last[k][()] for k in last if isinstance(last[k], h5py.Dataset)}
+        fields = {k: last[k][()] for k in last if isinstance(last[k], h5py.Dataset)}
+        diag = f.get("diagnostics")
+        if diag is not None:
+            fields.update({f"diagnostics/{k}": diag[k][()] for k in diag if k != "wall_time"})
+        return fields
+
+
+def symmetry_regions(deck: "pysph_f.Deck") -> set[int]:
+    """The 1-based indices of the deck's regions that are symmetry pools (wall = 'symmetry')."""
+    return {k + 1 for k, r in enumerate(deck.groups("region")) if str(r.get("wall", "")).lower() == "symmetry"}
+
+
+def compare(ref: dict[str, np.ndarray], new: dict[str, np.ndarray], pool_regions: set[int]) -> str:
+    """How a last frame and the diagnostics compare with the reference's: bitwise the same; the
+    same on every particle outside the symmetry pool (its slots hold the mirror images and the
+    parked slots, whose values no computation reads before it overwrites them) and in every
+    diagnostic; or different."""
+    if all(np.array_equal(ref[k], new[k], equal_nan=True) for k in ref):
+        return "bitwise the reference"
+    wall = ref.get("wall")
+    if wall is not None and pool_regions and np.array_equal(wall, new.get("wall")):
+        pool = np.isin(np.abs(wall), list(pool_regions))     # frames hold one particle a row
+        outside = all(np.array_equal(ref[k][~pool], new[k][~pool], equal_nan=True)
+                      if not k.startswith("diagnostics/") else np.array_equal(ref[k], new[k], equal_nan=True)
+                      for k in ref)
+        if outside:
+            return "bitwise the reference on every particle outside the symmetry pool (its slots differ)"
+    return "differs from the reference"
 
 
 def main() -> None:
@@ -81,6 +110,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
         deck = pysph_f.Deck.load(args.deck)
+        pool_regions = symmetry_regions(deck)
         deck.set("run", "t_end", 10.0 * float(deck.get("run", "t_end")))
         deck.set("run", "max_steps", start + args.steps)
         deck.set("output", "path", str(tmp / "run.h5"))
@@ -105,13 +135,12 @@ def main() -> None:
     totals = {c: min(sum(t.values()) for t in times[c]) for c in cases}
     for build, threads in cases:
         phases = {k: min(t[k] for t in times[build, threads]) for k in times[build, threads][0]}
-        same = all(np.array_equal(frames[reference][k], frames[build, threads][k], equal_nan=True)
-                   for k in frames[reference])
+        same = compare(frames[reference], frames[build, threads], pool_regions)
         shown = " ".join(f"{k} {v:.2f}" for k, v in phases.items() if v >= 0.01)
         speedup = ("" if threads == args.threads[0] else
                    f", {totals[build, args.threads[0]] / totals[build, threads]:.2f}x on {threads} threads")
         print(f"  {build}, {threads} thread(s): {shown}, total {totals[build, threads]:.2f}{speedup}; last frame "
-              f"{'bitwise the reference' if same else 'differs from the reference'}")
+              f"{same}")
 
 
 if __name__ == "__main__":

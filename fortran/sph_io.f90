@@ -518,6 +518,7 @@ contains
     end if
     call get_ints(g, 'mat', ps%n, ps%mat, ok)
     call get_ints(g, 'id', ps%n, ps%id, ok)
+    ps%order_stamp = ps%order_stamp + 1
     call get_ints(g, 'lit', ps%n, ps%lit, ok)
     call get_ints(g, 'wall', ps%n, ps%wall, ok)
     call get_ints(g, 'crossed', ps%n, ps%crossed, ok)

@@ -11,6 +11,9 @@ module sph_particles
   type :: particle_set
     integer :: dim = 0
     integer :: n = 0
+    !> changes whenever the particles change places (particles_permute, a restart's read):
+    !> what maps ids to indices is made again only then
+    integer :: order_stamp = 0
     logical :: has_stress = .false.                  !< any soil: sigma is carried (else it stays 0)
     logical :: active_set = .false.                  !< the active set: a sleeping particle keeps its KGC matrix,
                                                      !< so lmat moves with the particles (and wake and lmat are
@@ -109,6 +112,7 @@ contains
       lo = lo + 1
     end do
     if (lo > ps%n) return
+    ps%order_stamp = ps%order_stamp + 1
     hi = ps%n
     do while (perm(hi) == hi)
       hi = hi - 1

@@ -12,7 +12,7 @@ module sph_rates
   implicit none
   private
   public :: kinematic_rates, momentum_energy_rate, smoothing_length_rate, summation_density
-  public :: density_ratio_log, body_forces, particle_volumes
+  public :: body_forces, particle_volumes
 
 contains
 
@@ -43,44 +43,6 @@ contains
     end select
   end subroutine invert_small
 
-  !> ln k_i, k_i = rho_max / rho_min over the support of i (i included), for
-  !> the modified continuity equation; 0 where the modified form is not wanted:
-  !> with only_interfaces, particles whose support holds one material only or
-  !> whose k_i stays below k_threshold keep the standard form.
-  !> pair(a, b): materials a and b form a pair where the modified form may
-  !> apply (only_interfaces); particles touching only other pairs keep the standard form.
-  subroutine density_ratio_log(n, rho, mat, nmat, pair, start, list, only_interfaces, k_threshold, log_k, nthreads)
-    integer, intent(in) :: n, nmat, nthreads
-    real(dp), intent(in) :: rho(n), k_threshold
-    integer(ip), intent(in) :: mat(n)
-    logical, intent(in) :: pair(nmat, nmat)
-    integer(i8), intent(in) :: start(n + 1)
-    integer(ip), intent(in) :: list(*)
-    logical, intent(in) :: only_interfaces
-    real(dp), intent(out) :: log_k(n)
-    integer :: i, j
-    integer(i8) :: k
-    real(dp) :: rmin, rmax
-    logical :: mixed
-    !$omp parallel do num_threads(nthreads) schedule(dynamic, 128) private(j, k, rmin, rmax, mixed)
-    do i = 1, n
-      rmin = rho(i)
-      rmax = rho(i)
-      mixed = .false.
-      do k = start(i), start(i + 1) - 1
-        j = list(k)
-        rmin = min(rmin, rho(j))
-        rmax = max(rmax, rho(j))
-        if (mat(j) /= mat(i)) then
-          if (pair(mat(i), mat(j))) mixed = .true.
-        end if
-      end do
-      log_k(i) = log(rmax / rmin)
-      if (only_interfaces .and. (.not. mixed .or. rmax < k_threshold * rmin)) log_k(i) = 0.0_dp
-    end do
-    !$omp end parallel do
-  end subroutine density_ratio_log
-
   !> The first pass over the pairs of a step (Fig. 4: kernel gradient
   !> correction, mass, strain rate), in one sweep of each particle's row:
   !> - With kgc, the kernel gradient correction (eq. 21-22): L_i = [sum_j V_j
@@ -94,7 +56,10 @@ contains
   !>   drho_i/dt = sum_j m_j f_ij v_ij . grad_i W_ij,
   !>   f_ij = (rho_i ln k_i + rho_j) / ((1 + ln k_i) rho_j),
   !> which is exactly 1 (the standard form) where ln k_i = 0 and tends to
-  !> rho_i/rho_j (logarithmically) for a large density ratio. With kgc the
+  !> rho_i/rho_j (logarithmically) for a large density ratio; k_i, the largest
+  !> over the smallest density of i's support, comes from the row itself
+  !> (ratio_mode; only at the interfaces of a material pair in the 'auto' mode,
+  !> where it reaches the deck's ratio_threshold). With kgc the
   !> gradient is the corrected L_i grad_i W_ij. Dummies (wall > 0) are not
   !> integrated (rate 0); as neighbours they move with their wall and take
   !> rho_j = rho_i; a free-slip one is the mirror image of i across its wall, v_i -
@@ -126,7 +91,8 @@ contains
   !> kernel gradient and apply L_i once. One pass instead of three (matrix,
   !> density, gradient) reads each pair's geometry once.
   subroutine kinematic_rates(dim, n, x, v, vg, mass, rho, vol, h, lper, start, list, kgc, det_min, lmat, n_fallback, &
-                             keep, log_k, modified, wall, mat, nmat, keep_mass, gradient, gradient_of, nreg, &
+                             keep, ratio_mode, pair, k_threshold, log_k, modified, wall, mat, nmat, keep_mass, &
+                             gradient, gradient_of, nreg, &
                              free_slip, image, normal, drho, lgrad, separation, separated, nthreads)
     integer, intent(in) :: dim
     logical, parameter :: dim_is_fixed = .false.
@@ -135,7 +101,8 @@ contains
 
   !> kinematic_rates for dim = 3, the constant the compiler unrolls the axis loops for.
   recursive subroutine kinematic_rates_3d(n, x, v, vg, mass, rho, vol, h, lper, start, list, kgc, det_min, lmat, &
-                                          n_fallback, keep, log_k, modified, wall, mat, nmat, keep_mass, gradient, &
+                                          n_fallback, keep, ratio_mode, pair, k_threshold, log_k, modified, wall, &
+                                          mat, nmat, keep_mass, gradient, &
                                           gradient_of, nreg, free_slip, image, normal, drho, lgrad, separation, &
                                           separated, nthreads)
     integer, parameter :: dim = 3
@@ -145,7 +112,8 @@ contains
 
   !> kinematic_rates for dim = 2 (plane strain), the constant the compiler unrolls the axis loops for.
   recursive subroutine kinematic_rates_2d(n, x, v, vg, mass, rho, vol, h, lper, start, list, kgc, det_min, lmat, &
-                                          n_fallback, keep, log_k, modified, wall, mat, nmat, keep_mass, gradient, &
+                                          n_fallback, keep, ratio_mode, pair, k_threshold, log_k, modified, wall, &
+                                          mat, nmat, keep_mass, gradient, &
                                           gradient_of, nreg, free_slip, image, normal, drho, lgrad, separation, &
                                           separated, nthreads)
     integer, parameter :: dim = 2

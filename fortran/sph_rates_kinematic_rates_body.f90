@@ -12,7 +12,15 @@
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*), wall(n), mat(n)
     logical, intent(in) :: kgc, keep(n), modified, gradient
-    real(dp), intent(in) :: det_min, log_k(n)
+    real(dp), intent(in) :: det_min
+    !> ln k_i of the modified continuity, k_i = rho_max / rho_min over the support of i (i
+    !> included): given (ratio_mode 0), or made here from each particle's row for every particle
+    !> with a row (1), or kept 0 (the standard form) unless i's support holds materials a and b
+    !> of a pair (pair(a, b)) and k_i reaches k_threshold (2); 0 for a particle without a row
+    integer, intent(in) :: ratio_mode
+    logical, intent(in) :: pair(nmat, nmat)
+    real(dp), intent(in) :: k_threshold
+    real(dp), intent(inout) :: log_k(n)
     real(dp), intent(inout) :: lmat(dim, dim, *)
     integer, intent(out) :: n_fallback
     logical, intent(in) :: keep_mass(nmat), gradient_of(nmat)
@@ -28,9 +36,9 @@
     real(dp), allocatable :: row_d(:, :), row_r2(:), row_r(:), row_h(:), row_fac(:)
     ! fixed-size locals and explicit loops: a runtime-size temporary in the pair
     ! loop is a malloc per pair, which serialises the threads
-    real(dp) :: d(3), vij(3), vji(3), r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho
+    real(dp) :: d(3), vij(3), vji(3), r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho, rmin, rmax
     real(dp) :: mom(3, 3), lin(3, 3), t_rho(3, 3), g_v(3, 3), lg(3, 3)
-    logical :: real_i, grad_i, dummy, test, modified_i
+    logical :: real_i, grad_i, dummy, test, modified_i, mixed
     !> any periodic axis: else the pairs skip min_image's three tests (4 % of a landmine step)
     logical :: periodic
     ! the generic instance hands dim = 2 and 3 to the ones compiled for them
@@ -38,14 +46,14 @@
       if (dim == 3) then
         call kinematic_rates_3d(n, x, v, vg, mass, rho, vol, h, &
           lper, start, list, kgc, det_min, lmat, n_fallback, &
-          keep, log_k, modified, wall, mat, nmat, keep_mass, &
+          keep, ratio_mode, pair, k_threshold, log_k, modified, wall, mat, nmat, keep_mass, &
           gradient, gradient_of, nreg, free_slip, image, normal, drho, &
           lgrad, separation, separated, nthreads)
         return
       else if (dim == 2) then
         call kinematic_rates_2d(n, x, v, vg, mass, rho, vol, h, &
           lper, start, list, kgc, det_min, lmat, n_fallback, &
-          keep, log_k, modified, wall, mat, nmat, keep_mass, &
+          keep, ratio_mode, pair, k_threshold, log_k, modified, wall, mat, nmat, keep_mass, &
           gradient, gradient_of, nreg, free_slip, image, normal, drho, &
           lgrad, separation, separated, nthreads)
         return
@@ -62,7 +70,8 @@
     maxrow = longest_row(n, start)
     !$omp parallel num_threads(nthreads) &
     !$omp private(i, j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho, mom, t_rho, g_v, lg, &
-    !$omp real_i, grad_i, dummy, modified_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac) firstprivate(d, vij, vji, lin) &
+    !$omp real_i, grad_i, dummy, modified_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac, rmin, rmax, mixed) &
+    !$omp firstprivate(d, vij, vji, lin) &
     !$omp reduction(+:n_fallback)
     allocate (row_d(3, maxrow), row_r2(maxrow), row_r(maxrow), row_h(maxrow), row_fac(maxrow))
     !$omp do schedule(dynamic, 128)
@@ -78,6 +87,25 @@
       end if
       drho(i) = 0.0_dp
       nrow = int(start(i + 1) - start(i))
+      if (nrow == 0 .and. ratio_mode /= 0) log_k(i) = 0.0_dp
+      if (nrow > 0 .and. ratio_mode /= 0) then
+        ! ln k_i from the row, while it is in cache (a pass of its own once: 2 % of a late landmine step)
+        rmin = rho(i)
+        rmax = rho(i)
+        mixed = .false.
+        do kk = 1, nrow
+          j = list(start(i) + kk - 1)
+          rmin = min(rmin, rho(j))
+          rmax = max(rmax, rho(j))
+          if (mat(j) /= mat(i)) then
+            if (pair(mat(i), mat(j))) mixed = .true.
+          end if
+        end do
+        log_k(i) = log(rmax / rmin)
+        if (ratio_mode == 2 .and. (.not. mixed .or. rmax < k_threshold * rmin)) log_k(i) = 0.0_dp
+        modified_i = modified
+        if (modified_i) modified_i = log_k(i) /= 0.0_dp
+      end if
       if (nrow == 0) then
         ! no row (asleep, a mirror image, parked): what the sums below give it, without them
         ! (in a landmine's first microseconds nearly every particle is such): a sleeper keeps

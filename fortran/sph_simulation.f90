@@ -11,10 +11,10 @@ module sph_simulation
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_keep_order, neighbours_build
   use sph_materials, only: materials_eos, is_soil
   use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate, summation_density, particle_volumes, &
-                       density_ratio_log, body_forces
+                       body_forces
   use sph_soil, only: soil_stress_rate, soil_stress_advance, soil_admissible, soil_release_separated
   use sph_walls, only: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror, walls_contact, &
-    contact_none, contact_frictionless, contact_friction
+                       walls_clear_of, contact_none, contact_frictionless, contact_friction
   use sph_guards, only: guard_state, guard_name, guard_none, guard_time_step
   use sph_integrate, only: leapfrog_predict_listed, leapfrog_correct_listed, leapfrog_drift_listed, cfl_time_step, &
                            density_time_step, &
@@ -123,6 +123,10 @@ module sph_simulation
     !> the particles the leapfrog advances, in order: all but the frozen sleepers (mark_frozen)
     integer(ip), allocatable :: moving(:)
     integer :: n_moving = 0
+    !> the walls' watch (walls_contact, walls_crossing) may look at sim%moving alone: the frozen
+    !> sleepers are clear of every wall, which is fixed (walls_clear_of, asked once a process)
+    logical :: walls_skip_frozen = .false.
+    logical :: walls_asked = .false.
     integer :: n_asleep = 0                !< particles not computed this step (counted for the diagnostics)
   end type simulation
 
@@ -446,7 +450,7 @@ contains
     type(simulation), intent(inout) :: sim
     integer, intent(out) :: status
     character(len=max_message), intent(out) :: message
-    integer :: imin
+    integer :: imin, ratio_mode
     logical :: modified, sleeping
     real(dp) :: dt_rho, dt_wave, dt_before_front, work
 
@@ -478,7 +482,7 @@ contains
       call timer_stop(sim%timers, ph_neighbours)
 
       ! predict v, rho, e, h (and the soil stress, kept admissible) to time n
-      ! (the frozen sleepers left out: it would change none of their bits)
+      ! (the frozen sleepers left out: it would change none of their bits; and the symmetry pool, see mark_frozen)
       associate (nm => sim%n_moving, moving => sim%moving)
         call leapfrog_predict_listed(ps%dim, ps%n, ps%v, ps%v_half, ps%dv, sim%dt_prev, nm, moving, nt)
         call leapfrog_predict_listed(1, ps%n, ps%rho, ps%rho_half, ps%drho, sim%dt_prev, nm, moving, nt)
@@ -524,9 +528,10 @@ contains
 
       ! kernel gradient correction (eq. 21-22) where the deck asks for it, mass (eq. 8a, or eq.
       ! 11-13 at high density ratios) and the soil's velocity gradient (eq. 31-32), in one pass
+      ! (ln k_i, the density ratio over a particle's support, is made by the pass from its row)
       modified = .not. (d%continuity == 'standard' .or. (d%continuity == 'auto' .and. d%nmat == 1))
-      if (modified) call density_ratio_log(ps%n, ps%rho, ps%mat, d%nmat, d%modified_pair, sim%nl%start, &
-                                           sim%nl%list, d%continuity == 'auto', d%ratio_threshold, ps%log_k, nt)
+      ratio_mode = 0
+      if (modified) ratio_mode = merge(2, 1, d%continuity == 'auto')
       if (ps%has_stress .and. sim%has_free_slip) then
         ! the velocity gradient sees each free-slip dummy carry the mirror image of the velocity beside it
         sim%v_mirror = ps%v
@@ -666,18 +671,21 @@ contains
       if (d%h_max > 0.0_dp) call cap_smoothing_length(sim)
       call leapfrog_drift_listed(ps%dim, ps%n, ps%x, ps%v, sim%dt, sim%box_lo, sim%lper, sim%n_moving, sim%moving, nt)
       ! walls: what reached the first dummy layer is put back there (grains without stress, which the dummies cannot push)
-      if (d%has_walls .and. allocated(sim%separated)) then
-        ! and a grain separated from the continuum is held half a spacing off the face, with friction
-        call walls_contact(d, sim%contact_mode, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%wall, &
-                           ps%mat, sim%n_contact, work, nt, separated=sim%separated)
-        sim%contact_work = sim%contact_work + work
-      else if (d%has_walls) then
-        call walls_contact(d, sim%contact_mode, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%wall, &
-                           ps%mat, sim%n_contact, work, nt)
-        sim%contact_work = sim%contact_work + work
-      end if
-      if (d%has_walls) call walls_crossing(d, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%wall, ps%crossed, &
-                                           sim%n_crossed, sim%wall_depth, nt)
+      ! (the frozen sleepers left out where they are clear of the walls: mark_frozen)
+      associate (nw => merge(sim%n_moving, ps%n, sim%walls_skip_frozen), moving => sim%moving)
+        if (d%has_walls .and. allocated(sim%separated)) then
+          ! and a grain separated from the continuum is held half a spacing off the face, with friction
+          call walls_contact(d, sim%contact_mode, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%wall, &
+                             ps%mat, sim%n_contact, work, nw, moving, nt, separated=sim%separated)
+          sim%contact_work = sim%contact_work + work
+        else if (d%has_walls) then
+          call walls_contact(d, sim%contact_mode, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%v, ps%mass, ps%wall, &
+                             ps%mat, sim%n_contact, work, nw, moving, nt)
+          sim%contact_work = sim%contact_work + work
+        end if
+        if (d%has_walls) call walls_crossing(d, sim%t + sim%dt, ps%dim, ps%n, ps%x, ps%wall, ps%crossed, &
+                                             sim%n_crossed, sim%wall_depth, nw, moving, nt)
+      end associate
       ! the active set: what moves wakes the soil within its support for the next step
       if (sim%asleep_ready) call wake_neighbours(sim)
       call timer_stop(sim%timers, ph_integrate)
@@ -705,7 +713,8 @@ contains
         if (allocated(sim%separated)) then
           call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%work, ps%h, sim%lper, &
                                sim%nl%start, sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
-                               sleeping .and. ps%wake == 0, ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
+                               sleeping .and. ps%wake == 0, ratio_mode, d%modified_pair, d%ratio_threshold, &
+                               ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .true., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, sim%lgrad, d%grain_separation, sim%separated, sim%nthreads)
           if (sleeping) then
@@ -714,13 +723,15 @@ contains
         else if (ps%has_stress) then
           call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%work, ps%h, sim%lper, &
                                sim%nl%start, sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
-                               sleeping .and. ps%wake == 0, ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
+                               sleeping .and. ps%wake == 0, ratio_mode, d%modified_pair, d%ratio_threshold, &
+                               ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .true., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, sim%lgrad, 0.0_dp, no_separated, sim%nthreads)
         else
           call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%work, ps%h, sim%lper, &
                                sim%nl%start, sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
-                               sleeping .and. ps%wake == 0, ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
+                               sleeping .and. ps%wake == 0, ratio_mode, d%modified_pair, d%ratio_threshold, &
+                               ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .false., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, no_gradient, 0.0_dp, no_separated, sim%nthreads)
         end if
@@ -900,10 +911,13 @@ contains
   !> but the half step before it may already lie below).
   subroutine clamp_density(sim)
     type(simulation), intent(inout) :: sim
-    integer :: i
+    integer :: i, k
     associate (ps => sim%ps)
-      !$omp parallel do num_threads(sim%nthreads) schedule(static)
-      do i = 1, ps%n
+      ! over the particles the leapfrog moves (sim%moving): a frozen sleeper's density has not
+      ! changed since it was last clamped
+      !$omp parallel do num_threads(sim%nthreads) schedule(static) private(i)
+      do k = 1, sim%n_moving
+        i = sim%moving(k)
         if (ps%wall(i) /= 0 .or. sim%rho_min(ps%mat(i)) <= 0.0_dp) cycle
         ps%rho(i) = max(ps%rho(i), sim%rho_min(ps%mat(i)))
       end do
@@ -920,14 +934,17 @@ contains
 
   !> Work of the walls and of the settle damping over the coming step, from
   !> their power at time n, summed serially so it does not depend on threads.
+  !> The walls' power is summed over sim%moving, in order: a frozen sleeper's is
+  !> +0 (it has no row), which would change no bit of the sum.
   subroutine book_external_work(sim)
     type(simulation), intent(inout) :: sim
-    integer :: i
+    integer :: i, k
     real(dp) :: power, rate
     associate (ps => sim%ps)
       if (sim%deck%has_walls) then
         power = 0.0_dp
-        do i = 1, ps%n
+        do k = 1, sim%n_moving
+          i = sim%moving(k)
           if (ps%wall(i) == 0) power = power + ps%wall_power(i)
         end do
         sim%wall_work = sim%wall_work + sim%dt * power
@@ -1081,9 +1098,12 @@ contains
   !>   asleep still predicts with the rates of the step before.)
   !> - A symmetry image: it takes its source's state, p and c (symmetry_sync). (Not
   !>   a parked slot of the pool: out of the computation, but its p is in the frames.)
-  !> sim%moving(1:n_moving): the particles the leapfrog advances, all but the frozen
-  !> sleepers (whose every bit it would leave as it is). Not the images: frozen for the EOS,
-  !> they take their source's state, but their half-step values come from the leapfrog.
+  !> sim%moving(1:n_moving): the particles the leapfrog advances once the sleepers are
+  !> frozen: all but the frozen sleepers (whose every bit it would leave as it is) and the
+  !> slots of the symmetry pool. An image's state at time n is its source's (symmetry_sync
+  !> after the prediction), its position and h are placed afresh at the start of every step
+  !> (symmetry_place), and it has no row: what the leapfrog would make of it is read by
+  !> nothing before it is overwritten. A parked slot is out of the computation.
   subroutine mark_frozen(sim)
     type(simulation), intent(inout) :: sim
     integer :: i, k
@@ -1119,13 +1139,21 @@ contains
       if (.not. sleepers) return
       k = 0
       do i = 1, ps%n
-        slot = .false.
-        if (ps%wall(i) > 0) slot = sim%image(ps%wall(i))
-        if (ps%wake(i) == 0_ip .and. .not. slot) cycle
+        if (ps%frozen(i)) cycle
+        if (ps%wall(i) < 0) then
+          if (sim%image(-ps%wall(i))) cycle     ! a parked slot of the pool
+        end if
         k = k + 1
         sim%moving(k) = int(i, ip)
       end do
       sim%n_moving = k
+      if (.not. sim%walls_asked) then
+        ! the frozen set only shrinks and never moves: one look tells for good
+        sim%walls_skip_frozen = sim%deck%has_walls
+        if (sim%walls_skip_frozen) sim%walls_skip_frozen = &
+          walls_clear_of(sim%deck, ps%dim, ps%n, ps%x, ps%wall, ps%frozen, sim%nthreads)
+        sim%walls_asked = .true.
+      end if
     end associate
   end subroutine mark_frozen
 

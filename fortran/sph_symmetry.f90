@@ -37,8 +37,10 @@ module sph_symmetry
     integer :: axis(3) = 0
     real(dp) :: coordinate(3) = 0.0_dp
     logical, allocatable :: is_image(:)
-    integer, allocatable :: index_of_id(:)   !< scratch: particle index of each id
+    integer, allocatable :: index_of_id(:)   !< particle index of each id, for the particles' order index_stamp
+    integer :: index_stamp = -1              !< the particle_set's order_stamp that index_of_id was made for
     integer :: n_images = 0                  !< images placed this step
+    integer :: n_slots = 0                   !< slots of the pool this step (placed or parked)
     integer :: pool = 0                      !< slots of all symmetry regions
     integer :: n_reflected = 0               !< real particles reflected back so far
     !> A fixed dummy behind one or more planes computes its KGC matrix and
@@ -47,6 +49,11 @@ module sph_symmetry
     !> position in front of the planes (by id; 0 none), mirrored (bits: axes).
     integer, allocatable :: twin_of(:), twin_flip(:)
     integer :: n_twins = 0
+    !> this step's images (slots holding one) and the dummies with a twin, in index order:
+    !> made by the sync_state call, after the step has reordered the particles, so that the
+    !> other syncs of the step visit them alone instead of every particle
+    integer, allocatable :: image_slots(:), twin_dummies(:)
+    integer :: n_image_slots = 0, n_twin_dummies = 0
   end type symmetry_planes
 
 contains
@@ -62,7 +69,7 @@ contains
     character(len=*), intent(out) :: message
     integer :: i, k, a, slot, combo, nslot, mask, nref, off
     integer, allocatable :: slots(:)
-    real(dp) :: hmax, dist, tile
+    real(dp) :: hmax, dist, tile, box_lo(3), box_hi(3)
     ! per plane: the largest h of the real particles near it, on tiles of side tile
     ! over its two in-plane axes (the products' h is large only near the charge)
     integer :: lat(2, 3), ntile(2, 3)
@@ -108,11 +115,20 @@ contains
       ps%image_src(i) = 0
       ps%image_flip(i) = 0
     end do
-    ! hmax over real particles and walls (a wall dummy may read an image too)
+    ! hmax over real particles and walls (a wall dummy may read an image too), and their
+    ! bounding box, which the tiles span, in one sweep (min and max: the same on any threads)
     hmax = 0.0_dp
-    !$omp parallel do num_threads(nthreads) schedule(static) reduction(max:hmax)
+    box_lo = huge(1.0_dp)
+    box_hi = -huge(1.0_dp)
+    !$omp parallel do num_threads(nthreads) schedule(static) private(a) &
+    !$omp reduction(max:hmax, box_hi) reduction(min:box_lo)
     do i = 1, ps%n
-      if (consumer(i)) hmax = max(hmax, ps%h(i))
+      if (.not. consumer(i)) cycle
+      hmax = max(hmax, ps%h(i))
+      do a = 1, ps%dim
+        box_lo(a) = min(box_lo(a), ps%x(a, i))
+        box_hi(a) = max(box_hi(a), ps%x(a, i))
+      end do
     end do
     !$omp end parallel do
     call tile_hmax()
@@ -154,6 +170,7 @@ contains
     end do
     !$omp end parallel do
     sym%n_images = slot
+    sym%n_slots = nslot
     if (slot > nslot) then
       status = 3
       write (message, '(a, i0, a, i0, a)') 'symmetry planes: ', slot, ' images are needed this step but the '// &
@@ -167,7 +184,6 @@ contains
     !> s's tile or a neighbouring one.
     subroutine tile_hmax()
       integer :: j, b, m, kk, t(2)
-      real(dp) :: lo_b, hi_b
       tile = 2.0_dp * reach_margin * hmax
       do kk = 1, sym%nplane
         m = 0
@@ -180,32 +196,24 @@ contains
         ntile(:, kk) = 1
         lat_lo(:, kk) = 0.0_dp
         do b = 1, m
-          lo_b = huge(1.0_dp)
-          hi_b = -huge(1.0_dp)
-          !$omp parallel do num_threads(nthreads) schedule(static) reduction(min:lo_b) reduction(max:hi_b)
-          do j = 1, ps%n
-            if (.not. consumer(j)) cycle
-            lo_b = min(lo_b, ps%x(lat(b, kk), j))
-            hi_b = max(hi_b, ps%x(lat(b, kk), j))
-          end do
-          !$omp end parallel do
-          lat_lo(b, kk) = lo_b
-          if (hi_b >= lo_b) ntile(b, kk) = min(1024, int((hi_b - lo_b) / tile) + 1)
+          lat_lo(b, kk) = box_lo(lat(b, kk))
+          if (box_hi(lat(b, kk)) >= box_lo(lat(b, kk))) &
+            ntile(b, kk) = min(1024, int((box_hi(lat(b, kk)) - box_lo(lat(b, kk))) / tile) + 1)
         end do
       end do
       allocate (tile_h(maxval(ntile(1, 1:sym%nplane)), maxval(ntile(2, 1:sym%nplane)), sym%nplane))
       tile_h = 0.0_dp
-      do kk = 1, sym%nplane
-        ! a max: the same on any number of threads
-        !$omp parallel do num_threads(nthreads) schedule(static) private(t) reduction(max:tile_h)
-        do j = 1, ps%n
-          if (.not. consumer(j)) cycle
+      ! every plane in one sweep (a max: the same on any number of threads)
+      !$omp parallel do num_threads(nthreads) schedule(static) private(t, kk) reduction(max:tile_h)
+      do j = 1, ps%n
+        if (.not. consumer(j)) cycle
+        do kk = 1, sym%nplane
           if (ps%x(sym%axis(kk), j) - sym%coordinate(kk) >= tile) cycle
           t = tile_of(kk, j)
           tile_h(t(1), t(2), kk) = max(tile_h(t(1), t(2), kk), ps%h(j))
         end do
-        !$omp end parallel do
       end do
+      !$omp end parallel do
     end subroutine tile_hmax
     !> A particle that may read an image: real, or a dummy of a wall (not a pool slot).
     logical function consumer(j)
@@ -251,29 +259,35 @@ contains
   end subroutine symmetry_place
 
   !> Copy the source's state to each image (what = sync_state, sync_eos or
-  !> sync_kgc), mirrored on the flipped axes.
+  !> sync_kgc), mirrored on the flipped axes; or a twin's to each dummy behind a plane
+  !> (sync_dummy_kgc, sync_dummy_stress). sync_state comes first in a step: it finds
+  !> every particle by id and lists the images and the twinned dummies for the rest.
   subroutine symmetry_sync(sym, ps, what, nthreads)
     type(symmetry_planes), intent(inout) :: sym
     type(particle_set), intent(inout) :: ps
     integer, intent(in) :: what, nthreads
-    integer :: g, s, a, b, flip
+    integer :: g, s, a, b, flip, m
     if (sym%nplane == 0) return
     if (what == sync_state) then
-      !$omp parallel do num_threads(nthreads) schedule(static)
-      do g = 1, ps%n
-        sym%index_of_id(ps%id(g)) = g
-      end do
-      !$omp end parallel do
+      ! (a scatter over every particle: made again only when they have changed places)
+      if (sym%index_stamp /= ps%order_stamp) then
+        !$omp parallel do num_threads(nthreads) schedule(static)
+        do g = 1, ps%n
+          sym%index_of_id(ps%id(g)) = g
+        end do
+        !$omp end parallel do
+        sym%index_stamp = ps%order_stamp
+      end if
+      call list_targets()
     end if
     if (what == sync_dummy_kgc .or. what == sync_dummy_stress) then
       call sync_twins()
       return
     end if
     ! each image writes only its own state and reads its source's
-    !$omp parallel do num_threads(nthreads) schedule(static) private(s, a, b, flip)
-    do g = 1, ps%n
-      if (ps%wall(g) <= 0) cycle
-      if (ps%image_src(g) == 0) cycle
+    !$omp parallel do num_threads(nthreads) schedule(static) private(g, s, a, b, flip)
+    do m = 1, sym%n_image_slots
+      g = sym%image_slots(m)
       s = sym%index_of_id(ps%image_src(g))
       flip = ps%image_flip(g)
       select case (what)
@@ -314,13 +328,43 @@ contains
       integer, intent(in) :: bits, a
       sign_of = merge(-1.0_dp, 1.0_dp, btest(bits, a - 1))
     end function sign_of
+    !> The images (a slot holding one: wall > 0, a source) and the dummies with a twin, in
+    !> index order (one serial sweep of two integers a particle; the syncs it spares read as
+    !> much each).
+    subroutine list_targets()
+      integer :: gl, ni, nt
+      ! at most the pool's slots (counted by symmetry_place, which comes first) and the twinned dummies
+      if (allocated(sym%image_slots)) then
+        if (size(sym%image_slots) /= sym%n_slots) deallocate (sym%image_slots)
+      end if
+      if (.not. allocated(sym%image_slots)) allocate (sym%image_slots(sym%n_slots))
+      if (allocated(sym%twin_dummies)) then
+        if (size(sym%twin_dummies) /= sym%n_twins) deallocate (sym%twin_dummies)
+      end if
+      if (.not. allocated(sym%twin_dummies)) allocate (sym%twin_dummies(sym%n_twins))
+      ni = 0
+      nt = 0
+      do gl = 1, ps%n
+        if (ps%wall(gl) <= 0) cycle
+        if (ps%image_src(gl) /= 0) then
+          ni = ni + 1
+          sym%image_slots(ni) = gl
+        else if (sym%n_twins > 0) then
+          if (sym%twin_of(ps%id(gl)) /= 0) then
+            nt = nt + 1
+            sym%twin_dummies(nt) = gl
+          end if
+        end if
+      end do
+      sym%n_image_slots = ni
+      sym%n_twin_dummies = nt
+    end subroutine list_targets
     subroutine sync_twins()
-      integer :: gt, st, at, bt, ft
+      integer :: gt, st, at, bt, ft, mt
       if (sym%n_twins == 0) return
-      !$omp parallel do num_threads(nthreads) schedule(static) private(st, at, bt, ft)
-      do gt = 1, ps%n
-        if (ps%wall(gt) <= 0) cycle
-        if (sym%twin_of(ps%id(gt)) == 0) cycle
+      !$omp parallel do num_threads(nthreads) schedule(static) private(gt, st, at, bt, ft)
+      do mt = 1, sym%n_twin_dummies
+        gt = sym%twin_dummies(mt)
         st = sym%index_of_id(sym%twin_of(ps%id(gt)))
         ft = sym%twin_flip(ps%id(gt))
         if (what == sync_dummy_kgc) then

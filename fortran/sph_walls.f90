@@ -16,6 +16,7 @@ module sph_walls
   implicit none
   private
   public :: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror, walls_contact
+  public :: walls_clear_of
   public :: contact_none, contact_frictionless, contact_friction, contact_impulse
 
   !> &numerics wall_contact: what a wall does to a real particle whose centre reaches its first dummy layer
@@ -54,16 +55,18 @@ contains
   !> floor sits a fraction of dx into it) is not counted, but the deepest
   !> penetration of any, in spacings, is returned for the diagnostics.
   !> Returns how many particles have ever been flagged.
-  subroutine walls_crossing(deck, t, dim, n, x, wall, crossed, n_crossed, depth_max, nthreads)
+  !> list(1:nlist): the particles to look at, when nlist < n (the others must be ones
+  !> walls_clear_of has cleared: at rest clear of every wall, which is fixed); all when nlist >= n.
+  subroutine walls_crossing(deck, t, dim, n, x, wall, crossed, n_crossed, depth_max, nlist, list, nthreads)
     type(deck_t), intent(in) :: deck
     real(dp), intent(in) :: t
-    integer, intent(in) :: dim, n, nthreads
+    integer, intent(in) :: dim, n, nlist, nthreads
     real(dp), intent(in) :: x(dim, n)
-    integer(ip), intent(in) :: wall(n)
+    integer(ip), intent(in) :: wall(n), list(nlist)
     integer(ip), intent(inout) :: crossed(n)
     integer, intent(out) :: n_crossed
     real(dp), intent(out) :: depth_max
-    integer :: i, r
+    integer :: i, r, k
     real(dp) :: shift(dim), depth
     depth_max = 0.0_dp
     do r = 1, deck%nregion
@@ -71,8 +74,10 @@ contains
         if (reg%wall == 0 .or. reg%wall == wall_symmetry .or. t >= reg%wall_remove_time) cycle
         shift = max(t, 0.0_dp) * reg%wall_velocity(1:dim)
         ! (a max and per-particle flags: the same on any number of threads)
-        !$omp parallel do num_threads(nthreads) schedule(static) private(depth) reduction(max:depth_max)
-        do i = 1, n
+        !$omp parallel do num_threads(nthreads) schedule(static) private(i, depth) reduction(max:depth_max)
+        do k = 1, min(n, nlist)
+          i = k
+          if (nlist < n) i = list(k)
           if (wall(i) /= 0) cycle
           depth = shape_depth(dim, reg, x(:, i), shift)
           if (depth <= 0.0_dp) cycle
@@ -102,17 +107,19 @@ contains
   !> them without friction). n_contact: particles put back; work: the change of
   !> their kinetic plus potential energy (<= 0 for a fixed wall), summed in
   !> particle order so that it does not depend on threads.
-  subroutine walls_contact(deck, mode, t, dim, n, x, v, mass, wall, mat, n_contact, work, nthreads, separated)
+  !> list(1:nlist): as for walls_crossing (a particle cleared by walls_clear_of touches nothing).
+  subroutine walls_contact(deck, mode, t, dim, n, x, v, mass, wall, mat, n_contact, work, nlist, list, nthreads, &
+                           separated)
     type(deck_t), intent(in) :: deck
-    integer, intent(in) :: mode, dim, n, nthreads
+    integer, intent(in) :: mode, dim, n, nlist, nthreads
     real(dp), intent(in) :: t
     real(dp), intent(inout) :: x(dim, n), v(dim, n)
     real(dp), intent(in) :: mass(n)
-    integer(ip), intent(in) :: wall(n), mat(n)
+    integer(ip), intent(in) :: wall(n), mat(n), list(nlist)
     integer, intent(out) :: n_contact
     real(dp), intent(out) :: work
     logical, intent(in), optional :: separated(n)
-    integer :: i, r, hits
+    integer :: i, r, hits, k
     real(dp) :: shift(dim), depth, normal(dim), vw(dim), mu, ke0, z0, limit, reach
     n_contact = 0
     work = 0.0_dp
@@ -123,8 +130,10 @@ contains
         shift = max(t, 0.0_dp) * reg%wall_velocity(1:dim)
         ! find first (in parallel, read only) whether anything touches: mostly nothing does
         hits = 0
-        !$omp parallel do num_threads(nthreads) schedule(static) private(reach) reduction(+:hits)
-        do i = 1, n
+        !$omp parallel do num_threads(nthreads) schedule(static) private(i, reach) reduction(+:hits)
+        do k = 1, min(n, nlist)
+          i = k
+          if (nlist < n) i = list(k)
           if (wall(i) /= 0) cycle
           reach = contact_limit(i)
           if (shape_depth(dim, reg, x(:, i), shift) > reach) hits = hits + 1
@@ -133,7 +142,10 @@ contains
         if (hits == 0) cycle
         vw = 0.0_dp
         if (t >= 0.0_dp) vw = reg%wall_velocity(1:dim)
-        do i = 1, n
+        ! in particle order, so that the work does not depend on threads (the list is ascending)
+        do k = 1, min(n, nlist)
+          i = k
+          if (nlist < n) i = list(k)
           if (wall(i) /= 0) cycle
           call shape_face(dim, reg, x(:, i), shift, depth, normal)
           limit = contact_limit(i)
@@ -162,6 +174,43 @@ contains
       end if
     end function contact_limit
   end subroutine walls_contact
+
+  !> Whether the particles flagged cleared are clear of every wall that walls_crossing and
+  !> walls_contact watch, for good as long as they stay where they are: every such wall is
+  !> fixed (no velocity, never removed) and no cleared particle's centre is inside one
+  !> (depth <= 0, so that it neither crosses, nor touches, nor adds to the deepest
+  !> penetration). The frozen sleepers of the active set, which never move, are such.
+  logical function walls_clear_of(deck, dim, n, x, wall, cleared, nthreads) result(clear)
+    type(deck_t), intent(in) :: deck
+    integer, intent(in) :: dim, n, nthreads
+    real(dp), intent(in) :: x(dim, n)
+    integer(ip), intent(in) :: wall(n)
+    logical, intent(in) :: cleared(n)
+    integer :: i, r, inside
+    real(dp) :: shift(dim)
+    clear = .true.
+    shift = 0.0_dp
+    do r = 1, deck%nregion
+      associate (reg => deck%regions(r))
+        if (reg%wall == 0 .or. reg%wall == wall_symmetry) cycle
+        if (any(reg%wall_velocity(1:dim) /= 0.0_dp) .or. reg%wall_remove_time < huge(1.0_dp)) then
+          clear = .false.
+          return
+        end if
+        inside = 0
+        !$omp parallel do num_threads(nthreads) schedule(static) reduction(+:inside)
+        do i = 1, n
+          if (wall(i) /= 0 .or. .not. cleared(i)) cycle
+          if (shape_depth(dim, reg, x(:, i), shift) > 0.0_dp) inside = inside + 1
+        end do
+        !$omp end parallel do
+        if (inside > 0) then
+          clear = .false.
+          return
+        end if
+      end associate
+    end do
+  end function walls_clear_of
 
   !> The velocity v of a particle touching a wall of velocity vw and outward
   !> unit normal n: an inelastic impulse takes away its velocity into the wall

@@ -412,7 +412,7 @@ contains
     real(c_double), allocatable :: drs(:), dvs(:, :), des(:), dhs(:), phim(:), lmat(:, :, :), power(:)
     real(c_double) :: lper(3), no_normal(dim, 1), no_sigma(6, 1), no_gradient(3, 3, 1)
     integer(c_int), allocatable :: no_wall(:), mats(:)
-    logical, allocatable :: no_keep(:)
+    logical, allocatable :: no_keep(:), no_material(:)
     logical :: no_separated(1)
     integer :: i, k, st, nfall
     !f2py threadsafe
@@ -448,7 +448,8 @@ contains
     allocate (vols(n))
     call particle_volumes(int(n), ms, rs, vols, int(threads))
     call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, vols, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
-                         nfall, no_keep, des, .false., no_wall, no_wall, 1, [.false.], .false., [.false.], 1, &
+                         nfall, no_keep, 0, reshape([.false.], [1, 1]), 0d0, des, .false., no_wall, no_wall, 1, &
+                         [.false.], .false., [.false.], 1, &
                          [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
     call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
     call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, vols, ps, cs, hs, lper, alpha, beta, eps_phi, &
@@ -511,7 +512,8 @@ contains
     allocate (vols(n))
     call particle_volumes(int(n), ms, rs, vols, int(threads))
     call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, vols, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
-                         nf, no_keep, lks, .false., no_wall, mats, 1, [.true.], .true., [.true.], 1, &
+                         nf, no_keep, 0, reshape([.false.], [1, 1]), 0d0, lks, .false., no_wall, mats, 1, &
+                         [.true.], .true., [.true.], 1, &
                          [.false.], [.false.], no_normal, drs, lgs, 0d0, no_separated, int(threads))
     nfall = nf
     do i = 1, n
@@ -527,7 +529,7 @@ contains
   subroutine continuity_rates(dim, n, x, v, rho, h, m, mat, mode, ratio_threshold, nm, pair, threads, drho, log_k, &
                               status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
-    use sph_rates, only: kinematic_rates, density_ratio_log, particle_volumes
+    use sph_rates, only: kinematic_rates, particle_volumes
     integer(c_int), intent(in) :: dim, n, mode, threads, nm
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), h(n), m(n), ratio_threshold
     integer(c_int), intent(in) :: mat(n), pair(nm, nm)
@@ -537,7 +539,7 @@ contains
     real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), hs(:), ms(:), drs(:), lks(:), lmat(:, :, :), vols(:)
     integer(c_int), allocatable :: mats(:), no_wall(:)
     real(c_double) :: lper(3), no_normal(dim, 1), no_gradient(3, 3, 1)
-    logical, allocatable :: no_keep(:)
+    logical, allocatable :: no_keep(:), no_material(:)
     logical :: no_separated(1)
     integer :: i, k, st, nfall
     !f2py threadsafe
@@ -563,18 +565,18 @@ contains
       status = 3
       return
     end if
-    if (mode /= 0) call density_ratio_log(int(n), rs, mats, int(nm), pair /= 0, nl%start, nl%list, mode == 2, &
-                                          ratio_threshold, lks, &
-                                          int(threads))
-    allocate (no_wall(n))
+    allocate (no_wall(n), no_material(nm))
+    no_material = .false.
     no_wall = 0
     no_normal = 0
     allocate (no_keep(n))
     no_keep = .false.
     allocate (vols(n))
     call particle_volumes(int(n), ms, rs, vols, int(threads))
+    ! ln k_i made by the pass from each row (mode 1 everywhere, 2 at the pairs' interfaces), as in a step
     call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, vols, hs, lper, nl%start, nl%list, .false., 0.1d0, lmat, &
-                         nfall, no_keep, lks, mode /= 0, no_wall, no_wall, 1, [.false.], .false., [.false.], 1, &
+                         nfall, no_keep, int(mode), pair /= 0, ratio_threshold, lks, mode /= 0, no_wall, mats, int(nm), &
+                         no_material, .false., no_material, 1, &
                          [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
     do i = 1, n
       drho(nl%perm(i)) = drs(i)

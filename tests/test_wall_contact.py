@@ -103,3 +103,32 @@ def test_stress_free_sand_falls_through_the_dummies_alone_and_not_with_the_conta
     scale = np.maximum(np.abs(rough["total"][0]), rough["kinetic"] + rough["internal"])
     unbooked = (rough["total"] + rough["contact_work"] - rough["total"][0]) / scale
     assert np.abs(unbooked).max() > 10 * np.abs(rough["energy_error"]).max()
+
+
+def test_the_active_set_keeps_watching_sleepers_inside_a_wall(tmp_path):
+    """The walls' watch leaves out the frozen sleepers only where one look finds them all
+    clear of every wall (sph_walls.walls_clear_of). A bed at rest whose lowest row sits a
+    fraction of a spacing inside the floor sleeps from the first step on; the deepest
+    penetration of the diagnostics must stay that fraction in every step (a watch that skipped
+    the sleepers would report 0 from their second step asleep), with nothing flagged as crossed."""
+    dx = 0.004
+    deck = Deck.from_dict({
+        "run": {"dim": 2, "t_end": 2.0e-4, "gravity": 0.0, "threads": 1, "dt": 1.0e-5},
+        "output": {"path": str(tmp_path / "bed.h5"), "interval": 1.0e-4, "progress": 0.0},
+        "numerics": {"alpha": 0.1, "beta": 1.0, "wall_contact": "friction", "active_set": True},
+        "material": {"name": "sand", "model": "drucker_prager", "preset": "sand"}})
+    # the floor's box reaches 0.7 spacings into the bed's (cut = T: the bed takes that part of it)
+    deck.add("region", lo=[-0.04, -3 * dx], hi=[0.04, 0.0], material="sand", spacing=dx, wall="no_slip")
+    deck.add("region", lo=[-0.02, -0.7 * dx], hi=[0.02, 4 * dx], material="sand", spacing=dx, cut=True)
+    res = pysph_f.run(deck, progress=False)
+    d = res.diagnostics
+    frame = res.frame(-1)
+    bed = frame["wall"] == 0
+    inside = -frame["x"][bed, 1].min() / dx           # the lowest row's depth in the floor, in spacings
+    assert 0.1 < inside < 0.5
+    assert len(d["wall_depth"]) >= 10
+    # every particle of the bed asleep from the first step on (and the floor's dummies with it)
+    assert np.all(d["asleep"] == d["asleep"][0]) and d["asleep"][0] >= bed.sum()
+    # (the first row is recorded before the first watch)
+    np.testing.assert_allclose(d["wall_depth"][1:], inside, rtol=1e-9)
+    assert d["wall_crossed"].max() == 0 and d["wall_contacts"].max() == 0

@@ -260,8 +260,9 @@ contains
 
   !> Copy the source's state to each image (what = sync_state, sync_eos or
   !> sync_kgc), mirrored on the flipped axes; or a twin's to each dummy behind a plane
-  !> (sync_dummy_kgc, sync_dummy_stress). sync_state comes first in a step: it finds
-  !> every particle by id and lists the images and the twinned dummies for the rest.
+  !> (sync_dummy_kgc, sync_dummy_stress). sync_state comes first in a step: it maps ids to
+  !> indices (again only when the particles have changed places) and lists the images and
+  !> the twinned dummies for the rest.
   subroutine symmetry_sync(sym, ps, what, nthreads)
     type(symmetry_planes), intent(inout) :: sym
     type(particle_set), intent(inout) :: ps

@@ -35,7 +35,7 @@
 module sph_hypoplastic
   use sph_kinds, only: dp
   use sph_tensor, only: trace6, deviator6, ddot6, norm6, strain_spin, jaumann_rate, &
-                        spectral_radius6, identity6
+                        deviator_eigenvalues6, identity6
   implicit none
   private
   public :: hypo_stress_rate, hypo_floor, hypo_wave_speed, hypo_stiffness_scale, hypo_igs_stress_rate, &
@@ -149,21 +149,26 @@ contains
   !> With a bound p_max the constitutive terms take its scale, the Jaumann one not.
   !> With the intergranular strain the c1..c3 terms take a factor m_r
   !> (hypo_igs_wave_factor), N's stays 1 (its factor rho^chi d:epsdot is at most |epsdot|).
+  !> The three spectral radii come from one decomposition (deviator_eigenvalues6): s, s* and
+  !> s + s* = 2 s - mean I share their eigenvectors, with eigenvalues mean + d, d and mean + 2 d.
   pure function hypo_wave_speed(sigma, rho, c1, c2, c3, c4, p_max, m_r) result(c)
     real(dp), intent(in) :: sigma(6), rho, c1, c2, c3, c4, p_max
     real(dp), intent(in), optional :: m_r
-    real(dp) :: c, tr, r, m
+    real(dp) :: c, tr, r, m, mean, d(3), r_sum, r_dev
     tr = abs(trace6(sigma))
-    r = spectral_radius6(sigma)
+    call deviator_eigenvalues6(sigma, mean, d)
+    r = maxval(abs(mean + d))
+    r_sum = maxval(abs(mean + 2.0_dp * d))
+    r_dev = maxval(abs(d))
     if (present(m_r)) then
       m = abs(c1) * tr + abs(c2) * r
       if (tr > tiny(1.0_dp)) m = m + abs(c3) * r * r / tr
-      m = m_r * m + abs(c4) * spectral_radius6(sigma + deviator6(sigma))
+      m = m_r * m + abs(c4) * r_sum
     else
-      m = abs(c1) * tr + abs(c2) * r + abs(c4) * spectral_radius6(sigma + deviator6(sigma))
+      m = abs(c1) * tr + abs(c2) * r + abs(c4) * r_sum
       if (tr > tiny(1.0_dp)) m = m + abs(c3) * r * r / tr
     end if
-    m = hypo_stiffness_scale(sigma, p_max) * m + spectral_radius6(deviator6(sigma))
+    m = hypo_stiffness_scale(sigma, p_max) * m + r_dev
     c = sqrt(m / rho)
   end function hypo_wave_speed
 

@@ -8,7 +8,7 @@ module sph_tensor
   private
   public :: axes_of_dim
   public :: trace6, deviator6, j2_6, ddot6, norm6, sym6_to_33, m33_to_sym6, &
-            strain_spin, jaumann_rate, eigenvalues6, spectral_radius6, identity6
+            strain_spin, jaumann_rate, eigenvalues6, spectral_radius6, identity6, deviator_eigenvalues6
 
   !> Voigt positions of the index pairs, and the pairs of each Voigt position.
   integer, parameter :: voigt_row(6) = [1, 2, 3, 1, 1, 2]
@@ -133,6 +133,31 @@ contains
     lam(2) = m + 2.0_dp * r * cos(theta - 2.0_dp * pi / 3.0_dp)
     lam(3) = m + 2.0_dp * r * cos(theta + 2.0_dp * pi / 3.0_dp)
   end function eigenvalues6
+
+  !> The mean m = tr(s)/3 of a symmetric tensor and the eigenvalues d of its deviator,
+  !> descending, by the closed form of eigenvalues6 (whose eigenvalues are m + d): one
+  !> decomposition gives the spectrum of every tensor a s + b m I, a + b d.
+  pure subroutine deviator_eigenvalues6(s, m, d)
+    real(dp), intent(in) :: s(6)
+    real(dp), intent(out) :: m, d(3)
+    real(dp) :: dev(6), j2, j3, r, c3, theta
+    m = trace6(s) / 3.0_dp
+    dev = deviator6(s)
+    j2 = 0.5_dp * ddot6(dev, dev)
+    if (j2 <= tiny(1.0_dp)) then
+      d = 0.0_dp
+      return
+    end if
+    j3 = dev(1) * (dev(2) * dev(3) - dev(6) * dev(6)) - dev(4) * (dev(4) * dev(3) - dev(6) * dev(5)) &
+         + dev(5) * (dev(4) * dev(6) - dev(2) * dev(5))
+    r = sqrt(j2 / 3.0_dp)
+    c3 = 1.5_dp * sqrt(3.0_dp) * j3 / (j2 * sqrt(j2))
+    c3 = max(-1.0_dp, min(1.0_dp, c3))
+    theta = acos(c3) / 3.0_dp
+    d(1) = 2.0_dp * r * cos(theta)
+    d(2) = 2.0_dp * r * cos(theta - 2.0_dp * pi / 3.0_dp)
+    d(3) = 2.0_dp * r * cos(theta + 2.0_dp * pi / 3.0_dp)
+  end subroutine deviator_eigenvalues6
 
   !> Largest eigenvalue magnitude: the spectral norm of a symmetric tensor.
   pure function spectral_radius6(s) result(r)

@@ -299,6 +299,30 @@ def test_hypoplastic_oedometric_k0():
 SIGMA_ANISO = np.array([-100e3, -60e3, -80e3, 10e3, -5e3, 8e3])
 
 
+def test_hypo_wave_speed_is_its_bound_for_any_stress():
+    """The CFL bound of the hypoplastic law, |c1| |tr s| + |c2| r(s) + |c3| r(s)^2/|tr s| +
+    |c4| r(s + s*) + r(s*) over rho (sph_hypoplastic's hypo_wave_speed, which takes the three
+    spectral radii from one decomposition of s), against numpy's eigenvalues of the three
+    tensors, for random stresses of either sign, near-isotropic and axisymmetric ones included."""
+    m = soil.SAND_HYPO
+    rng = np.random.default_rng(11)
+    mats = [rng.normal(size=(3, 3)) for _ in range(40)]
+    mats = [0.5 * (a + a.T) for a in mats]
+    mats += [-np.eye(3) + 1e-9 * a for a in mats[:5]]                    # near-isotropic
+    mats += [np.diag([-3.0, -1.0, -1.0]), np.diag([-1.0, -1.0, -0.2])]   # two equal eigenvalues
+    sigma = np.array([[a[0, 0], a[1, 1], a[2, 2], a[0, 1], a[0, 2], a[1, 2]] for a in mats]) * P0
+    c1, c2, c3, c4 = (abs(m.c1), abs(m.c2), abs(m.c3), abs(m.c4))
+    expected = []
+    for a in mats:
+        a = a * P0
+        dev = a - np.trace(a) / 3 * np.eye(3)
+        r = np.abs(np.linalg.eigvalsh(a)).max()
+        tr = abs(np.trace(a))
+        modulus = c1 * tr + c2 * r + c4 * np.abs(np.linalg.eigvalsh(a + dev)).max() + c3 * r * r / tr
+        expected.append(np.sqrt((modulus + np.abs(np.linalg.eigvalsh(dev)).max()) / m.rho0))
+    np.testing.assert_allclose(soil.wave_speed(m, sigma), expected, rtol=1e-10)
+
+
 @pytest.mark.parametrize("model", [soil.SAND_DP, soil.SAND_HYPO], ids=["dp", "hypo"])
 def test_rigid_rotation_rotates_the_stress(model):
     if isinstance(model, soil.DruckerPrager):

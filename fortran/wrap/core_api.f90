@@ -412,7 +412,7 @@ contains
     real(c_double), allocatable :: drs(:), dvs(:, :), des(:), dhs(:), phim(:), lmat(:, :, :), power(:)
     real(c_double) :: lper(3), no_normal(dim, 1), no_sigma(6, 1), no_gradient(3, 3, 1)
     integer(c_int), allocatable :: no_wall(:), mats(:)
-    logical, allocatable :: no_keep(:), no_material(:)
+    logical, allocatable :: no_keep(:)
     logical :: no_separated(1)
     integer :: i, k, st, nfall
     !f2py threadsafe

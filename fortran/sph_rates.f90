@@ -311,15 +311,12 @@ contains
   !> Gravity on the last axis and, in the settle phase, velocity damping, on
   !> the real particles (dummies are not integrated).
   subroutine body_forces(dim, n, wall, g, damping, v, dv, nthreads)
-    integer, intent(in) :: dim, n
+    integer, intent(in) :: dim, n, nthreads
     integer(ip), intent(in) :: wall(n)
     real(dp), intent(in) :: g, damping, v(dim, n)
     real(dp), intent(inout) :: dv(dim, n)
-    integer, intent(in), optional :: nthreads   !< (1 if absent)
-    integer :: i, nt
-    nt = 1
-    if (present(nthreads)) nt = nthreads
-    !$omp parallel do num_threads(nt) schedule(static)
+    integer :: i
+    !$omp parallel do num_threads(nthreads) schedule(static)
     do i = 1, n
       if (wall(i) /= 0) cycle
       dv(dim, i) = dv(dim, i) - g
@@ -330,14 +327,11 @@ contains
 
   !> Eq. 4: dh_i/dt = -(1/dim) (h_i / rho_i) drho_i/dt.
   subroutine smoothing_length_rate(dim, n, h, rho, drho, dh, nthreads)
-    integer, intent(in) :: dim, n
+    integer, intent(in) :: dim, n, nthreads
     real(dp), intent(in) :: h(n), rho(n), drho(n)
     real(dp), intent(out) :: dh(n)
-    integer, intent(in), optional :: nthreads   !< (1 if absent)
-    integer :: i, nt
-    nt = 1
-    if (present(nthreads)) nt = nthreads
-    !$omp parallel do num_threads(nt) schedule(static)
+    integer :: i
+    !$omp parallel do num_threads(nthreads) schedule(static)
     do i = 1, n
       dh(i) = -(h(i) / (dim * rho(i))) * drho(i)
     end do

@@ -77,8 +77,6 @@
     !$omp do schedule(dynamic, 128)
     do i = 1, n
       real_i = wall(i) == 0
-      modified_i = modified
-      if (modified_i) modified_i = log_k(i) /= 0.0_dp
       grad_i = .false.
       if (gradient) then
         grad_i = real_i .and. gradient_of(mat(i))
@@ -87,7 +85,7 @@
       end if
       drho(i) = 0.0_dp
       nrow = int(start(i + 1) - start(i))
-      if (nrow == 0 .and. ratio_mode /= 0) log_k(i) = 0.0_dp
+      if (ratio_mode /= 0) log_k(i) = 0.0_dp
       if (nrow > 0 .and. ratio_mode /= 0) then
         ! ln k_i from the row, while it is in cache (a pass of its own once: 2 % of a late landmine step)
         rmin = rho(i)
@@ -103,9 +101,9 @@
         end do
         log_k(i) = log(rmax / rmin)
         if (ratio_mode == 2 .and. (.not. mixed .or. rmax < k_threshold * rmin)) log_k(i) = 0.0_dp
-        modified_i = modified
-        if (modified_i) modified_i = log_k(i) /= 0.0_dp
       end if
+      modified_i = modified
+      if (modified_i) modified_i = log_k(i) /= 0.0_dp
       if (nrow == 0) then
         ! no row (asleep, a mirror image, parked): what the sums below give it, without them
         ! (in a landmine's first microseconds nearly every particle is such): a sleeper keeps

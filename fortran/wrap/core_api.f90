@@ -451,7 +451,7 @@ contains
                          nfall, no_keep, 0, reshape([.false.], [1, 1]), 0d0, des, .false., no_wall, no_wall, 1, &
                          [.false.], .false., [.false.], 1, &
                          [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
-    call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs)
+    call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs, int(threads))
     call momentum_energy_rate(int(dim), int(n), xs, vs, ms, rs, vols, ps, cs, hs, lper, alpha, beta, eps_phi, &
                               nl%start, nl%list, kgc /= 0, lmat, .false., no_sigma, no_wall, mats, &
                               int(maxval([1, mats])), [(.false., i = 1, maxval([1, mats]))], &

@@ -293,7 +293,10 @@ def report(work: Path, out: Path) -> None:
     for model in SOIL_MODELS:
         # the scene with the sand's layers aligned to the charge (the default), made with the active set
         # and sort_every = 10 (which move the figures by round-off), at the default Courant number
-        runs = sorted((r for r in rows if r["model"] == model and readme_options(r) and r.get("aligned", False)),
+        # (the hypoplastic sand with the README's stiffness bound: one series, not a mix of bounds)
+        p_max = HYPO_P_MAX / 1e6 if model == "hypoplastic" else 0.0
+        runs = sorted((r for r in rows if r["model"] == model and readme_options(r) and r.get("aligned", False)
+                       and r.get("hypo_p_max_mpa", 0.0) == p_max),
                       key=lambda r: (-r["dx_mm"], r["name"]))
         runs = [r for k, r in enumerate(runs) if k == 0 or r["dx_mm"] != runs[k - 1]["dx_mm"]]   # one a spacing
         if len(runs) > 1:
@@ -550,10 +553,13 @@ def resolution_table(runs: list[dict], t3: dict, stem: Path) -> None:
     """<stem>.md: one row per spacing (H, W at the Table 3 times, errors, steps, wall time), and
     <stem>_dx.png: H and W at 0.10, 0.14 and 0.18 ms against dx beside the experiment's."""
     exp = t3["experiment"]
-    lines = [f"# Resolution study, {runs[0]['model']} (quarter, top initiation, the sand's layers aligned to the "
+    model = runs[0]["model"]
+    bounds = sorted({r.get("hypo_p_max_mpa", 0.0) for r in runs})
+    bound = f" --hypo-p-max {bounds[0]:g}" if len(bounds) == 1 and bounds[0] > 0 else ""
+    lines = [f"# Resolution study, {model} (quarter, top initiation, the sand's layers aligned to the "
              "charge)", "",
-             "Produced by `python cases/landmine_3d/run_landmine.py --dx D --model M --active-set --sort-every 10 "
-             "--threads 2` for each D, then `--report`. H and W in mm at 0.03, 0.10, 0.14, 0.18 ms; mean error "
+             f"Produced by `python cases/landmine_3d/run_landmine.py --dx D --model {model}{bound} --active-set "
+             "--sort-every 10 --threads 2` for each D, then `--report`. H and W in mm at 0.03, 0.10, 0.14, 0.18 ms; mean error "
              "over H and W at 0.10-0.18 ms against the experiment; wall time on 2 threads of this machine.", "",
              "| dx mm | particles | steps | wall s | H | W | mean err | worst H |",
              "|---|---|---|---|---|---|---|---|"]

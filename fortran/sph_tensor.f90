@@ -111,32 +111,17 @@ contains
   end function jaumann_rate
 
   !> Eigenvalues of a symmetric tensor, descending, in closed form from its
-  !> invariants (Lode angle), so no iteration and no branch on the input.
+  !> invariants (Lode angle; deviator_eigenvalues6), so no iteration and no branch on the input.
   pure function eigenvalues6(s) result(lam)
     real(dp), intent(in) :: s(6)
-    real(dp) :: lam(3), d(6), m, j2, j3, r, c3, theta
-    m = trace6(s) / 3.0_dp
-    d = deviator6(s)
-    j2 = 0.5_dp * ddot6(d, d)
-    if (j2 <= tiny(1.0_dp)) then
-      lam = m
-      return
-    end if
-    ! J3 = det(S)
-    j3 = d(1) * (d(2) * d(3) - d(6) * d(6)) - d(4) * (d(4) * d(3) - d(6) * d(5)) &
-         + d(5) * (d(4) * d(6) - d(2) * d(5))
-    r = sqrt(j2 / 3.0_dp)
-    c3 = 1.5_dp * sqrt(3.0_dp) * j3 / (j2 * sqrt(j2))
-    c3 = max(-1.0_dp, min(1.0_dp, c3))     ! round-off can step outside [-1, 1]
-    theta = acos(c3) / 3.0_dp
-    lam(1) = m + 2.0_dp * r * cos(theta)
-    lam(2) = m + 2.0_dp * r * cos(theta - 2.0_dp * pi / 3.0_dp)
-    lam(3) = m + 2.0_dp * r * cos(theta + 2.0_dp * pi / 3.0_dp)
+    real(dp) :: lam(3), m, d(3)
+    call deviator_eigenvalues6(s, m, d)
+    lam = m + d
   end function eigenvalues6
 
   !> The mean m = tr(s)/3 of a symmetric tensor and the eigenvalues d of its deviator,
-  !> descending, by the closed form of eigenvalues6 (whose eigenvalues are m + d): one
-  !> decomposition gives the spectrum of every tensor a s + b m I, a + b d.
+  !> descending, in closed form from the deviator's invariants J2 and J3 (the Lode angle):
+  !> one decomposition gives the spectrum of every tensor a s + b m I, a + b d.
   pure subroutine deviator_eigenvalues6(s, m, d)
     real(dp), intent(in) :: s(6)
     real(dp), intent(out) :: m, d(3)
@@ -148,11 +133,12 @@ contains
       d = 0.0_dp
       return
     end if
+    ! J3 = det(S)
     j3 = dev(1) * (dev(2) * dev(3) - dev(6) * dev(6)) - dev(4) * (dev(4) * dev(3) - dev(6) * dev(5)) &
          + dev(5) * (dev(4) * dev(6) - dev(2) * dev(5))
     r = sqrt(j2 / 3.0_dp)
     c3 = 1.5_dp * sqrt(3.0_dp) * j3 / (j2 * sqrt(j2))
-    c3 = max(-1.0_dp, min(1.0_dp, c3))
+    c3 = max(-1.0_dp, min(1.0_dp, c3))     ! round-off can step outside [-1, 1]
     theta = acos(c3) / 3.0_dp
     d(1) = 2.0_dp * r * cos(theta)
     d(2) = 2.0_dp * r * cos(theta - 2.0_dp * pi / 3.0_dp)

@@ -86,8 +86,9 @@
       drho(i) = 0.0_dp
       nrow = int(start(i + 1) - start(i))
       if (ratio_mode /= 0) log_k(i) = 0.0_dp
-      if (nrow > 0 .and. ratio_mode /= 0) then
-        ! ln k_i from the row, while it is in cache (a pass of its own once: 2 % of a late landmine step)
+      if (real_i .and. nrow > 0 .and. ratio_mode /= 0) then
+        ! ln k_i from the row, while it is in cache (a pass of its own once: 2 % of a late landmine
+        ! step); only a real particle's mass equation reads it
         rmin = rho(i)
         rmax = rho(i)
         mixed = .false.

@@ -271,15 +271,12 @@ contains
     if (sym%nplane == 0) return
     if (what == sync_state) then
       ! (a scatter over every particle: made again only when they have changed places)
-      if (sym%index_stamp /= ps%order_stamp) then
-        !$omp parallel do num_threads(nthreads) schedule(static)
-        do g = 1, ps%n
-          sym%index_of_id(ps%id(g)) = g
-        end do
-        !$omp end parallel do
-        sym%index_stamp = ps%order_stamp
-      end if
+      if (sym%index_stamp /= ps%order_stamp) call map_ids()
       call list_targets()
+      ! the stamp is a shortcut, not the proof: a writer of ps%id that did not move the stamp
+      ! would hand an image the wrong source, so the map is checked on this step's targets (a
+      ! compare each) and made again if it does not hold
+      if (.not. map_holds()) call map_ids()
     end if
     if (what == sync_dummy_kgc .or. what == sync_dummy_stress) then
       call sync_twins()
@@ -329,6 +326,35 @@ contains
       integer, intent(in) :: bits, a
       sign_of = merge(-1.0_dp, 1.0_dp, btest(bits, a - 1))
     end function sign_of
+    subroutine map_ids()
+      integer :: gm
+      !$omp parallel do num_threads(nthreads) schedule(static)
+      do gm = 1, ps%n
+        sym%index_of_id(ps%id(gm)) = gm
+      end do
+      !$omp end parallel do
+      sym%index_stamp = ps%order_stamp
+    end subroutine map_ids
+    !> Every listed image's source and every twinned dummy's twin is where the map says.
+    logical function map_holds() result(holds)
+      integer :: mm, id_src, at_src
+      holds = .true.
+      !$omp parallel do num_threads(nthreads) schedule(static) private(id_src, at_src) reduction(.and.:holds)
+      do mm = 1, sym%n_image_slots + sym%n_twin_dummies
+        if (mm <= sym%n_image_slots) then
+          id_src = ps%image_src(sym%image_slots(mm))
+        else
+          id_src = sym%twin_of(ps%id(sym%twin_dummies(mm - sym%n_image_slots)))
+        end if
+        at_src = sym%index_of_id(id_src)
+        if (at_src < 1 .or. at_src > ps%n) then
+          holds = .false.
+        else
+          holds = holds .and. ps%id(at_src) == id_src
+        end if
+      end do
+      !$omp end parallel do
+    end function map_holds
     !> The images (a slot holding one: wall > 0, a source) and the dummies with a twin, in
     !> index order (one serial sweep of two integers a particle; the syncs it spares read as
     !> much each).

@@ -21,16 +21,23 @@ import numpy as np
 
 
 def step_costs(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Wall seconds of each step and the particles asleep at its start, from /diagnostics."""
+    """Wall seconds of each step and the particles asleep at its start, from /diagnostics. With
+    a row every diag_every steps (and one more at each frame: rows of one step are merged), each
+    step of an interval between rows takes the interval's mean and its first row's count."""
     with h5py.File(path, "r") as f:
         if "diagnostics" not in f:
             raise ValueError(f"{path}: no /diagnostics; expected the output of a finished sphf run")
         diag = f["diagnostics"]
-        for column in ("wall_time", "asleep"):
+        for column in ("step", "wall_time", "asleep"):
             if column not in diag:
                 raise ValueError(f"{path}: /diagnostics has no '{column}' column")
+        step = np.rint(diag["step"][()]).astype(np.int64)
         wall, asleep = diag["wall_time"][()], diag["asleep"][()]
-    return np.diff(wall), asleep[:-1]
+    last = np.append(step[1:] != step[:-1], True)      # the last row of each step
+    step, wall, asleep = step[last], wall[last], asleep[last]
+    steps = np.diff(step)
+    # one entry a step: an interval's mean cost for each of its steps
+    return np.repeat(np.diff(wall) / steps, steps), np.repeat(asleep[:-1], steps)
 
 
 def main() -> None:

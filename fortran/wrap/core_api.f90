@@ -274,7 +274,9 @@ contains
     threads = active%nthreads
   end subroutine sim_status
 
-  !> Fields of the open run at its current time, in input (id) order.
+  !> Fields of the open run at its current time, in input (id) order. The symmetry pool's slots
+  !> (mirror images, parked slots) are placed and synced afresh at the start of each step and
+  !> not advanced by it: they hold their sources' state of the step's start.
   subroutine sim_fields(dim, n, x, v, rho, p, e, h, m, mat)
     use sph_session, only: active, active_open
     integer(c_int), intent(in) :: dim, n

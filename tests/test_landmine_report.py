@@ -49,3 +49,16 @@ def test_resolution_table_rows_and_command(tmp_path):
     assert lines[0].endswith("| 50.0% | 50.0% |")      # mean error, worst height
     assert lines[1].endswith("| 10.0% | 10.0% |")
     assert (tmp_path / "res_dx.png").stat().st_size > 0
+
+
+def test_aligned_series_is_one_scene_one_bound_one_run_a_spacing():
+    rows = [row(5.0, 1.1, name="b_5mm"), row(5.0, 1.2, name="a_5mm"), row(12.5, 1.5),
+            row(8.34, 1.3, hypo_p_max_mpa=10.0),          # another stiffness bound
+            row(6.25, 1.3, aligned=False),                # the sand on one lattice
+            row(4.17, 1.3, cfl=0.3),                      # another Courant number
+            row(4.17, 1.3, model="drucker_prager", hypo_p_max_mpa=0.0)]
+    series = rl.aligned_series(rows, "hypoplastic")
+    assert [r["dx_mm"] for r in series] == [12.5, 5.0]
+    assert series[1]["name"] == "a_5mm"
+    dp = rl.aligned_series(rows, "drucker_prager")
+    assert [r["dx_mm"] for r in dp] == [4.17]

@@ -291,14 +291,7 @@ def report(work: Path, out: Path) -> None:
             lines += ["", f"Resolution study ({model}{f', stiffness bound {p_max:g} MPa' if p_max > 0 else ''}, "
                           f"quarter, top initiation): results/resolution_{tag}.png"]
     for model in SOIL_MODELS:
-        # the scene with the sand's layers aligned to the charge (the default), made with the active set
-        # and sort_every = 10 (which move the figures by round-off), at the default Courant number
-        # (the hypoplastic sand with the README's stiffness bound: one series, not a mix of bounds)
-        p_max = HYPO_P_MAX / 1e6 if model == "hypoplastic" else 0.0
-        runs = sorted((r for r in rows if r["model"] == model and readme_options(r) and r.get("aligned", False)
-                       and r.get("hypo_p_max_mpa", 0.0) == p_max),
-                      key=lambda r: (-r["dx_mm"], r["name"]))
-        runs = [r for k, r in enumerate(runs) if k == 0 or r["dx_mm"] != runs[k - 1]["dx_mm"]]   # one a spacing
+        runs = aligned_series(rows, model)
         if len(runs) > 1:
             plot_resolution(runs, t3, out / f"resolution_{model}_aligned.png")
             resolution_table(runs, t3, out / f"resolution_{model}_aligned")
@@ -311,6 +304,18 @@ def report(work: Path, out: Path) -> None:
     courant_report(rows, out)
     aligned_report(rows, out)
     cover_report(rows, out)
+
+
+def aligned_series(rows: list[dict], model: str) -> list[dict]:
+    """The resolution series of a soil model on the README's scene with the sand's layers aligned
+    to the charge (the default), coarsest first, one run a spacing (the first by name): any active
+    set and sort interval (they move the figures by round-off), the default Courant number, and
+    for the hypoplastic sand the README's stiffness bound only (one series, not a mix of bounds)."""
+    p_max = HYPO_P_MAX / 1e6 if model == "hypoplastic" else 0.0
+    runs = sorted((r for r in rows if r["model"] == model and readme_options(r) and r.get("aligned", False)
+                   and r.get("hypo_p_max_mpa", 0.0) == p_max),
+                  key=lambda r: (-r["dx_mm"], r["name"]))
+    return [r for k, r in enumerate(runs) if k == 0 or r["dx_mm"] != runs[k - 1]["dx_mm"]]
 
 
 def aligned_report(rows: list[dict], out: Path) -> None:

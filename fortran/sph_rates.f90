@@ -51,7 +51,7 @@ contains
   !>   < det_min (free surfaces, isolated particles) L_i = I and the particle is
   !>   counted in n_fallback; a particle without a row gets I uncounted, and
   !>   keep(i) (the active set's sleepers) leaves L_i as it was.
-  !> - Mass (eq. 8a), or with `modified` the modified form (eq. 11-13) in its
+  !> - Mass (eq. 8a), or with ratio_mode 1 or 2 the modified form (eq. 11-13) in its
   !> singularity-free form (PHYSICS.md):
   !>   drho_i/dt = sum_j m_j f_ij v_ij . grad_i W_ij,
   !>   f_ij = (rho_i ln k_i + rho_j) / ((1 + ln k_i) rho_j),
@@ -91,7 +91,7 @@ contains
   !> kernel gradient and apply L_i once. One pass instead of three (matrix,
   !> density, gradient) reads each pair's geometry once.
   subroutine kinematic_rates(dim, n, x, v, vg, mass, rho, vol, h, lper, start, list, kgc, det_min, lmat, n_fallback, &
-                             keep, ratio_mode, pair, k_threshold, log_k, modified, wall, mat, nmat, keep_mass, &
+                             keep, ratio_mode, pair, k_threshold, log_k, wall, mat, nmat, keep_mass, &
                              gradient, gradient_of, nreg, &
                              free_slip, image, normal, drho, lgrad, separation, separated, nthreads)
     integer, intent(in) :: dim
@@ -101,7 +101,7 @@ contains
 
   !> kinematic_rates for dim = 3, the constant the compiler unrolls the axis loops for.
   recursive subroutine kinematic_rates_3d(n, x, v, vg, mass, rho, vol, h, lper, start, list, kgc, det_min, lmat, &
-                                          n_fallback, keep, ratio_mode, pair, k_threshold, log_k, modified, wall, &
+                                          n_fallback, keep, ratio_mode, pair, k_threshold, log_k, wall, &
                                           mat, nmat, keep_mass, gradient, &
                                           gradient_of, nreg, free_slip, image, normal, drho, lgrad, separation, &
                                           separated, nthreads)
@@ -112,7 +112,7 @@ contains
 
   !> kinematic_rates for dim = 2 (plane strain), the constant the compiler unrolls the axis loops for.
   recursive subroutine kinematic_rates_2d(n, x, v, vg, mass, rho, vol, h, lper, start, list, kgc, det_min, lmat, &
-                                          n_fallback, keep, ratio_mode, pair, k_threshold, log_k, modified, wall, &
+                                          n_fallback, keep, ratio_mode, pair, k_threshold, log_k, wall, &
                                           mat, nmat, keep_mass, gradient, &
                                           gradient_of, nreg, free_slip, image, normal, drho, lgrad, separation, &
                                           separated, nthreads)

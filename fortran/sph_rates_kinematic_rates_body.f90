@@ -11,12 +11,13 @@
     real(dp), intent(in) :: vol(n)
     integer(i8), intent(in) :: start(n + 1)
     integer(ip), intent(in) :: list(*), wall(n), mat(n)
-    logical, intent(in) :: kgc, keep(n), modified, gradient
+    logical, intent(in) :: kgc, keep(n), gradient
     real(dp), intent(in) :: det_min
     !> ln k_i of the modified continuity, k_i = rho_max / rho_min over the support of i (i
-    !> included): given (ratio_mode 0), or made here from each particle's row for every particle
-    !> with a row (1), or kept 0 (the standard form) unless i's support holds materials a and b
-    !> of a pair (pair(a, b)) and k_i reaches k_threshold (2); 0 for a particle without a row
+    !> included): untouched, with the standard form for every particle (ratio_mode 0); made
+    !> here from each real particle's row (1); or kept 0 (the standard form) unless i's support
+    !> holds materials a and b of a pair (pair(a, b)) and k_i reaches k_threshold (2). 0 for a
+    !> particle without a row and for a dummy (modes 1 and 2)
     integer, intent(in) :: ratio_mode
     logical, intent(in) :: pair(nmat, nmat)
     real(dp), intent(in) :: k_threshold
@@ -46,14 +47,14 @@
       if (dim == 3) then
         call kinematic_rates_3d(n, x, v, vg, mass, rho, vol, h, &
           lper, start, list, kgc, det_min, lmat, n_fallback, &
-          keep, ratio_mode, pair, k_threshold, log_k, modified, wall, mat, nmat, keep_mass, &
+          keep, ratio_mode, pair, k_threshold, log_k, wall, mat, nmat, keep_mass, &
           gradient, gradient_of, nreg, free_slip, image, normal, drho, &
           lgrad, separation, separated, nthreads)
         return
       else if (dim == 2) then
         call kinematic_rates_2d(n, x, v, vg, mass, rho, vol, h, &
           lper, start, list, kgc, det_min, lmat, n_fallback, &
-          keep, ratio_mode, pair, k_threshold, log_k, modified, wall, mat, nmat, keep_mass, &
+          keep, ratio_mode, pair, k_threshold, log_k, wall, mat, nmat, keep_mass, &
           gradient, gradient_of, nreg, free_slip, image, normal, drho, &
           lgrad, separation, separated, nthreads)
         return
@@ -103,7 +104,7 @@
         log_k(i) = log(rmax / rmin)
         if (ratio_mode == 2 .and. (.not. mixed .or. rmax < k_threshold * rmin)) log_k(i) = 0.0_dp
       end if
-      modified_i = modified
+      modified_i = ratio_mode /= 0
       if (modified_i) modified_i = log_k(i) /= 0.0_dp
       if (nrow == 0) then
         ! no row (asleep, a mirror image, parked): what the sums below give it, without them

@@ -714,7 +714,7 @@ contains
           call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%work, ps%h, sim%lper, &
                                sim%nl%start, sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
                                sleeping .and. ps%wake == 0, ratio_mode, d%modified_pair, d%ratio_threshold, &
-                               ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
+                               ps%log_k, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .true., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, sim%lgrad, d%grain_separation, sim%separated, sim%nthreads)
           if (sleeping) then
@@ -724,14 +724,14 @@ contains
           call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%work, ps%h, sim%lper, &
                                sim%nl%start, sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
                                sleeping .and. ps%wake == 0, ratio_mode, d%modified_pair, d%ratio_threshold, &
-                               ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
+                               ps%log_k, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .true., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, sim%lgrad, 0.0_dp, no_separated, sim%nthreads)
         else
           call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%work, ps%h, sim%lper, &
                                sim%nl%start, sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
                                sleeping .and. ps%wake == 0, ratio_mode, d%modified_pair, d%ratio_threshold, &
-                               ps%log_k, modified, ps%wall, ps%mat, d%nmat, &
+                               ps%log_k, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .false., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, no_gradient, 0.0_dp, no_separated, sim%nthreads)
         end if

@@ -450,7 +450,7 @@ contains
     allocate (vols(n))
     call particle_volumes(int(n), ms, rs, vols, int(threads))
     call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, vols, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
-                         nfall, no_keep, 0, reshape([.false.], [1, 1]), 0d0, des, .false., no_wall, no_wall, 1, &
+                         nfall, no_keep, 0, reshape([.false.], [1, 1]), 0d0, des, no_wall, no_wall, 1, &
                          [.false.], .false., [.false.], 1, &
                          [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
     call smoothing_length_rate(int(dim), int(n), hs, rs, drs, dhs, int(threads))
@@ -514,7 +514,7 @@ contains
     allocate (vols(n))
     call particle_volumes(int(n), ms, rs, vols, int(threads))
     call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, vols, hs, lper, nl%start, nl%list, kgc /= 0, 0.1d0, lmat, &
-                         nf, no_keep, 0, reshape([.false.], [1, 1]), 0d0, lks, .false., no_wall, mats, 1, &
+                         nf, no_keep, 0, reshape([.false.], [1, 1]), 0d0, lks, no_wall, mats, 1, &
                          [.true.], .true., [.true.], 1, &
                          [.false.], [.false.], no_normal, drs, lgs, 0d0, no_separated, int(threads))
     nfall = nf
@@ -577,7 +577,7 @@ contains
     call particle_volumes(int(n), ms, rs, vols, int(threads))
     ! ln k_i made by the pass from each row (mode 1 everywhere, 2 at the pairs' interfaces), as in a step
     call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, vols, hs, lper, nl%start, nl%list, .false., 0.1d0, lmat, &
-                         nfall, no_keep, int(mode), pair /= 0, ratio_threshold, lks, mode /= 0, no_wall, mats, int(nm), &
+                         nfall, no_keep, int(mode), pair /= 0, ratio_threshold, lks, no_wall, mats, int(nm), &
                          no_material, .false., no_material, 1, &
                          [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
     do i = 1, n

@@ -26,7 +26,7 @@ module sph_region
   public :: region_spec, shape_box, shape_cylinder, shape_name
   public :: lattice_cells, lattice_point, in_shape, on_shape, shape_depth, shape_face, shapes_meet
   public :: region_cutters, keeps_point, kept_count, lattice_size, shape_volume, common_volume, net_volume
-  public :: max_cut_terms
+  public :: max_cut_terms, region_is_fixed
 
   integer, parameter :: shape_box = 1, shape_cylinder = 2
   !> inclusion-exclusion terms a region's cut volume may take (mutually
@@ -62,6 +62,12 @@ module sph_region
   end type region_spec
 
 contains
+
+  !> The region never moves: no wall velocity and never taken away (a fixed wall, when it is one).
+  pure logical function region_is_fixed(reg)
+    type(region_spec), intent(in) :: reg
+    region_is_fixed = all(reg%wall_velocity == 0.0_dp) .and. reg%wall_remove_time >= huge(1.0_dp)
+  end function region_is_fixed
 
   pure function shape_name(reg) result(name)
     type(region_spec), intent(in) :: reg

@@ -8,6 +8,7 @@ module sph_simulation
   use sph_symmetry, only: symmetry_planes, symmetry_place, symmetry_sync, symmetry_twins, sync_state, sync_eos, &
                           sync_kgc, sync_dummy_kgc, sync_dummy_stress
   use sph_particles, only: particle_set, particles_permute
+  use sph_region, only: region_is_fixed
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_keep_order, neighbours_build
   use sph_materials, only: materials_eos, is_soil
   use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate, summation_density, particle_volumes, &
@@ -898,7 +899,7 @@ contains
           fixed = .false.
           tol = huge(1.0_dp)
           do r = 1, d%nregion
-            fixed(r) = all(d%regions(r)%wall_velocity == 0.0_dp) .and. d%regions(r)%wall_remove_time >= huge(1.0_dp)
+            fixed(r) = region_is_fixed(d%regions(r))
             tol = min(tol, 1.0e-3_dp * d%regions(r)%spacing)
           end do
           call symmetry_twins(sym, sim%ps, sim%nreg, fixed, tol)
@@ -1033,8 +1034,7 @@ contains
         can_sleep = is_soil(d%materials(ps%mat(i))) .and. ps%wall(i) >= 0
         if (can_sleep .and. ps%wall(i) > 0) then
           can_sleep = .not. sim%image(ps%wall(i))
-          if (can_sleep) can_sleep = all(d%regions(ps%wall(i))%wall_velocity == 0.0_dp) .and. &
-                                     d%regions(ps%wall(i))%wall_remove_time >= huge(1.0_dp)
+          if (can_sleep) can_sleep = region_is_fixed(d%regions(ps%wall(i)))
         end if
         ps%wake(i) = merge(0_ip, 1_ip, can_sleep)
         if (.not. is_soil(d%materials(ps%mat(i))) .and. ps%wall(i) == 0) ps%wake(i) = 2_ip

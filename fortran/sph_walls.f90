@@ -8,7 +8,7 @@
 module sph_walls
   use sph_kinds, only: dp, ip, i8
   use sph_deck, only: deck_t, wall_symmetry, wall_no_slip
-  use sph_region, only: shape_depth, shape_face
+  use sph_region, only: shape_depth, shape_face, region_is_fixed
   use sph_kernel, only: kernel_w
   use sph_neighbours, only: min_image
   use sph_tensor, only: axes_of_dim, sym6_to_33, m33_to_sym6
@@ -193,7 +193,7 @@ contains
     do r = 1, deck%nregion
       associate (reg => deck%regions(r))
         if (reg%wall == 0 .or. reg%wall == wall_symmetry) cycle
-        if (any(reg%wall_velocity(1:dim) /= 0.0_dp) .or. reg%wall_remove_time < huge(1.0_dp)) then
+        if (.not. region_is_fixed(reg)) then
           clear = .false.
           return
         end if

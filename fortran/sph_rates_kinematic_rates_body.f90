@@ -86,8 +86,7 @@
       end if
       drho(i) = 0.0_dp
       nrow = int(start(i + 1) - start(i))
-      if (ratio_mode /= 0) log_k(i) = 0.0_dp
-      if (real_i .and. nrow > 0 .and. ratio_mode /= 0) then
+      if (ratio_mode /= 0 .and. real_i .and. nrow > 0) then
         ! ln k_i from the row, while it is in cache (a pass of its own once: 2 % of a late landmine
         ! step); only a real particle's mass equation reads it
         rmin = rho(i)
@@ -103,6 +102,8 @@
         end do
         log_k(i) = log(rmax / rmin)
         if (ratio_mode == 2 .and. (.not. mixed .or. rmax < k_threshold * rmin)) log_k(i) = 0.0_dp
+      else if (ratio_mode /= 0) then
+        log_k(i) = 0.0_dp      ! a dummy, or no row
       end if
       modified_i = ratio_mode /= 0
       if (modified_i) modified_i = log_k(i) /= 0.0_dp

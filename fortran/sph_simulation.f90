@@ -452,7 +452,7 @@ contains
     integer, intent(out) :: status
     character(len=max_message), intent(out) :: message
     integer :: imin, ratio_mode
-    logical :: modified, sleeping
+    logical :: sleeping
     real(dp) :: dt_rho, dt_wave, dt_before_front, work
 
     status = 0
@@ -530,9 +530,13 @@ contains
       ! kernel gradient correction (eq. 21-22) where the deck asks for it, mass (eq. 8a, or eq.
       ! 11-13 at high density ratios) and the soil's velocity gradient (eq. 31-32), in one pass
       ! (ln k_i, the density ratio over a particle's support, is made by the pass from its row)
-      modified = .not. (d%continuity == 'standard' .or. (d%continuity == 'auto' .and. d%nmat == 1))
+      ! ratio_mode: 0 the standard form, 1 the modified form everywhere, 2 at the pairs' interfaces
       ratio_mode = 0
-      if (modified) ratio_mode = merge(2, 1, d%continuity == 'auto')
+      if (d%continuity == 'auto') then
+        if (d%nmat > 1) ratio_mode = 2
+      else if (d%continuity /= 'standard') then
+        ratio_mode = 1
+      end if
       if (ps%has_stress .and. sim%has_free_slip) then
         ! the velocity gradient sees each free-slip dummy carry the mirror image of the velocity beside it
         sim%v_mirror = ps%v

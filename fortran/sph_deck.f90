@@ -9,7 +9,7 @@
 module sph_deck
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   use sph_kinds, only: dp, i8
-  use sph_materials, only: material_t, model_id, model_jwl, model_drucker_prager, model_hypoplastic, is_soil
+  use sph_materials, only: material_t, model_id, model_jwl, model_drucker_prager, model_ideal_gas, model_hypoplastic, is_soil
   use sph_drucker_prager, only: dp_parameters
   use sph_eos, only: jwl_cj_density
   use sph_strings, only: itoa, rtoa
@@ -218,6 +218,9 @@ contains
     call k('material', 'rho_min', 'real', 'kg/m3', '0 (none)', 'density floor: a density stops falling there '// &
            '(counted in density_floored); a guard for products vented alone into sand, 0 <= rho_min < rho0')
     call k('material', 'gamma', 'real', '-', 'required*', 'ratio of specific heats, > 1 (*ideal_gas)')
+    call k('material', 'p_ambient', 'real', 'Pa', '0 (absolute)', 'ideal_gas: the pressure of the atmosphere at '// &
+           'rest at rho0 (101325 for air, with rho0 = 1.225): p and e are then measured from it (gauge), so the '// &
+           'gas at rest exerts nothing on the sand, carries no weight, and sleeps with the active set')
     call k('material', 'a', 'real', 'Pa', 'preset', 'JWL A')
     call k('material', 'b', 'real', 'Pa', 'preset', 'JWL B')
     call k('material', 'r1', 'real', '-', 'preset', 'JWL R1')
@@ -1079,7 +1082,7 @@ contains
       character(len=32) :: name, model, preset
       real(dp) :: rho0, gamma, a, b, r1, r2, w, e0, d, rho_min
       real(dp) :: young, poisson, friction_angle, dilatancy_angle, cohesion, c1, c2, c3, c4, p_min, k0, p_max
-      real(dp) :: lockup_density, lockup_modulus, igs_r, igs_m_r, igs_m_t, igs_beta_r, igs_chi
+      real(dp) :: lockup_density, lockup_modulus, igs_r, igs_m_r, igs_m_t, igs_beta_r, igs_chi, p_ambient
       character(len=16) :: dilatancy
       real(dp), parameter :: deg = acos(-1.0_dp) / 180.0_dp
       integer :: ios, m, j
@@ -1089,7 +1092,7 @@ contains
       logical :: known
       namelist /material/ name, model, preset, rho0, rho_min, gamma, a, b, r1, r2, w, e0, d, young, poisson, &
         friction_angle, dilatancy_angle, cohesion, dilatancy, c1, c2, c3, c4, p_min, k0, lockup_density, lockup_modulus, &
-        p_max, igs_r, igs_m_r, igs_m_t, igs_beta_r, igs_chi
+        p_max, igs_r, igs_m_r, igs_m_t, igs_beta_r, igs_chi, p_ambient
       allocate (deck%materials(deck%nmat))
       do m = 1, deck%nmat
         tag = ' #'//itoa(m)
@@ -1099,6 +1102,7 @@ contains
         rho0 = unset_real
         rho_min = unset_real
         gamma = unset_real
+        p_ambient = unset_real
         a = unset_real
         b = unset_real
         r1 = unset_real
@@ -1147,9 +1151,14 @@ contains
         end if
         tag = trim(tag)//' ('//trim(name)//')'
         ! every real given must be a number, whatever the model makes of it
-        call finite_or_unset('material', '&material'//trim(tag), [character(len=8) :: 'rho0', 'rho_min', 'gamma', 'a', &
-                             'b', 'r1', 'r2', 'w', 'e0', 'd'], [rho0, rho_min, gamma, a, b, r1, r2, w, e0, d])
+        call finite_or_unset('material', '&material'//trim(tag), [character(len=9) :: 'rho0', 'rho_min', 'gamma', 'a', &
+                             'b', 'r1', 'r2', 'w', 'e0', 'd', 'p_ambient'], &
+                             [rho0, rho_min, gamma, a, b, r1, r2, w, e0, d, p_ambient])
         if (status /= 0) return
+        if (model_id(lower(model)) /= model_ideal_gas) then
+          call not_for_model('&material'//trim(tag), trim(lower(model)), [character(len=9) :: 'p_ambient'], [p_ambient])
+          if (status /= 0) return
+        end if
         call finite_or_unset('material', '&material'//trim(tag), [character(len=16) :: 'young', 'poisson', &
                              'friction_angle', 'dilatancy_angle', 'cohesion', 'c1', 'c2', 'c3', 'c4', 'p_min', 'k0', &
                              'lockup_density', 'lockup_modulus', 'p_max', 'igs_r', 'igs_m_r', 'igs_m_t', 'igs_beta_r', &
@@ -1248,6 +1257,19 @@ contains
           end if
           base%gamma = gamma
           if (rho0 == unset_real) base%rho0 = unset_real
+          if (p_ambient /= unset_real) then
+            if (.not. (p_ambient >= 0.0_dp .and. p_ambient < 1.0e9_dp)) then
+              call fail('&material'//trim(tag)//': p_ambient = '//rtoa(p_ambient)//' is out of range; expected '// &
+                        'an ambient pressure >= 0 in Pa (101325 for air; 0: absolute pressure)')
+              return
+            end if
+            if (p_ambient > 0.0_dp .and. rho0 == unset_real) then
+              call fail('&material'//trim(tag)//': p_ambient = '//rtoa(p_ambient)//' needs the ambient density; '// &
+                        'expected rho0 in kg/m3 (1.225 for air)')
+              return
+            end if
+            base%p_ambient = p_ambient
+          end if
         case ('jwl')
           call not_for_model('&material'//trim(tag), 'jwl', [character(len=8) :: 'gamma'], [gamma])
           if (status /= 0) return
@@ -1808,7 +1830,14 @@ contains
             call fail('&region'//trim(tag)//': p = '//rtoa(p)//' is out of range; expected a pressure >= 0 in Pa')
             return
           end if
-          e = p / ((deck%materials(m)%gamma - 1.0_dp) * rho)
+          associate (gas => deck%materials(m))
+            if (gas%p_ambient > 0.0_dp) then
+              ! the gauge energy of sph_eos's ambient_gas_pressure (p the gauge pressure): 0 at rest at rho0
+              e = (p - gas%gamma * gas%p_ambient * (rho / gas%rho0 - 1.0_dp)) / ((gas%gamma - 1.0_dp) * rho)
+            else
+              e = p / ((gas%gamma - 1.0_dp) * rho)
+            end if
+          end associate
           if (.not. ieee_is_finite(e)) then
             call fail('&region'//trim(tag)//': p = '//rtoa(p)//' gives the energy e = p/((gamma - 1) rho) = '// &
                       rtoa(e)//'; expected a pressure and density whose energy is a finite number')

@@ -23,10 +23,14 @@ contains
   !> Kinetic, internal and gravitational potential energy, linear momentum and
   !> the largest pressure of the real particles (wall = 0; dummies are the
   !> boundary, not material). g_vertical acts on the last coordinate.
-  subroutine energy_sums(dim, n, mass, v, e, x, p, wall, g_vertical, kinetic, internal, potential, momentum, pmax)
-    integer, intent(in) :: dim, n
+  !> weightless(mat): the materials gravity does not act on (sph_rates's body_forces), which hold
+  !> no potential energy.
+  subroutine energy_sums(dim, n, mass, v, e, x, p, wall, mat, nmat, weightless, g_vertical, kinetic, internal, &
+                         potential, momentum, pmax)
+    integer, intent(in) :: dim, n, nmat
     real(dp), intent(in) :: mass(n), v(dim, n), e(n), x(dim, n), p(n), g_vertical
-    integer(ip), intent(in) :: wall(n)
+    integer(ip), intent(in) :: wall(n), mat(n)
+    logical, intent(in) :: weightless(nmat)
     real(dp), intent(out) :: kinetic, internal, potential, momentum(3), pmax
     integer :: i
     kinetic = 0.0_dp
@@ -38,7 +42,7 @@ contains
       if (wall(i) /= 0) cycle
       kinetic = kinetic + 0.5_dp * mass(i) * sum(v(:, i)**2)
       internal = internal + mass(i) * e(i)
-      potential = potential + mass(i) * g_vertical * x(dim, i)
+      if (.not. weightless(mat(i))) potential = potential + mass(i) * g_vertical * x(dim, i)
       momentum(1:dim) = momentum(1:dim) + mass(i) * v(:, i)
       pmax = max(pmax, p(i))
     end do

@@ -4,7 +4,8 @@ module sph_eos
   use sph_kinds, only: dp
   implicit none
   private
-  public :: ideal_gas_pressure, ideal_gas_sound_speed, jwl_pressure, jwl_sound_speed_squared, jwl_cj_density
+  public :: ideal_gas_pressure, ideal_gas_sound_speed, ambient_gas_pressure, jwl_pressure, jwl_sound_speed_squared, &
+            jwl_cj_density
 
 contains
 
@@ -25,6 +26,21 @@ contains
       c = 0.0_dp
     end if
   end function ideal_gas_sound_speed
+
+  !> An ideal gas in an atmosphere at rest (p_amb at rho_amb), in gauge form: p is the pressure
+  !> above the ambient one, and e the energy above the ambient e_a = p_amb/((gamma - 1) rho_amb)
+  !> booked as an enthalpy, e = e_true - e_a + p_amb (1/rho - 1/rho_amb), so that de = -p d(1/rho)
+  !> with the gauge p is the gas's own de_true = -(p + p_amb) d(1/rho). Then
+  !>   p + p_amb = (gamma - 1) rho e_true   becomes   p = (gamma - 1) rho e + gamma p_amb (rho/rho_amb - 1),
+  !> exactly 0 at rest (rho_amb, e = 0). The gauge pressure is what the gas exerts on its neighbours
+  !> as the ambient air would if it also filled the sand's pores: the sand's stress is effective
+  !> stress, which the atmosphere does not load. The sound speed is from the absolute pressure
+  !> (ideal_gas_sound_speed of gamma, rho, p + p_amb).
+  elemental function ambient_gas_pressure(gamma, p_amb, rho_amb, rho, e) result(p)
+    real(dp), intent(in) :: gamma, p_amb, rho_amb, rho, e
+    real(dp) :: p
+    p = (gamma - 1.0_dp) * rho * e + gamma * p_amb * (rho / rho_amb - 1.0_dp)
+  end function ambient_gas_pressure
 
   !> JWL products (eq. 9), eta = rho/rho0:
   !>   p = A (1 - w eta/R1) exp(-R1/eta) + B (1 - w eta/R2) exp(-R2/eta) + w rho e.

@@ -1,13 +1,14 @@
 !> The material table and the per-particle equation-of-state dispatch.
 module sph_materials
   use sph_kinds, only: dp, ip
-  use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed, jwl_pressure, jwl_sound_speed_squared
+  use sph_eos, only: ideal_gas_pressure, ideal_gas_sound_speed, ambient_gas_pressure, jwl_pressure, &
+                     jwl_sound_speed_squared
   use sph_hypoplastic, only: hypo_wave_speed, hypo_igs_wave_factor
   implicit none
   private
   public :: material_t, model_ideal_gas, model_jwl, model_drucker_prager, model_hypoplastic
   public :: model_name, model_id, materials_eos, is_explosive, is_soil, soil_sound_speed, lockup_pressure, &
-            has_intergranular_strain
+            has_intergranular_strain, is_ambient_gas
 
   integer, parameter :: model_ideal_gas = 1, model_jwl = 2, model_drucker_prager = 3, model_hypoplastic = 4
 
@@ -17,6 +18,8 @@ module sph_materials
     real(dp) :: rho0 = 1.0_dp        !< reference density, kg/m3
     real(dp) :: rho_min = 0.0_dp     !< density floor of its particles, kg/m3 (0: none)
     real(dp) :: gamma = 1.4_dp       !< ideal-gas ratio of specific heats
+    !> ideal gas: the ambient pressure at rho0 its pressure is measured from (gauge; 0: absolute)
+    real(dp) :: p_ambient = 0.0_dp   !< Pa
     ! JWL products (eq. 9) and programmed burn
     real(dp) :: a = 0.0_dp, b = 0.0_dp   !< Pa
     real(dp) :: r1 = 1.0_dp, r2 = 1.0_dp, w = 0.0_dp
@@ -88,6 +91,13 @@ contains
     is_soil = mat%model == model_drucker_prager .or. mat%model == model_hypoplastic
   end function is_soil
 
+  !> An ideal gas in gauge form (p_ambient > 0): at rest at rho0 and e = 0 it exerts no pressure,
+  !> and it carries no weight (the ambient's pressure gradient carries it), so it can sleep.
+  elemental logical function is_ambient_gas(mat)
+    type(material_t), intent(in) :: mat
+    is_ambient_gas = mat%model == model_ideal_gas .and. mat%p_ambient > 0.0_dp
+  end function is_ambient_gas
+
   !> A hypoplastic material with the intergranular strain (igs R > 0).
   elemental logical function has_intergranular_strain(mat)
     type(material_t), intent(in) :: mat
@@ -152,9 +162,16 @@ contains
       k = mat(i)
       select case (mats(k)%model)
       case (model_ideal_gas)
-        p(i) = ideal_gas_pressure(mats(k)%gamma, rho(i), e(i))
-        c(i) = ideal_gas_sound_speed(mats(k)%gamma, rho(i), p(i))
-        if (.not. (p(i) > 0.0_dp)) n_floor = n_floor + 1
+        if (mats(k)%p_ambient > 0.0_dp) then
+          ! gauge: p may be negative (a rarefaction below the ambient); the absolute p + p_amb may not
+          p(i) = ambient_gas_pressure(mats(k)%gamma, mats(k)%p_ambient, mats(k)%rho0, rho(i), e(i))
+          c(i) = ideal_gas_sound_speed(mats(k)%gamma, rho(i), p(i) + mats(k)%p_ambient)
+          if (.not. (p(i) + mats(k)%p_ambient > 0.0_dp)) n_floor = n_floor + 1
+        else
+          p(i) = ideal_gas_pressure(mats(k)%gamma, rho(i), e(i))
+          c(i) = ideal_gas_sound_speed(mats(k)%gamma, rho(i), p(i))
+          if (.not. (p(i) > 0.0_dp)) n_floor = n_floor + 1
+        end if
       case (model_jwl)
         if (burn(i) > 0.0_dp) then
           associate (m => mats(k))

@@ -309,17 +309,19 @@ contains
   end subroutine summation_density
 
   !> Gravity on the last axis and, in the settle phase, velocity damping, on
-  !> the real particles (dummies are not integrated).
-  subroutine body_forces(dim, n, wall, g, damping, v, dv, nthreads)
-    integer, intent(in) :: dim, n, nthreads
-    integer(ip), intent(in) :: wall(n)
+  !> the real particles (dummies are not integrated). A weightless material (a gas in
+  !> gauge form, whose weight the ambient's pressure gradient carries) takes no gravity.
+  subroutine body_forces(dim, n, wall, mat, nmat, weightless, g, damping, v, dv, nthreads)
+    integer, intent(in) :: dim, n, nmat, nthreads
+    integer(ip), intent(in) :: wall(n), mat(n)
+    logical, intent(in) :: weightless(nmat)
     real(dp), intent(in) :: g, damping, v(dim, n)
     real(dp), intent(inout) :: dv(dim, n)
     integer :: i
     !$omp parallel do num_threads(nthreads) schedule(static)
     do i = 1, n
       if (wall(i) /= 0) cycle
-      dv(dim, i) = dv(dim, i) - g
+      if (.not. weightless(mat(i))) dv(dim, i) = dv(dim, i) - g
       dv(:, i) = dv(:, i) - damping * v(:, i)
     end do
     !$omp end parallel do

@@ -10,7 +10,7 @@ module sph_simulation
   use sph_particles, only: particle_set, particles_permute
   use sph_region, only: region_is_fixed
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_keep_order, neighbours_build
-  use sph_materials, only: materials_eos, is_soil
+  use sph_materials, only: materials_eos, is_soil, is_ambient_gas
   use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate, summation_density, particle_volumes, &
                        body_forces
   use sph_soil, only: soil_stress_rate, soil_stress_advance, soil_admissible, soil_release_separated
@@ -583,7 +583,8 @@ contains
                                 sim%free_slip, sim%image, sim%wall_normal, d%momentum_form == 'standard', &
                                 ps%dv, ps%de, ps%phimax, ps%wall_power, nt, held=d%interface_repel, &
                                 own_energy=d%energy_form == 'own_stress')
-      if (d%gravity /= 0.0_dp .or. sim%t < 0.0_dp) call body_forces(ps%dim, ps%n, ps%wall, d%gravity, &
+      if (d%gravity /= 0.0_dp .or. sim%t < 0.0_dp) call body_forces(ps%dim, ps%n, ps%wall, ps%mat, d%nmat, &
+                                                                 is_ambient_gas(d%materials), d%gravity, &
                                                                  settle_damping(sim), ps%v, ps%dv, nt)
       ! the sleeping soil does not move: its rates are 0 (gravity stays balanced by its geostatic stress)
       if (sim%asleep_ready) call sleeping_rates_zero(sim)
@@ -1025,23 +1026,28 @@ contains
   !> While explosive remains unlit, dt <= C h / D over the unlit particles, so the
   !> programmed front crosses at most a fraction C of a smoothing length a step.
   !> The active set begins (first step at t >= 0, every particle with its
-  !> row): soil at rest, real or a fixed dummy, falls asleep; everything else
-  !> stays awake, and what moves (or is not soil: the charge) wakes the soil
+  !> row): soil at rest, real or a fixed dummy, falls asleep, and so does a gas in gauge
+  !> form at its ambient state (at rest, rho0, e = 0: it exerts nothing and carries no weight);
+  !> everything else stays awake, and what moves (or is neither: the charge) wakes what sleeps
   !> within its support. Mirror images and their pool never sleep. Called
   !> before the step's leapfrog prediction.
   subroutine fall_asleep(sim)
     type(simulation), intent(inout) :: sim
     integer :: i
-    logical :: can_sleep
+    logical :: can_sleep, ambient
     associate (ps => sim%ps, d => sim%deck)
       do i = 1, ps%n
-        can_sleep = is_soil(d%materials(ps%mat(i))) .and. ps%wall(i) >= 0
-        if (can_sleep .and. ps%wall(i) > 0) then
-          can_sleep = .not. sim%image(ps%wall(i))
-          if (can_sleep) can_sleep = region_is_fixed(d%regions(ps%wall(i)))
-        end if
-        ps%wake(i) = merge(0_ip, 1_ip, can_sleep)
-        if (.not. is_soil(d%materials(ps%mat(i))) .and. ps%wall(i) == 0) ps%wake(i) = 2_ip
+        associate (m => d%materials(ps%mat(i)))
+          ambient = is_ambient_gas(m) .and. ps%wall(i) == 0
+          if (ambient) ambient = all(ps%v(:, i) == 0.0_dp) .and. ps%e(i) == 0.0_dp .and. ps%rho(i) == m%rho0
+          can_sleep = (is_soil(m) .and. ps%wall(i) >= 0) .or. ambient
+          if (can_sleep .and. ps%wall(i) > 0) then
+            can_sleep = .not. sim%image(ps%wall(i))
+            if (can_sleep) can_sleep = region_is_fixed(d%regions(ps%wall(i)))
+          end if
+          ps%wake(i) = merge(0_ip, 1_ip, can_sleep)
+          if (.not. is_soil(m) .and. .not. ambient .and. ps%wall(i) == 0) ps%wake(i) = 2_ip
+        end associate
       end do
     end associate
     call wake_neighbours(sim)
@@ -1243,7 +1249,8 @@ contains
     real(dp) :: row(ndiag), total, scale
     logical :: at_end, frame_due
     associate (ps => sim%ps)
-      call energy_sums(ps%dim, ps%n, ps%mass, ps%v, ps%e, ps%x, ps%p, ps%wall, sim%deck%gravity, sim%kinetic, &
+      call energy_sums(ps%dim, ps%n, ps%mass, ps%v, ps%e, ps%x, ps%p, ps%wall, ps%mat, sim%deck%nmat, &
+                       is_ambient_gas(sim%deck%materials), sim%deck%gravity, sim%kinetic, &
                        sim%internal, sim%potential, sim%momentum, sim%pmax)
       total = sim%kinetic + sim%internal + sim%potential - sim%chemical - sim%wall_work - sim%damping_work &
               - sim%contact_work

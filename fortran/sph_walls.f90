@@ -12,7 +12,7 @@ module sph_walls
   use sph_kernel, only: kernel_w
   use sph_neighbours, only: min_image
   use sph_tensor, only: axes_of_dim, sym6_to_33, m33_to_sym6
-  use sph_materials, only: is_soil
+  use sph_materials, only: is_soil, is_ambient_gas
   implicit none
   private
   public :: walls_update, walls_crossing, wall_stress_extrapolate, wall_velocity_mirror, walls_contact
@@ -121,6 +121,7 @@ contains
     logical, intent(in), optional :: separated(n)
     integer :: i, r, hits, k
     real(dp) :: shift(dim), depth, normal(dim), vw(dim), mu, ke0, z0, limit, reach
+    logical :: weightless
     n_contact = 0
     work = 0.0_dp
     if (mode == contact_none) return
@@ -159,7 +160,11 @@ contains
             if (is_soil(deck%materials(mat(i)))) mu = tan(deck%materials(mat(i))%phi)
           end if
           call contact_impulse(dim, normal, vw, mu, v(:, i))
-          work = work + 0.5_dp * mass(i) * sum(v(:, i)**2) - ke0 + mass(i) * deck%gravity * (x(dim, i) - z0)
+          work = work + 0.5_dp * mass(i) * sum(v(:, i)**2) - ke0
+          ! (a weightless gas, sph_rates's body_forces, holds no potential energy)
+          weightless = .false.
+          if (mat(i) > 0) weightless = is_ambient_gas(deck%materials(mat(i)))
+          if (.not. weightless) work = work + mass(i) * deck%gravity * (x(dim, i) - z0)
         end do
       end associate
     end do

@@ -46,6 +46,10 @@ SAND_RHO_MIN = 21.0           # kg/m3, Table 2's rho0 / 100
 SAND_LOCKUP_DENSITY = 2650.0  # kg/m3, the sand's solid (quartz grain) density
 SAND_LOCKUP_MODULUS = 37.0e9  # Pa, the bulk modulus of quartz
 H_MAX_FACTOR = 6.0            # the smoothing length cap, in spacings
+AIR_DENSITY = 1.225           # kg/m3, sea-level air (ISA)
+AIR_PRESSURE = 101325.0       # Pa
+AIR_GAMMA = 1.4
+AIR_RHO_MIN = 0.01 * AIR_DENSITY   # kg/m3: a rarefaction behind the dome may not empty a parcel
 #: the Courant number of the landmine runs unless asked otherwise (&run cfl's own default)
 COURANT = 0.2
 # a bound on the hypoplastic stiffness that keeps the sand's CFL wave speed (689.2 p / rho at an
@@ -60,7 +64,7 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
                   lockup: bool = False, active_set: bool = False, wake_speed: float = 1.0e-3,
                   interface_repel: bool = False, hypo_p_max: float = 0.0, sort_every: int = 1,
                   cfl: float = COURANT, aligned: bool = True, charge_layers: int = 0,
-                  energy_form: str = "paper", cover: float = CHARGE_COVER) -> Deck:
+                  energy_form: str = "paper", cover: float = CHARGE_COVER, air: float = 0.0) -> Deck:
     """The landmine deck for one soil model at spacing dx (m).
 
     The sand surface is z = 0 (the container bottom at z = -0.375 m); frames every
@@ -90,7 +94,11 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     height/charge_layers is 0.5 to 1.5 dx. ``energy_form``: &numerics energy_form ('paper', eq. 8c, or
     'own_stress'). ``cover`` (m): the depth of burial, from the sand surface to the charge's top face
     (the experiment's 28 mm by default; at least one spacing, and the charge at least three spacings above
-    the container's bottom)."""
+    the container's bottom). ``air`` (m; 0, the paper's, none): a column of air that high above the
+    sand, inside the container's radius (its wall stops 2 dx above the surface; above, the column's side
+    and top are free at the ambient pressure), as an ideal gas in gauge form (&material p_ambient: at
+    rest it exerts nothing on the sand and carries no weight, and it sleeps with the active set), on
+    the sand's lattice."""
     if model not in SOIL_MODELS:
         raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
     if initiation not in ("top", "centre"):
@@ -105,6 +113,9 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         raise ValueError(f"cover = {cover}: expected a depth of burial from one spacing ({dx} m) to "
                          f"{SAND_DEPTH - CHARGE_HEIGHT - 3 * dx:.4f} m (the charge three spacings above the "
                          "container's bottom)")
+    if not (air == 0.0 or 2 * dx <= air <= 2.0):
+        raise ValueError(f"air = {air}: expected 0 (no air) or a column height from two spacings "
+                         f"({2 * dx} m) to 2 m")
     R, wall = CONTAINER_RADIUS, WALL_LAYERS * dx
     # the reach of a mirror image across a symmetry plane (sph_symmetry): h_s + max h, + 10 %
     reach = (int(np.ceil(1.1 * (h_max_factor + 1.5))) + 1) * dx
@@ -148,6 +159,9 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         "material": [{"name": "sand", "model": model, "preset": "sand", "rho_min": SAND_RHO_MIN},
                      {"name": "c4", "model": "jwl", "preset": "C4", "rho_min": PRODUCTS_RHO_MIN}],
     }
+    if air > 0:
+        groups["material"].append({"name": "air", "model": "ideal_gas", "gamma": AIR_GAMMA, "rho0": AIR_DENSITY,
+                                   "p_ambient": AIR_PRESSURE, "rho_min": AIR_RHO_MIN})
     if hypo_p_max < 0 or (hypo_p_max > 0 and model != "hypoplastic"):
         raise ValueError(f"hypo_p_max = {hypo_p_max}: expected 0, or a pressure > 0 in Pa with the "
                          "hypoplastic model")
@@ -172,6 +186,10 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
             c_lo, c_hi = slabs[k]
             deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=CHARGE_DIAMETER / 2,
                      lo=lo_xy[:2] + [c_lo], hi=[R, R, c_hi], material="c4", spacing=dx, cut=True)
+    if air > 0:
+        # gauge pressure 0: the ambient state (e = 0), the sand's layers continued upward
+        deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R, lo=lo_xy + [0.0], hi=[R, R, air],
+                 material="air", spacing=dx, p=0.0)
     # container: side (an annulus) and bottom, fixed no-slip dummies
     deck.add("region", shape="cylinder", centre=[0.0, 0.0], radius=R + wall, inner_radius=R,
              lo=lo_wall + [-SAND_DEPTH], hi=[R + wall, R + wall, 2 * dx], material="sand", spacing=dx,
@@ -185,7 +203,7 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
         # waits above the container); 1.1 times the reach's lattice count for compression and
         # the images across both planes
         z_pool = 2 * dx + wall
-        depth = SAND_DEPTH + wall + 2 * dx
+        depth = SAND_DEPTH + wall + 2 * dx + air
         deck.add("region", lo=[-reach, 0.0, z_pool], hi=[0.0, R + wall, z_pool + 1.1 * depth], material="sand",
                  spacing=dx, wall="symmetry", wall_normal=[1.0, 0.0, 0.0])
         deck.add("region", lo=[0.0, -reach, z_pool], hi=[R + wall, 0.0, z_pool + 1.1 * depth], material="sand",

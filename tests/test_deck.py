@@ -110,7 +110,7 @@ def test_help_documents_every_key_and_every_key_is_read(workdir):
   kgc = F, kgc_det_min = 0.1, initial_density = 'deck', wall_stress = 'extrapolate', modified_pairs = 'gas hx',
   h_limit = 0, max_neighbours = 1000, stress_substeps = F, momentum_form = 'paper', energy_form = 'paper', active_set = F,
   wake_speed = 1e-3, interface_repel = F, wall_contact = 'friction', grain_separation = 0, sort_every = 1 /
-&material name = 'gas', model = 'ideal_gas', rho0 = 1.0, gamma = 1.4, rho_min = 0 /
+&material name = 'gas', model = 'ideal_gas', rho0 = 1.0, gamma = 1.4, rho_min = 0, p_ambient = 0 /
 &region shape = 'box', lo = 0 0 0, hi = 0.1 0.1 0.1, material = 'gas', spacing = 0.02, rho = 1.0,
   p = 1.0, v = 0 0 0, h_factor = 1.5, jitter = 0.1 /
 &region lo = 0.2 0 0, hi = 0.3 0.1 0.1, material = 'gas', spacing = 0.02, e = 2.5 /

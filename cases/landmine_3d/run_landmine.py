@@ -59,7 +59,7 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
              active_set: bool = False, kgc: bool = True, continuity: str = "auto",
              repulsion: bool = False, p_max_mpa: float = 0.0, sort_every: int = 1, igs_r: float = 0.0,
              cfl: float = COURANT, aligned: bool = True, energy_form: str = "paper", charge_layers: int = 0,
-             cover_mm: float = DEFAULT_COVER_MM) -> str:
+             cover_mm: float = DEFAULT_COVER_MM, air_mm: float = 0.0) -> str:
     tail = "" if substeps or model != "hypoplastic" else "_dtlimit"
     if p_max_mpa > 0:
         tail += f"_pmax{p_max_mpa:g}MPa"
@@ -91,6 +91,8 @@ def run_name(model: str, dx_mm: float, quarter: bool, initiation: str, substeps:
         tail += f"_charge{charge_layers}layers"
     if cover_mm != DEFAULT_COVER_MM:
         tail += f"_cover{cover_mm:g}mm"
+    if air_mm > 0:
+        tail += f"_air{air_mm:g}mm"
     if abs(t_end_ms - 0.18) > 1e-9:
         tail += f"_to{t_end_ms:g}ms"
     return f"{model}_{dx_mm:g}mm_{'quarter' if quarter else 'full'}_{initiation}{tail}"
@@ -101,14 +103,15 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
             frame_ms: float = 0.01, extend_from_ms: float | None = None, active_set: bool = False,
             kgc: bool = True, continuity: str = "auto", repulsion: bool = False, p_max_mpa: float = 0.0,
             sort_every: int = 1, igs_r: float = 0.0, cfl: float = COURANT, aligned: bool = True,
-            energy_form: str = "paper", charge_layers: int = 0, cover_mm: float = DEFAULT_COVER_MM) -> dict:
+            energy_form: str = "paper", charge_layers: int = 0, cover_mm: float = DEFAULT_COVER_MM,
+            air_mm: float = 0.0) -> dict:
     """One run; with extend_from_ms, the finished run to that end time (same flags) is
     continued from its last checkpoint to t_end_ms instead (pysph_f's restart: bitwise
     the run made to t_end_ms from the start) under the longer run's name: a Table 3 run
     (to 0.18 ms) is copied and kept, a shorter one renamed."""
     name = run_name(model, dx_mm, quarter, initiation, substeps, t_end_ms, lockup, momentum_form, active_set, kgc,
                     continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl, aligned, energy_form, charge_layers,
-                    cover_mm)
+                    cover_mm, air_mm)
     dx = dx_mm * 1e-3
     layers = charge_layers or charge_layers_at(dx)
     if layers < MIN_CHARGE_LAYERS:
@@ -119,7 +122,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
                          frames=max(1, round(t_end_ms / frame_ms)), lockup=lockup,
                          hypo_p_max=p_max_mpa * 1e6, sort_every=sort_every, cfl=cfl, aligned=aligned,
                          charge_layers=charge_layers, energy_form=energy_form, cover=cover_mm * 1e-3,
-                         **({"active_set": True} if active_set else {}))
+                         air=air_mm * 1e-3, **({"active_set": True} if active_set else {}))
     deck.set("numerics", "momentum_form", momentum_form)
     deck.set("numerics", "kgc", kgc)
     deck.set("numerics", "continuity", continuity)
@@ -132,7 +135,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
     if extend_from_ms is not None:
         old = run_name(model, dx_mm, quarter, initiation, substeps, extend_from_ms, lockup, momentum_form,
                        active_set, kgc, continuity, repulsion, p_max_mpa, sort_every, igs_r, cfl, aligned,
-                       energy_form, charge_layers, cover_mm)
+                       energy_form, charge_layers, cover_mm, air_mm)
         # the frame times must stay those of the run, to the bit (t_end/frames may round otherwise)
         deck.set("output", "interval", pysph_f.Deck.load(work / f"{old}.nml").get("output", "interval"))
         deck.save(work / f"{name}.nml")
@@ -161,7 +164,7 @@ def run_one(model: str, dx_mm: float, quarter: bool, initiation: str, threads: i
            "stress_substeps": substeps, "lockup": lockup, "momentum_form": momentum_form,
            "active_set": active_set, "kgc": kgc, "continuity": continuity, "interface_repel": repulsion,
            "hypo_p_max_mpa": p_max_mpa, "sort_every": sort_every, "igs_r": igs_r, "cfl": cfl, "aligned": aligned,
-           "energy_form": energy_form, "charge_layers": charge_layers, "cover_mm": cover_mm,
+           "energy_form": energy_form, "charge_layers": charge_layers, "cover_mm": cover_mm, "air_mm": air_mm,
            "asleep_fraction": phase_cost(res)["asleep"], "cost": phase_cost(res),
            "particles": res.n, "steps": int(res.attrs["steps"]), "threads": int(res.attrs["threads"]),
            "wall_s": wall, "t_ms": [t * 1e3 for t in at["t"]], "height_mm": [h * 1e3 for h in at["height"]],
@@ -208,7 +211,7 @@ def readme_options(r: dict) -> bool:
     return (r["quarter"] and r["initiation"] == "top" and r.get("stress_substeps", True)
             and not r.get("lockup", False) and r.get("momentum_form", "paper") == "paper"
             and r.get("energy_form", "paper") == "paper" and not r.get("charge_layers", 0)
-            and r.get("cover_mm", DEFAULT_COVER_MM) == DEFAULT_COVER_MM
+            and r.get("cover_mm", DEFAULT_COVER_MM) == DEFAULT_COVER_MM and not r.get("air_mm", 0.0)
             and r.get("kgc", True) and r.get("continuity", "auto") == "auto"
             and not r.get("interface_repel", False) and r.get("cfl", COURANT) == COURANT)
 
@@ -773,6 +776,9 @@ def main() -> None:
     ap.add_argument("--cover", type=float, default=DEFAULT_COVER_MM, metavar="MM",
                     help=f"the depth of burial, sand surface to the charge's top face, in mm (default "
                          f"{DEFAULT_COVER_MM:g}, the experiment's; landmine_deck cover); named *_cover<MM>mm")
+    ap.add_argument("--air", type=float, default=0.0, metavar="MM",
+                    help="a column of air this high above the sand (ideal gas in gauge form; landmine_deck air; "
+                         "beyond the paper, which has none; docs/landmine.md); named *_air<MM>mm")
     ap.add_argument("--frame-every", type=float, default=0.01, help="frame interval in ms (default 0.01)")
     ap.add_argument("--extend-from", type=float, metavar="T_MS", help="continue the finished run made with the "
                     "same flags and --t-end T_MS to this --t-end (from its checkpoint) under the longer run's name; a "
@@ -826,7 +832,7 @@ def main() -> None:
                     repulsion=args.interface_repel, p_max_mpa=args.hypo_p_max if model == "hypoplastic" else 0.0,
                     sort_every=args.sort_every, igs_r=args.igs if model == "hypoplastic" else 0.0,
                     cfl=args.cfl, aligned=not args.one_lattice, energy_form=args.energy_form,
-                    charge_layers=args.charge_layers, cover_mm=args.cover)
+                    charge_layers=args.charge_layers, cover_mm=args.cover, air_mm=args.air)
     report(work, out)
 
 

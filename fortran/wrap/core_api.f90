@@ -596,6 +596,31 @@ contains
     c2 = jwl_sound_speed_squared(rho0, a, b, r1, r2, w, rho, e, p)
   end subroutine jwl_values
 
+  !> Gauge pressure and sound speed of an ideal gas in an atmosphere (p_amb at rho_amb) at states
+  !> (rho, e), by the solver's own EOS dispatch (sph_materials's materials_eos); n_floor counts the
+  !> states whose absolute pressure is not positive.
+  subroutine ambient_gas_values(m, rho, e, gamma, p_amb, rho_amb, p, c, n_floor)
+    use sph_kinds, only: dp, ip
+    use sph_materials, only: material_t, model_ideal_gas, materials_eos
+    integer(c_int), intent(in) :: m
+    real(c_double), intent(in) :: rho(m), e(m), gamma, p_amb, rho_amb
+    real(c_double), intent(out) :: p(m), c(m)
+    integer(c_int), intent(out) :: n_floor
+    type(material_t) :: gas(1)
+    integer(ip) :: mat(m)
+    real(dp) :: burn(m), sigma(6, m)
+    integer :: n_c_floor, nf
+    gas(1)%model = model_ideal_gas
+    gas(1)%gamma = gamma
+    gas(1)%p_ambient = p_amb
+    gas(1)%rho0 = rho_amb
+    mat = 1
+    burn = 0.0_dp
+    sigma = 0.0_dp
+    call materials_eos(1, gas, m, mat, rho, e, burn, sigma, p, c, nf, n_c_floor, 1)
+    n_floor = nf
+  end subroutine ambient_gas_values
+
   !> The wall contact of one particle (sph_walls): its velocity v after touching
   !> a wall of velocity vw and outward unit normal at friction mu.
   subroutine wall_contact_impulse(dim, normal, vw, mu, v)

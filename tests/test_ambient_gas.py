@@ -1,0 +1,131 @@
+"""An ideal gas in gauge form (&material p_ambient): its equation of state against the
+true ideal gas, its deck keys, and the gas at its ambient state in a run (no pressure, no
+weight, asleep with the active set)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pysph_f
+from pysph_f import DeckError, _core
+from pysph_f.landmine import AIR_DENSITY, AIR_GAMMA, AIR_PRESSURE, landmine_deck
+
+P0, RHO0, GAMMA = AIR_PRESSURE, AIR_DENSITY, AIR_GAMMA
+
+
+def _eos(rho, e):
+    """Gauge pressure, sound speed and the count of non-positive absolute pressures, by the
+    solver's own EOS dispatch."""
+    rho, e = np.atleast_1d(np.asarray(rho, float)), np.atleast_1d(np.asarray(e, float))
+    p, c, n_floor = _core.core_api.ambient_gas_values(rho, e, GAMMA, P0, RHO0)
+    return p, c, int(n_floor)
+
+
+def test_ambient_state_has_exactly_zero_gauge_pressure():
+    p, c, n_floor = _eos([RHO0], [0.0])
+    assert p[0] == 0.0                      # exactly: a uniform 1e-11 Pa would push every free surface
+    assert c[0] == pytest.approx(np.sqrt(GAMMA * P0 / RHO0), rel=1e-14)
+    assert n_floor == 0
+
+
+def test_gauge_isentrope_is_the_ideal_gas_isentrope():
+    """de = (p/rho^2) drho with the gauge p (what the energy equation integrates) must follow the
+    true gas's isentrope p + p0 = p0 (rho/rho0)^gamma; a gauge EOS that subtracts p0 from the
+    absolute (gamma - 1) rho e without booking the ambient's work as enthalpy leaves it."""
+    for rho_end in (3.0 * RHO0, 0.3 * RHO0):
+        steps = 4000
+        rhos = np.linspace(RHO0, rho_end, steps + 1)
+        e = 0.0
+
+        def dedrho(r, ee):
+            return _eos([r], [ee])[0][0] / r**2
+
+        for a, b in zip(rhos[:-1], rhos[1:]):       # RK4 in rho
+            hstep = b - a
+            k1 = dedrho(a, e)
+            k2 = dedrho(a + hstep / 2, e + hstep / 2 * k1)
+            k3 = dedrho(a + hstep / 2, e + hstep / 2 * k2)
+            k4 = dedrho(b, e + hstep * k3)
+            e += hstep / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        p, c, _ = _eos([rho_end], [e])
+        assert p[0] + P0 == pytest.approx(P0 * (rho_end / RHO0) ** GAMMA, rel=1e-9)
+        # the sound speed is the isentrope's slope, sqrt(gamma (p + p0) / rho)
+        assert c[0] ** 2 == pytest.approx(GAMMA * P0 * (rho_end / RHO0) ** GAMMA / rho_end, rel=1e-9)
+
+
+def test_absolute_pressure_not_positive_is_counted():
+    # e far below the ambient's: p + p0 < 0 (a gauge pressure below vacuum)
+    p, c, n_floor = _eos([RHO0, RHO0], [0.0, -2.0 * P0 / ((GAMMA - 1.0) * RHO0)])
+    assert p[1] + P0 < 0.0 and c[1] == 0.0 and n_floor == 1
+
+
+def _air_deck(path: str, sand: bool = False, **material) -> pysph_f.Deck:
+    """A block of air at its ambient state, 0.1 m x 0.03 m at 5 mm (2D); with sand, on 0.05 m of
+    geostatic Drucker-Prager sand. material: keys of the air's &material (None: left out)."""
+    gas = {"name": "air", "model": "ideal_gas", "gamma": GAMMA, "rho0": RHO0, "p_ambient": P0}
+    gas.update(material)
+    gas = {k: v for k, v in gas.items() if v is not None}
+    deck = pysph_f.Deck.from_dict({
+        "run": {"dim": 2, "t_end": 2e-4, "gravity": 9.81, "threads": 1},
+        "output": {"path": path, "interval": 1e-4, "progress": 0.0},
+        "numerics": {"alpha": 1.0, "beta": 10.0},
+        "material": [gas] + ([{"name": "sand", "model": "drucker_prager", "preset": "sand"}] if sand else []),
+    })
+    if sand:
+        deck.add("region", lo=[0.0, -0.05], hi=[0.1, 0.0], material="sand", spacing=0.005, stress="geostatic",
+                 surface=0.0)
+    deck.add("region", lo=[0.0, 0.0], hi=[0.1, 0.03], material="air", spacing=0.005, p=0.0)
+    return deck
+
+
+@pytest.mark.parametrize("material, message", [
+    ({"p_ambient": -1.0}, "p_ambient = .* is out of range"),
+    ({"rho0": None}, "p_ambient = .* needs the ambient density"),
+])
+def test_deck_refuses_a_bad_ambient_gas(material, message, workdir):
+    deck = _air_deck(str(workdir / "bad.h5"), **material)
+    with pytest.raises(DeckError, match=message):
+        deck.check()
+
+
+def test_deck_refuses_p_ambient_on_a_soil(workdir):
+    deck = landmine_deck("drucker_prager", 0.0125, output=str(workdir / "x.h5"))
+    deck.set("material", "p_ambient", P0, index=0)
+    with pytest.raises(DeckError, match="p_ambient: does not apply to model 'drucker_prager'"):
+        deck.check()
+
+
+def test_air_at_its_ambient_state_stays_at_rest_under_gravity(workdir):
+    """A free block of air at rest: its gauge pressure is 0 (so its free edges do not expand) and
+    gravity does not act on it (the ambient's pressure gradient carries its weight): every
+    velocity stays exactly 0 and so does the energy. Plain gravity would move it at g t."""
+    res = pysph_f.run(_air_deck(str(workdir / "air.h5")), progress=False)
+    last = res.frame(-1)
+    assert res.times[-1] == pytest.approx(2e-4)
+    assert np.all(last["v"] == 0.0)
+    assert np.all(last["p"] == 0.0)
+    assert np.all(last["rho"] == RHO0)
+    assert np.all(res.diagnostics["potential"] == 0.0)     # no weight, no potential energy
+    assert np.all(res.diagnostics["energy_error"] == 0.0)
+
+
+def test_ambient_air_sleeps_with_the_active_set(workdir):
+    """Sand under a layer of air at its ambient state, with the active set: nothing moves, so
+    every real particle (sand and air) falls asleep at the first step."""
+    deck = _air_deck(str(workdir / "layered.h5"), sand=True)
+    deck.set("numerics", "active_set", True)
+    res = pysph_f.run(deck, progress=False)
+    assert res.n == 20 * 10 + 20 * 6           # no walls: every particle is real
+    assert res.diagnostics["asleep"][1] == res.n
+
+
+def test_landmine_deck_with_air(workdir):
+    deck = landmine_deck("drucker_prager", 0.0125, output=str(workdir / "air.h5"), air=0.1)
+    gas = [m for m in deck.groups("material") if m["name"] == "air"]
+    assert gas and gas[0]["p_ambient"] == P0 and gas[0]["rho0"] == RHO0
+    without = landmine_deck("drucker_prager", 0.0125, output=str(workdir / "none.h5"))
+    # the column: 0.1 m of air over the quarter's sand, on its lattice (a quarter of pi R^2 0.1 / dx^3,
+    # less the cells the cylinder cuts), and a symmetry pool deeper by the column
+    assert 3500 < deck.check() - without.check() < 6500
+    with pytest.raises(ValueError, match="air = 0.01: expected 0"):
+        landmine_deck("drucker_prager", 0.0125, air=0.01)

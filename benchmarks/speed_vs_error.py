@@ -134,6 +134,8 @@ def landmine_option(r: dict, default_cover_mm: float) -> str:
         parts.append(f"charge in {r['charge_layers']} layers")
     if r.get("cover_mm", default_cover_mm) != default_cover_mm:
         parts.append(f"cover {r['cover_mm']:g} mm")
+    if r.get("air_mm", 0.0) > 0.0:
+        parts.append(f"{r['air_mm']:g} mm of air")
     if r.get("interface_repel"):
         parts.append("interface repulsion")
     if not r.get("stress_substeps", True):

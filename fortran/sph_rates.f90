@@ -93,7 +93,7 @@ contains
   subroutine kinematic_rates(dim, n, x, v, vg, mass, rho, vol, h, lper, start, list, kgc, det_min, lmat, n_fallback, &
                              keep, ratio_mode, pair, k_threshold, log_k, wall, mat, nmat, keep_mass, &
                              gradient, gradient_of, nreg, &
-                             free_slip, image, normal, drho, lgrad, separation, separated, nthreads)
+                             free_slip, image, normal, drho, lgrad, separation, separated, nthreads, phase)
     integer, intent(in) :: dim
     logical, parameter :: dim_is_fixed = .false.
     include 'sph_rates_kinematic_rates_body.f90'
@@ -104,7 +104,7 @@ contains
                                           n_fallback, keep, ratio_mode, pair, k_threshold, log_k, wall, &
                                           mat, nmat, keep_mass, gradient, &
                                           gradient_of, nreg, free_slip, image, normal, drho, lgrad, separation, &
-                                          separated, nthreads)
+                                          separated, nthreads, phase)
     integer, parameter :: dim = 3
     logical, parameter :: dim_is_fixed = .true.
     include 'sph_rates_kinematic_rates_body.f90'
@@ -115,7 +115,7 @@ contains
                                           n_fallback, keep, ratio_mode, pair, k_threshold, log_k, wall, &
                                           mat, nmat, keep_mass, gradient, &
                                           gradient_of, nreg, free_slip, image, normal, drho, lgrad, separation, &
-                                          separated, nthreads)
+                                          separated, nthreads, phase)
     integer, parameter :: dim = 2
     logical, parameter :: dim_is_fixed = .true.
     include 'sph_rates_kinematic_rates_body.f90'
@@ -136,7 +136,7 @@ contains
   subroutine momentum_energy_rate(dim, n, x, v, mass, rho, vol, p, c, h, lper, alpha, beta, eps_phi, start, list, &
                                   kgc, lmat, has_stress, sigma, wall, mat, nmat, keep_mass, mirror, nreg, &
                                   free_slip, image, normal, standard_form, &
-                                  dv, de, phimax, wall_power, nthreads, held, own_energy)
+                                  dv, de, phimax, wall_power, nthreads, held, own_energy, phase)
     integer, intent(in) :: dim
     logical, parameter :: dim_is_fixed = .false.
     include 'sph_rates_momentum_energy_rate_body.f90'
@@ -147,7 +147,7 @@ contains
       h, lper, alpha, beta, eps_phi, start, list, &
       kgc, lmat, has_stress, sigma, wall, mat, nmat, &
       keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
-      dv, de, phimax, wall_power, nthreads, held, own_energy)
+      dv, de, phimax, wall_power, nthreads, held, own_energy, phase)
     integer, parameter :: dim = 3
     logical, parameter :: dim_is_fixed = .true.
     include 'sph_rates_momentum_energy_rate_body.f90'
@@ -158,7 +158,7 @@ contains
       h, lper, alpha, beta, eps_phi, start, list, &
       kgc, lmat, has_stress, sigma, wall, mat, nmat, &
       keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
-      dv, de, phimax, wall_power, nthreads, held, own_energy)
+      dv, de, phimax, wall_power, nthreads, held, own_energy, phase)
     integer, parameter :: dim = 2
     logical, parameter :: dim_is_fixed = .true.
     include 'sph_rates_momentum_energy_rate_body.f90'

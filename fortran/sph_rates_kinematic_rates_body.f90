@@ -31,6 +31,14 @@
     real(dp), intent(inout) :: lgrad(3, 3, *)
     real(dp), intent(in) :: separation
     logical, intent(inout) :: separated(*)
+    !> phase(m): 1 a soil, 2 a gas in gauge form, 0 any other (as in momentum_energy_rate). A soil
+    !> particle leaves its gas neighbours out of its moment matrix, density rate and velocity
+    !> gradient (its kinematics are its grains'; the pore gas is not the soil's continuum), and a
+    !> gas particle takes a soil neighbour's term of its density rate in the volume form
+    !> rho_i V_j v_ij . grad W: the mass form hands it the sand's 1700 times heavier mass
+    integer, intent(in), optional :: phase(nmat)
+    integer :: phase_of(nmat)
+    logical :: gauge, gauge_pair
     integer :: i, j, a, b, c, ax(dim), kk, nrow, maxrow
     integer(i8) :: k
     ! one row's geometry, per thread (see the loops over kk below)
@@ -49,14 +57,14 @@
           lper, start, list, kgc, det_min, lmat, n_fallback, &
           keep, ratio_mode, pair, k_threshold, log_k, wall, mat, nmat, keep_mass, &
           gradient, gradient_of, nreg, free_slip, image, normal, drho, &
-          lgrad, separation, separated, nthreads)
+          lgrad, separation, separated, nthreads, phase)
         return
       else if (dim == 2) then
         call kinematic_rates_2d(n, x, v, vg, mass, rho, vol, h, &
           lper, start, list, kgc, det_min, lmat, n_fallback, &
           keep, ratio_mode, pair, k_threshold, log_k, wall, mat, nmat, keep_mass, &
           gradient, gradient_of, nreg, free_slip, image, normal, drho, &
-          lgrad, separation, separated, nthreads)
+          lgrad, separation, separated, nthreads, phase)
         return
       end if
     end if
@@ -68,10 +76,14 @@
     vji = 0.0_dp
     lin = 0.0_dp
     periodic = any(lper > 0.0_dp)
+    phase_of = 0
+    if (present(phase)) phase_of = phase
+    gauge = any(phase_of == 1) .and. any(phase_of == 2)
     maxrow = longest_row(n, start)
     !$omp parallel num_threads(nthreads) &
     !$omp private(i, j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho, mom, t_rho, g_v, lg, &
-    !$omp real_i, grad_i, dummy, modified_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac, rmin, rmax, mixed) &
+    !$omp real_i, grad_i, dummy, modified_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac, rmin, rmax, mixed, &
+    !$omp gauge_pair) &
     !$omp firstprivate(d, vij, vji, lin) &
     !$omp reduction(+:n_fallback)
     allocate (row_d(3, maxrow), row_r2(maxrow), row_r(maxrow), row_h(maxrow), row_fac(maxrow))
@@ -147,6 +159,9 @@
         fac = row_fac(kk)
         dummy = wall(j) > 0
         if (dummy) dummy = .not. image(wall(j))
+        gauge_pair = .false.
+        if (gauge .and. .not. dummy) gauge_pair = phase_of(mat(i)) + phase_of(mat(j)) == 3
+        if (gauge_pair .and. phase_of(mat(i)) == 1) cycle
         ! the moment matrix of eq. 21 (every neighbour, dummies at their own density)
         if (kgc) then
           w = vol(j) * fac
@@ -169,6 +184,7 @@
         ! with ln k_i = 0 the factor is rho_j / rho_j, exactly 1: no division
         f = 1.0_dp
         if (modified_i) f = (rho(i) * log_k(i) + rho_j) / ((1.0_dp + log_k(i)) * rho_j)
+        if (gauge_pair) f = rho(i) / rho_j
         w = m_j * f * fac
         if (kgc) then
           do b = 1, dim

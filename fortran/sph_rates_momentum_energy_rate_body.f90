@@ -31,6 +31,11 @@
     !> sigma_i : (grad v)_i / rho_i, the particle's own work, where eq. 8c hands a light particle
     !> half of its dense neighbour's p dV
     logical, intent(in), optional :: own_energy
+    !> phase(m): 1 a soil, 2 a gas in gauge form (sph_materials's is_ambient_gas), 0 any other. A
+    !> soil-gas pair takes the gas's pressure as the soil's stress on both sides: the soil's stress
+    !> is effective stress, carried by its grains, which the pore gas does not feel (the sand's
+    !> megapascals would fling air 1700 times lighter than it). Equal and opposite, so conservative.
+    integer, intent(in), optional :: phase(nmat)
     integer :: i, j, a, b, ax(dim), kk, nrow, maxrow
     integer(i8) :: k
     ! one row's geometry, per thread (as in kinematic_rates)
@@ -42,7 +47,9 @@
     real(dp) :: pterm, energy, phim, power, p_j, si(3, 3), sj(3, 3), spair, m_j, rs(3, 3), rr, rr_i
     real(dp) :: refl(3, 3, nreg)
     logical :: dummy, hold, own
-    real(dp) :: fo(3), m_own, de_pair
+    real(dp) :: fo(3), m_own, de_pair, p_i, p_i_row
+    logical :: gauge, gauge_pair
+    integer :: phase_of(nmat)
     !> any periodic axis: else the pairs skip min_image's three tests (4 % of a landmine step)
     logical :: periodic
 
@@ -53,14 +60,14 @@
           h, lper, alpha, beta, eps_phi, start, list, &
           kgc, lmat, has_stress, sigma, wall, mat, nmat, &
           keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
-          dv, de, phimax, wall_power, nthreads, held, own_energy)
+          dv, de, phimax, wall_power, nthreads, held, own_energy, phase)
         return
       else if (dim == 2) then
         call momentum_energy_rate_2d(n, x, v, mass, rho, vol, p, c, &
           h, lper, alpha, beta, eps_phi, start, list, &
           kgc, lmat, has_stress, sigma, wall, mat, nmat, &
           keep_mass, mirror, nreg, free_slip, image, normal, standard_form, &
-          dv, de, phimax, wall_power, nthreads, held, own_energy)
+          dv, de, phimax, wall_power, nthreads, held, own_energy, phase)
         return
       end if
     end if
@@ -72,6 +79,9 @@
     if (present(held)) hold = held
     own = .false.
     if (present(own_energy)) own = own_energy
+    phase_of = 0
+    if (present(phase)) phase_of = phase
+    gauge = any(phase_of == 1) .and. any(phase_of == 2)
     si = 0.0_dp
     sj = 0.0_dp
     d = 0.0_dp
@@ -87,6 +97,7 @@
     !$omp parallel num_threads(nthreads) &
     !$omp private(i, j, a, b, k, r, r2, hij, fac, pi_ij, pterm, energy, phim, &
     !$omp power, p_j, spair, dummy, fo, m_own, de_pair, m_j, rr, rr_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac, &
+    !$omp p_i, p_i_row, gauge_pair, &
     !$omp row_v, row_vdotx, row_rho, row_c, row_phi, row_pi, row_rr, row_dummy) &
     !$omp firstprivate(si, sj, d, vij, gradw, g, lsum, acc, f, rs)
     allocate (row_d(3, maxrow), row_r2(maxrow), row_r(maxrow), row_h(maxrow), row_fac(maxrow))
@@ -110,6 +121,7 @@
       end if
       if (has_stress) call deviator33(sigma(:, i), si)
       rr_i = 1.0_dp / rho(i)**2
+      p_i_row = p(i)
       ! the row in three sweeps: the gathers (geometry, and the relative velocity,
       ! density and sound speed with the dummies' rules); the kernel, the artificial
       ! viscosity and the density factor for the whole row in loops without branches,
@@ -189,16 +201,26 @@
           p_j = p(j)
           if (has_stress) call deviator33(sigma(:, j), sj)
         end if
+        p_i = p_i_row
+        gauge_pair = .false.
+        if (gauge) gauge_pair = phase_of(mat(i)) + phase_of(mat(j)) == 3
+        if (gauge_pair) then
+          if (phase_of(mat(i)) == 2) then
+            p_j = p_i
+          else
+            p_i = p_j
+          end if
+        end if
         pi_ij = row_pi(kk)
         phim = max(phim, abs(row_phi(kk)))
         rr = row_rr(kk)
         if (standard_form) then
-          pterm = m_j * (p(i) * rr_i + p_j * rr + pi_ij)
+          pterm = m_j * (p_i * rr_i + p_j * rr + pi_ij)
         else
-          pterm = m_j * ((p(i) + p_j) * rr + pi_ij)
+          pterm = m_j * ((p_i + p_j) * rr + pi_ij)
         end if
         f(1:dim) = -pterm * gradw(1:dim)
-        if (has_stress) then
+        if (has_stress .and. .not. gauge_pair) then
           if (standard_form) then
             do a = 1, dim
               do b = 1, dim
@@ -222,8 +244,8 @@
           else
             m_own = m_j * rr
           end if
-          fo(1:dim) = -(2.0_dp * m_own * p(i) + m_j * pi_ij) * gradw(1:dim)
-          if (has_stress) then
+          fo(1:dim) = -(2.0_dp * m_own * p_i + m_j * pi_ij) * gradw(1:dim)
+          if (has_stress .and. .not. gauge_pair) then
             do a = 1, dim
               do b = 1, dim
                 fo(a) = fo(a) + 2.0_dp * m_own * si(ax(a), ax(b)) * gradw(b)

@@ -98,9 +98,8 @@ def landmine_deck(model: str, dx: float, output: str = "landmine.h5", quarter: b
     sand, inside the container's radius (its wall stops 2 dx above the surface; above, the column's side
     and top are free at the ambient pressure), as an ideal gas in gauge form (&material p_ambient: at
     rest it exerts nothing on the sand and carries no weight, and it sleeps with the active set), on
-    the sand's lattice. Not usable yet: the interface of density ratio 1700 between the air and the
-    sand is not handled, and at 12.5 mm the run takes 54 times the steps and loses the dome
-    (docs/landmine.md)."""
+    the sand's lattice. Its interface with the sand (density ratio 1700) takes the soil-gas pair
+    rules of sph_rates (docs/landmine.md, "Air above the sand")."""
     if model not in SOIL_MODELS:
         raise ValueError(f"model = {model!r}: expected one of {SOIL_MODELS}")
     if initiation not in ("top", "centre"):

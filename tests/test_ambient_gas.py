@@ -129,3 +129,32 @@ def test_landmine_deck_with_air(workdir):
     assert 3500 < deck.check() - without.check() < 6500
     with pytest.raises(ValueError, match="air = 0.01: expected 0"):
         landmine_deck("drucker_prager", 0.0125, air=0.01)
+
+
+def test_landmine_under_air_keeps_its_dome(workdir):
+    """The coarse landmine quarter under 100 mm of air against the same scene without it. With
+    the sand's kinematics from its grains alone and the air's density rate in the volume form
+    (sph_rates's phase), the step stays the blast's; without them the air beside the rising sand
+    was compressed 21 times, parcels flew at 12 km/s, the run took 11,078 steps against 207 and the
+    dome was lost (W the whole container, docs/landmine.md)."""
+    from pysph_f.landmine import at_times, ejecta
+    runs = {}
+    for air in (0.0, 0.1):
+        deck = landmine_deck("drucker_prager", 0.0125, output=str(workdir / f"air{air:g}.h5"), air=air,
+                             active_set=True, sort_every=10, threads=2)
+        deck.set("run", "max_steps", 1000)     # a broken interface would take 11,078
+        res = pysph_f.run(deck, progress=False)
+        assert res.times[-1] == pytest.approx(0.18e-3), "the run stopped at max_steps short of 0.18 ms"
+        runs[air] = (res, at_times(ejecta(res, 0.0125)))
+    (bare, bare_at), (aired, aired_at) = runs[0.0], runs[0.1]
+    assert int(aired.attrs["steps"]) < 2 * int(bare.attrs["steps"])      # 363 against 207
+    d = aired.diagnostics
+    assert np.max(np.abs(d["energy_error"])) < 0.02
+    assert d["wall_crossed"].max() == 0 and d["density_floored"].max() == 0
+    assert np.all(np.isfinite(aired.frame(-1)["v"]))
+    h, w = np.array(aired_at["height"]), np.array(aired_at["width"])
+    assert np.all(np.diff(h[1:]) > 0) and np.all(np.diff(w[1:]) > 0)     # the dome rises and widens
+    # the air moves the dome by 8-18 % in height and 3 % in width at 12.5 mm (15.0/83.5/124.7/164.2
+    # and 102.2/176.8/198.1/212.5 mm against 13.2/70.8/109.3/179.2 and 99.7/176.0/198.0/217.2)
+    assert np.all(np.abs(h[1:] / np.array(bare_at["height"])[1:] - 1) < 0.25)
+    assert np.all(np.abs(w / np.array(bare_at["width"]) - 1) < 0.06)

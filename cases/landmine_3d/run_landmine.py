@@ -778,8 +778,7 @@ def main() -> None:
                          f"{DEFAULT_COVER_MM:g}, the experiment's; landmine_deck cover); named *_cover<MM>mm")
     ap.add_argument("--air", type=float, default=0.0, metavar="MM",
                     help="a column of air this high above the sand (ideal gas in gauge form; landmine_deck air; "
-                         "beyond the paper, which has none). Not usable yet: the air-sand interface is not "
-                         "handled and the dome is lost (docs/landmine.md); named *_air<MM>mm")
+                         "beyond the paper, which has none; docs/landmine.md); named *_air<MM>mm")
     ap.add_argument("--frame-every", type=float, default=0.01, help="frame interval in ms (default 0.01)")
     ap.add_argument("--extend-from", type=float, metavar="T_MS", help="continue the finished run made with the "
                     "same flags and --t-end T_MS to this --t-end (from its checkpoint) under the longer run's name; a "

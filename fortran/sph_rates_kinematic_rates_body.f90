@@ -38,7 +38,7 @@
     !> rho_i V_j v_ij . grad W: the mass form hands it the sand's 1700 times heavier mass
     integer, intent(in), optional :: phase(nmat)
     integer :: phase_of(nmat)
-    logical :: gauge, gauge_pair
+    logical :: gauge, gauge_pair, soil_i
     integer :: i, j, a, b, c, ax(dim), kk, nrow, maxrow
     integer(i8) :: k
     ! one row's geometry, per thread (see the loops over kk below)
@@ -83,7 +83,7 @@
     !$omp parallel num_threads(nthreads) &
     !$omp private(i, j, a, b, c, k, r, hij, fac, f, w, rho_j, m_j, vol_j, contact, det, s_rho, mom, t_rho, g_v, lg, &
     !$omp real_i, grad_i, dummy, modified_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac, rmin, rmax, mixed, &
-    !$omp gauge_pair) &
+    !$omp gauge_pair, soil_i) &
     !$omp firstprivate(d, vij, vji, lin) &
     !$omp reduction(+:n_fallback)
     allocate (row_d(3, maxrow), row_r2(maxrow), row_r(maxrow), row_h(maxrow), row_fac(maxrow))
@@ -104,8 +104,17 @@
         rmin = rho(i)
         rmax = rho(i)
         mixed = .false.
+        soil_i = .false.
+        if (gauge) soil_i = phase_of(mat(i)) == 1
         do kk = 1, nrow
           j = list(start(i) + kk - 1)
+          ! a soil leaves its gas neighbours out of its mass equation, and so out of its k_i
+          if (soil_i) then
+            if (phase_of(mat(j)) == 2) then
+              if (wall(j) == 0) cycle
+              if (image(wall(j))) cycle
+            end if
+          end if
           rmin = min(rmin, rho(j))
           rmax = max(rmax, rho(j))
           if (mat(j) /= mat(i)) then

@@ -528,13 +528,14 @@ contains
   !> Density rate by the standard (mode 0), modified everywhere (1) or modified
   !> at interfaces (2) continuity equation, for particles in any order.
   !> pair(a, b) /= 0: materials a and b may use the modified form (mode 2).
-  subroutine continuity_rates(dim, n, x, v, rho, h, m, mat, mode, ratio_threshold, nm, pair, threads, drho, log_k, &
-                              status)
+  !> phase(a): 1 a soil, 2 a gas in gauge form, 0 any other (the soil-gas pair rules; all 0: none).
+  subroutine continuity_rates(dim, n, x, v, rho, h, m, mat, mode, ratio_threshold, nm, pair, threads, phase, drho, &
+                              log_k, status)
     use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
     use sph_rates, only: kinematic_rates, particle_volumes
     integer(c_int), intent(in) :: dim, n, mode, threads, nm
     real(c_double), intent(in) :: x(dim, n), v(dim, n), rho(n), h(n), m(n), ratio_threshold
-    integer(c_int), intent(in) :: mat(n), pair(nm, nm)
+    integer(c_int), intent(in) :: mat(n), pair(nm, nm), phase(nm)
     real(c_double), intent(out) :: drho(n), log_k(n)
     integer(c_int), intent(out) :: status
     type(neighbour_list) :: nl
@@ -579,7 +580,8 @@ contains
     call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, vols, hs, lper, nl%start, nl%list, .false., 0.1d0, lmat, &
                          nfall, no_keep, int(mode), pair /= 0, ratio_threshold, lks, no_wall, mats, int(nm), &
                          no_material, .false., no_material, 1, &
-                         [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads))
+                         [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads), &
+                         phase=int(phase))
     do i = 1, n
       drho(nl%perm(i)) = drs(i)
       log_k(nl%perm(i)) = lks(i)

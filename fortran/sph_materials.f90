@@ -98,8 +98,8 @@ contains
     is_ambient_gas = mat%model == model_ideal_gas .and. mat%p_ambient > 0.0_dp
   end function is_ambient_gas
 
-  !> The phase of a material for the momentum pass's soil-gas pairs: 1 a soil, 2 a gas in gauge
-  !> form, 0 any other (sph_rates's momentum_energy_rate).
+  !> The phase of a material for the soil-gas pair rules of both pair passes (sph_rates's
+  !> kinematic_rates and momentum_energy_rate): 1 a soil, 2 a gas in gauge form, 0 any other.
   elemental integer function traction_phase(mat) result(phase)
     type(material_t), intent(in) :: mat
     phase = 0

@@ -111,7 +111,7 @@
           ! a soil leaves its gas neighbours out of its mass equation, and so out of its k_i
           if (soil_i) then
             if (phase_of(mat(j)) == 2) then
-              if (wall(j) == 0) cycle
+              if (wall(j) <= 0) cycle        ! a real gas particle (or parked: not a dummy)
               if (image(wall(j))) cycle
             end if
           end if
@@ -168,8 +168,10 @@
         fac = row_fac(kk)
         dummy = wall(j) > 0
         if (dummy) dummy = .not. image(wall(j))
+        ! the soil-gas rules hold between real particles (and images), never for a wall's
+        ! dummy on either side: the pair is exempt from both ends alike
         gauge_pair = .false.
-        if (gauge .and. .not. dummy) gauge_pair = phase_of(mat(i)) + phase_of(mat(j)) == 3
+        if (gauge .and. real_i .and. .not. dummy) gauge_pair = phase_of(mat(i)) + phase_of(mat(j)) == 3
         if (gauge_pair .and. phase_of(mat(i)) == 1) cycle
         ! the moment matrix of eq. 21 (every neighbour, dummies at their own density)
         if (kgc) then

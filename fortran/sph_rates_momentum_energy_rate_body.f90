@@ -202,8 +202,8 @@
           if (has_stress) call deviator33(sigma(:, j), sj)
         end if
         p_i = p_i_row
-        gauge_pair = .false.
-        if (gauge) gauge_pair = phase_of(mat(i)) + phase_of(mat(j)) == 3
+        gauge_pair = .false.      ! as in kinematic_rates: never against a wall's dummy
+        if (gauge .and. .not. dummy) gauge_pair = phase_of(mat(i)) + phase_of(mat(j)) == 3
         if (gauge_pair) then
           if (phase_of(mat(i)) == 2) then
             p_j = p_i

@@ -48,7 +48,7 @@
     real(dp) :: refl(3, 3, nreg)
     logical :: dummy, hold, own
     real(dp) :: fo(3), m_own, de_pair, p_i, p_i_row
-    logical :: gauge, gauge_pair
+    logical :: gauge, gauge_pair, pair_standard
     integer :: phase_of(nmat)
     !> any periodic axis: else the pairs skip min_image's three tests (4 % of a landmine step)
     logical :: periodic
@@ -97,7 +97,7 @@
     !$omp parallel num_threads(nthreads) &
     !$omp private(i, j, a, b, k, r, r2, hij, fac, pi_ij, pterm, energy, phim, &
     !$omp power, p_j, spair, dummy, fo, m_own, de_pair, m_j, rr, rr_i, kk, nrow, row_d, row_r2, row_r, row_h, row_fac, &
-    !$omp p_i, p_i_row, gauge_pair, &
+    !$omp p_i, p_i_row, gauge_pair, pair_standard, &
     !$omp row_v, row_vdotx, row_rho, row_c, row_phi, row_pi, row_rr, row_dummy) &
     !$omp firstprivate(si, sj, d, vij, gradw, g, lsum, acc, f, rs)
     allocate (row_d(3, maxrow), row_r2(maxrow), row_r(maxrow), row_h(maxrow), row_fac(maxrow))
@@ -214,7 +214,12 @@
         pi_ij = row_pi(kk)
         phim = max(phim, abs(row_phi(kk)))
         rr = row_rr(kk)
-        if (standard_form) then
+        ! a soil-gas pair takes the symmetric form whatever the deck's: the standard form's
+        ! p_g/rho_g^2 would hand the gas (and the soil) the sand's 1700 times heavier mass m_j,
+        ! as the mass form of the density rate would (kinematic_rates)
+        pair_standard = standard_form .and. .not. gauge_pair
+        if (standard_form .and. gauge_pair) rr = 1.0_dp / (rho(i) * row_rho(kk))
+        if (pair_standard) then
           pterm = m_j * (p_i * rr_i + p_j * rr + pi_ij)
         else
           pterm = m_j * ((p_i + p_j) * rr + pi_ij)
@@ -239,7 +244,7 @@
         acc(1:dim) = acc(1:dim) + f(1:dim)
         if (own) then
           ! the pair force with sigma_j replaced by sigma_i: -1/2 v_ij . fo is i's own-stress work
-          if (standard_form) then
+          if (pair_standard) then
             m_own = m_j * rr_i
           else
             m_own = m_j * rr

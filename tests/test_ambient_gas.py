@@ -147,14 +147,37 @@ def test_landmine_under_air_keeps_its_dome(workdir):
         assert res.times[-1] == pytest.approx(0.18e-3), "the run stopped at max_steps short of 0.18 ms"
         runs[air] = (res, at_times(ejecta(res, 0.0125)))
     (bare, bare_at), (aired, aired_at) = runs[0.0], runs[0.1]
-    assert int(aired.attrs["steps"]) < 2 * int(bare.attrs["steps"])      # 363 against 207
+    assert int(aired.attrs["steps"]) < 2 * int(bare.attrs["steps"])      # 402 against 207
     d = aired.diagnostics
     assert np.max(np.abs(d["energy_error"])) < 0.02
     assert d["wall_crossed"].max() == 0 and d["density_floored"].max() == 0
     assert np.all(np.isfinite(aired.frame(-1)["v"]))
     h, w = np.array(aired_at["height"]), np.array(aired_at["width"])
     assert np.all(np.diff(h[1:]) > 0) and np.all(np.diff(w[1:]) > 0)     # the dome rises and widens
-    # the air moves the dome by 8-18 % in height and 3 % in width at 12.5 mm (15.0/83.5/124.7/164.2
-    # and 102.2/176.8/198.1/212.5 mm against 13.2/70.8/109.3/179.2 and 99.7/176.0/198.0/217.2)
+    # the air moves the dome by up to 18 % in height and 2.5 % in width at 12.5 mm (13.8/74.5/110.7/146.9
+    # and 100.2/175.1/196.6/211.9 mm against 13.2/70.8/109.3/179.2 and 99.7/176.0/198.0/217.2)
     assert np.all(np.abs(h[1:] / np.array(bare_at["height"])[1:] - 1) < 0.25)
     assert np.all(np.abs(w / np.array(bare_at["width"]) - 1) < 0.06)
+
+
+def test_soil_gas_pairs_take_the_symmetric_form_in_either_momentum_form(workdir):
+    """Air at a gauge pressure of 1 kPa over sand, one step from rest. A soil-gas pair takes the
+    symmetric pressure term 2 p_g/(rho_i rho_j) whatever the deck's momentum_form: the standard
+    form's p_g/rho_g^2 weighted by the sand's mass would accelerate the air beside the sand (and
+    the sand under it) some 1700 times too hard. In the uniform air the two forms are the same
+    numbers, so every particle's first velocity must agree between them to round-off."""
+    first = {}
+    for form in ("paper", "standard"):
+        deck = _air_deck(str(workdir / f"{form}.h5"), sand=True)
+        deck.set("numerics", "momentum_form", form)
+        deck.set("numerics", "alpha", 0.0)      # the first step's viscosity is 0 either way
+        deck.set("run", "t_end", 1e-6)
+        deck.set("output", "interval", 1e-6)
+        deck.set("region", "p", 1000.0, index=1)     # the air
+        res = pysph_f.run(deck, progress=False)
+        first[form] = res.frame(-1)
+    air = first["paper"]["mat"] == 1
+    v_paper, v_standard = first["paper"]["v"], first["standard"]["v"]
+    scale = np.max(np.abs(v_paper[air]))
+    assert scale > 0.0                          # the air's free edges and the sand take the load
+    assert np.max(np.abs(v_standard - v_paper)) < 1e-9 * scale

@@ -181,3 +181,36 @@ def test_soil_gas_pairs_take_the_symmetric_form_in_either_momentum_form(workdir)
     scale = np.max(np.abs(v_paper[air]))
     assert scale > 0.0                          # the air's free edges and the sand take the load
     assert np.max(np.abs(v_standard - v_paper)) < 1e-9 * scale
+
+
+def test_soil_gas_rules_leave_a_walls_dummies_alone():
+    """The KGC matrices of sand under air beside a wall of sand-material dummies (2D). A real
+    sand particle beside the air has the matrix of the sand without the air (the soil leaves its
+    gas neighbours out); a dummy beside the air keeps the matrix it has without the rules (a pair
+    with a dummy on either end is exempt), which the air does change."""
+    dx = 0.01
+    k = (np.arange(-8, 8) + 0.5) * dx
+    x = np.stack([g.ravel() for g in np.meshgrid(k, k, indexing="ij")], axis=1)
+    wall = (x[:, 0] < -0.045).astype(np.int32)               # three columns of dummies on the left
+    air = (x[:, 1] > 0) & (wall == 0)
+    mat = np.where(air, 2, 1).astype(np.int32)                # the dummies are sand, as the container's
+    rho = np.where(air, RHO0, 1700.0)
+    m, h = rho * dx**2, np.full(len(x), 1.5 * dx)
+    rules, none = np.array([1, 2], np.int32), np.zeros(2, np.int32)
+
+    def kgc(sel, phase):
+        lmat, st = _core.core_api.kgc_matrices(x[sel].T, rho[sel], h[sel], m[sel], mat[sel], wall[sel],
+                                               phase, 1)
+        assert st == 0
+        return lmat.transpose(2, 0, 1)
+
+    everyone = np.ones(len(x), bool)
+    with_rules, without_rules, no_air = kgc(everyone, rules), kgc(everyone, none), kgc(~air, rules)
+    beside = np.isclose(x[:, 1], -0.5 * dx)
+    sand = beside & (wall == 0) & (np.abs(x[:, 0]) < 0.02)
+    dummy = beside & np.isclose(x[:, 0], -0.055)               # the wall's inner column
+    assert sand.sum() == 4 and dummy.sum() == 1
+    assert np.allclose(with_rules[sand], no_air[sand[~air]], rtol=1e-12, atol=0.0)
+    assert not np.allclose(without_rules[sand], with_rules[sand], rtol=1e-6, atol=0.0)
+    assert np.array_equal(with_rules[dummy], without_rules[dummy])
+    assert not np.allclose(with_rules[dummy], no_air[dummy[~air]], rtol=1e-6, atol=0.0)

@@ -588,6 +588,63 @@ contains
     end do
   end subroutine continuity_rates
 
+  !> The KGC matrices (eq. 22, the inverse of eq. 21's moment matrix) of particles in any order,
+  !> some of them a wall's dummies (wall(i) = 1: a fixed no-slip wall, 0: a real particle), with
+  !> the soil-gas pair rules of phase(a) (1 a soil, 2 a gas in gauge form, 0 any other; all 0:
+  !> none). status: 0, or 3 for a material outside 1..nm or a wall other than 0 and 1.
+  subroutine kgc_matrices(dim, n, x, rho, h, m, mat, wall, nm, phase, threads, lmat, status)
+    use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_build
+    use sph_rates, only: kinematic_rates, particle_volumes
+    integer(c_int), intent(in) :: dim, n, nm, threads
+    real(c_double), intent(in) :: x(dim, n), rho(n), h(n), m(n)
+    integer(c_int), intent(in) :: mat(n), wall(n), phase(nm)
+    real(c_double), intent(out) :: lmat(dim, dim, n)
+    integer(c_int), intent(out) :: status
+    type(neighbour_list) :: nl
+    real(c_double), allocatable :: xs(:, :), vs(:, :), rs(:), hs(:), ms(:), drs(:), lks(:), lms(:, :, :), vols(:)
+    integer(c_int), allocatable :: mats(:), walls(:)
+    real(c_double) :: lper(3), no_normal(dim, 1), no_gradient(3, 3, 1)
+    logical, allocatable :: no_keep(:), no_material(:), no_pair(:, :)
+    logical :: no_separated(1)
+    integer :: i, k, st, nfall
+    !f2py threadsafe
+    lmat = 0
+    status = 3
+    if (any(mat < 1 .or. mat > nm) .or. any(wall < 0 .or. wall > 1)) return
+    call neighbours_sort(nl, int(dim), int(n), x, h, [.false., .false., .false.], [0d0, 0d0, 0d0], &
+                         [0d0, 0d0, 0d0], 1.0d0, int(threads), st)
+    status = st
+    if (st /= 0) return
+    allocate (xs(dim, n), vs(dim, n), rs(n), hs(n), ms(n), drs(n), lks(n), mats(n), walls(n), lms(dim, dim, n))
+    do i = 1, n
+      k = nl%perm(i)
+      xs(:, i) = x(:, k)
+      rs(i) = rho(k)
+      hs(i) = h(k)
+      ms(i) = m(k)
+      mats(i) = mat(k)
+      walls(i) = wall(k)
+    end do
+    vs = 0
+    call neighbours_build(nl, int(dim), int(n), xs, hs, 1.0d0, int(threads))
+    lper = 0
+    lks = 0
+    no_normal = 0
+    allocate (no_keep(n), no_material(nm), no_pair(nm, nm), vols(n))
+    no_keep = .false.
+    no_pair = .false.
+    no_material = .false.
+    call particle_volumes(int(n), ms, rs, vols, int(threads))
+    call kinematic_rates(int(dim), int(n), xs, vs, vs, ms, rs, vols, hs, lper, nl%start, nl%list, .true., 0.1d0, lms, &
+                         nfall, no_keep, 0, no_pair, 0d0, lks, walls, mats, int(nm), &
+                         no_material, .false., no_material, 1, &
+                         [.false.], [.false.], no_normal, drs, no_gradient, 0d0, no_separated, int(threads), &
+                         phase=int(phase))
+    do i = 1, n
+      lmat(:, :, nl%perm(i)) = lms(:, :, i)
+    end do
+  end subroutine kgc_matrices
+
   !> JWL pressure and squared sound speed (analytic) at states (rho, e).
   subroutine jwl_values(m, rho, e, rho0, a, b, r1, r2, w, p, c2)
     use sph_eos, only: jwl_pressure, jwl_sound_speed_squared

@@ -32,10 +32,11 @@
     real(dp), intent(in) :: separation
     logical, intent(inout) :: separated(*)
     !> phase(m): 1 a soil, 2 a gas in gauge form, 0 any other (as in momentum_energy_rate). A soil
-    !> particle leaves its gas neighbours out of its moment matrix, density rate and velocity
-    !> gradient (its kinematics are its grains'; the pore gas is not the soil's continuum), and a
-    !> gas particle takes a soil neighbour's term of its density rate in the volume form
-    !> rho_i V_j v_ij . grad W: the mass form hands it the sand's 1700 times heavier mass
+    !> particle leaves its gas neighbours out of its moment matrix, density rate, velocity
+    !> gradient and ln k_i (its kinematics are its grains'; the pore gas is not the soil's
+    !> continuum), and a gas particle takes a soil neighbour's term of its density rate in the
+    !> volume form rho_i V_j v_ij . grad W: the mass form hands it the sand's 1700 times heavier
+    !> mass. A pair with a wall's dummy on either end keeps the ordinary terms.
     integer, intent(in), optional :: phase(nmat)
     integer :: phase_of(nmat)
     logical :: gauge, gauge_pair, soil_i

@@ -34,7 +34,8 @@
     !> phase(m): 1 a soil, 2 a gas in gauge form (sph_materials's is_ambient_gas), 0 any other. A
     !> soil-gas pair takes the gas's pressure as the soil's stress on both sides: the soil's stress
     !> is effective stress, carried by its grains, which the pore gas does not feel (the sand's
-    !> megapascals would fling air 1700 times lighter than it). Equal and opposite, so conservative.
+    !> megapascals would fling air 1700 times lighter than it). Equal and opposite, so conservative;
+    !> in the symmetric pressure term in either momentum form; never against a wall's dummy.
     integer, intent(in), optional :: phase(nmat)
     integer :: i, j, a, b, ax(dim), kk, nrow, maxrow
     integer(i8) :: k

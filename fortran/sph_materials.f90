@@ -8,7 +8,7 @@ module sph_materials
   private
   public :: material_t, model_ideal_gas, model_jwl, model_drucker_prager, model_hypoplastic
   public :: model_name, model_id, materials_eos, is_explosive, is_soil, soil_sound_speed, lockup_pressure, &
-            has_intergranular_strain, is_ambient_gas, traction_phase
+            has_intergranular_strain, is_ambient_gas, pair_phase
 
   integer, parameter :: model_ideal_gas = 1, model_jwl = 2, model_drucker_prager = 3, model_hypoplastic = 4
 
@@ -100,12 +100,12 @@ contains
 
   !> The phase of a material for the soil-gas pair rules of both pair passes (sph_rates's
   !> kinematic_rates and momentum_energy_rate): 1 a soil, 2 a gas in gauge form, 0 any other.
-  elemental integer function traction_phase(mat) result(phase)
+  elemental integer function pair_phase(mat) result(phase)
     type(material_t), intent(in) :: mat
     phase = 0
     if (is_soil(mat)) phase = 1
     if (is_ambient_gas(mat)) phase = 2
-  end function traction_phase
+  end function pair_phase
 
   !> A hypoplastic material with the intergranular strain (igs R > 0).
   elemental logical function has_intergranular_strain(mat)

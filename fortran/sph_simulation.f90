@@ -10,7 +10,7 @@ module sph_simulation
   use sph_particles, only: particle_set, particles_permute
   use sph_region, only: region_is_fixed
   use sph_neighbours, only: neighbour_list, neighbours_sort, neighbours_keep_order, neighbours_build
-  use sph_materials, only: materials_eos, is_soil, is_ambient_gas, traction_phase
+  use sph_materials, only: materials_eos, is_soil, is_ambient_gas, pair_phase
   use sph_rates, only: kinematic_rates, momentum_energy_rate, smoothing_length_rate, summation_density, particle_volumes, &
                        body_forces
   use sph_soil, only: soil_stress_rate, soil_stress_advance, soil_admissible, soil_release_separated
@@ -582,7 +582,7 @@ contains
                                 d%wall_stress == 'mirror', sim%nreg, &
                                 sim%free_slip, sim%image, sim%wall_normal, d%momentum_form == 'standard', &
                                 ps%dv, ps%de, ps%phimax, ps%wall_power, nt, held=d%interface_repel, &
-                                own_energy=d%energy_form == 'own_stress', phase=traction_phase(d%materials))
+                                own_energy=d%energy_form == 'own_stress', phase=pair_phase(d%materials))
       if (d%gravity /= 0.0_dp .or. sim%t < 0.0_dp) call body_forces(ps%dim, ps%n, ps%wall, ps%mat, d%nmat, &
                                                                  is_ambient_gas(d%materials), d%gravity, &
                                                                  settle_damping(sim), ps%v, ps%dv, nt)
@@ -723,7 +723,7 @@ contains
                                ps%log_k, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .true., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, sim%lgrad, d%grain_separation, sim%separated, sim%nthreads, &
-                               phase=traction_phase(d%materials))
+                               phase=pair_phase(d%materials))
           if (sleeping) then
             where (ps%wake == 0_ip) sim%separated = .false.
           end if
@@ -734,7 +734,7 @@ contains
                                ps%log_k, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .true., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, sim%lgrad, 0.0_dp, no_separated, sim%nthreads, &
-                               phase=traction_phase(d%materials))
+                               phase=pair_phase(d%materials))
         else
           call kinematic_rates(ps%dim, ps%n, ps%x, ps%v, vf, ps%mass, ps%rho, ps%work, ps%h, sim%lper, &
                                sim%nl%start, sim%nl%list, d%kgc, d%kgc_det_min, ps%lmat, sim%n_kgc_fallback, &
@@ -742,7 +742,7 @@ contains
                                ps%log_k, ps%wall, ps%mat, d%nmat, &
                                sim%keep_mass, .false., sim%soil_material, sim%nreg, sim%free_slip, sim%image, &
                                sim%wall_normal, ps%drho, no_gradient, 0.0_dp, no_separated, sim%nthreads, &
-                               phase=traction_phase(d%materials))
+                               phase=pair_phase(d%materials))
         end if
       end associate
     end subroutine kinematics
